@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.25)
+project(crosscut VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Bit-identical results for any thread count and any vector width need the same
+# rounding everywhere: forbid the compiler from fusing multiply-adds on its own.
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers -ffp-contract=off)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED CONFIG)
+find_package(absl REQUIRED CONFIG)
+find_package(spdlog REQUIRED CONFIG)
+find_package(fmt REQUIRED CONFIG)
+find_package(yaml-cpp REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+
+# Data shipped with the repository (benchmark initial states), found at run time.
+set(CROSSCUT_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+add_subdirectory(dem)
+add_subdirectory(client)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(bench)

@@ -1,0 +1,153 @@
+// crosscut: one binary, one subcommand per task.
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <regex>
+
+#include "CLI/CLI.hpp"
+#include "client/bench_command.h"
+#include "client/table.h"
+#include "dem/effects/effect.h"
+#include "dem/model_spec.h"
+#include "dem/validation/validation.h"
+#include "fmt/format.h"
+#include "spdlog/spdlog.h"
+
+namespace {
+
+using crosscut::Format;
+using crosscut::Table;
+
+const std::map<std::string, Format> kFormats = {
+    {"table", Format::kTable}, {"csv", Format::kCsv}, {"json", Format::kJson}};
+
+void AddFormatOption(CLI::App* app, Format* format) {
+  app->add_option("--format", *format, "output format: table, csv or json")
+      ->transform(CLI::CheckedTransformer(kFormats, CLI::ignore_case))
+      ->default_str("table");
+}
+
+std::string SelfPath(const char* argv0) {
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(argv0) : exe.string();
+}
+
+int Validate(const std::string& filter, Format format) {
+  Table table;
+  table.columns = {"name", "expected", "measured", "tolerance", "unit", "pass"};
+  int failures = 0;
+  int cases = 0;
+  for (const dem::ValidationCase& c : dem::ValidationCases()) {
+    if (!filter.empty() && c.name.rfind(filter, 0) != 0) continue;
+    ++cases;
+    const auto start = std::chrono::steady_clock::now();
+    spdlog::info("validate: {} ...", c.name);
+    for (const dem::ValidationRecord& r : c.run()) {
+      table.rows.push_back({r.name, r.expected, r.measured, r.tolerance, r.unit, r.pass});
+      failures += !r.pass;
+    }
+    spdlog::info("validate: {} done in {:.1f} s", c.name,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  if (cases == 0) {
+    std::cerr << "validate: --filter=" << filter << " matches no case\n";
+    return 2;
+  }
+  if (format == Format::kJson) {
+    // Records with the fields of the issue: name, expected, measured, tolerance, pass.
+    Table json;
+    json.columns = {"name", "expected", "measured", "tolerance", "pass"};
+    for (const auto& row : table.rows) json.rows.push_back({row[0], row[1], row[2], row[3], row[5]});
+    json.Print(std::cout, format);
+  } else {
+    table.Print(std::cout, format);
+  }
+  if (format == Format::kTable) {
+    std::cout << fmt::format("{} passed, {} failed\n", table.rows.size() - failures, failures);
+  }
+  return failures == 0 ? 0 : 1;
+}
+
+int Effects(Format format) {
+  Table table;
+  table.columns = {"effect", "slot", "parameter", "unit", "default", "min", "max", "description"};
+  for (const dem::EffectEntry& e : dem::EffectCatalogue()) {
+    if (e.info.params.empty()) {
+      table.rows.push_back({e.info.name, std::string(dem::SlotName(e.info.slot)), std::string("-"),
+                            std::string("-"), std::string("-"), std::string("-"), std::string("-"), e.info.summary});
+    }
+    for (const dem::ParamSpec& p : e.info.params) {
+      const std::string def = p.required ? "required"
+                              : !p.follows.empty() ? "= " + p.follows
+                                                   : dem::FormatParamValue(p, p.default_value);
+      crosscut::Cell lo = p.min, hi = p.max;
+      if (!p.choices.empty()) lo = hi = dem::JoinNames(p.choices);
+      table.rows.push_back({e.info.name, std::string(dem::SlotName(e.info.slot)), p.name, p.unit, def, lo, hi,
+                            p.description});
+    }
+  }
+  table.Print(std::cout, format);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"crosscut: does a cross-stream sample cutter take a fair sample? DEM answers."};
+  app.require_subcommand(1);
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->default_str("info");
+
+  Format validate_format = Format::kTable;
+  std::string validate_filter;
+  CLI::App* validate = app.add_subcommand("validate", "run the analytic validation cases of the contact laws");
+  validate->add_option("--filter", validate_filter, "run only cases whose name starts with this (e.g. restitution_)");
+  AddFormatOption(validate, &validate_format);
+
+  Format effects_format = Format::kTable;
+  CLI::App* effects = app.add_subcommand("effects", "list the catalogue of physical effects and their parameters");
+  AddFormatOption(effects, &effects_format);
+
+  std::string model_text;
+  CLI::App* model = app.add_subcommand("model", "check a model spec and print it in canonical form");
+  model->add_option("spec", model_text, "e.g. \"normal=hysteretic_linear(restitution=0.3) body=gravity\"")->required();
+
+  crosscut::BenchOptions bench_options;
+  CLI::App* bench = app.add_subcommand("bench", "time the benchmark problem against LIGGGHTS (interleaved runs)");
+  CLI::App* bench_child = app.add_subcommand("bench-child", "one timed run (used by bench)");
+  bench_child->group("");
+  for (CLI::App* b : {bench, bench_child}) {
+    b->add_option("--problem", bench_options.problem, "20k or 80k")->check(CLI::IsMember({"20k", "80k"}));
+    b->add_option("--threads", bench_options.threads, "TBB threads (LIGGGHTS: MPI ranks)")->check(CLI::Range(1, 256));
+    b->add_option("--model", bench_options.model, "bench (LIGGGHTS' Hooke law) or paper (hysteretic_linear)")
+        ->check(CLI::IsMember({"bench", "paper"}));
+    b->add_option("--settle-steps", bench_options.settle_steps, "untimed steps first")->check(CLI::Range(0, 100000000));
+    b->add_option("--timed-steps", bench_options.timed_steps, "timed steps")->check(CLI::Range(1, 100000000));
+  }
+  bench->add_option("--runs", bench_options.runs, "interleaved runs per engine")->check(CLI::Range(1, 100));
+  bench->add_option("--liggghts", bench_options.liggghts, "auto (run it where installed) or off")
+      ->check(CLI::IsMember({"auto", "off"}));
+  AddFormatOption(bench, &bench_options.format);
+
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
+
+  if (validate->parsed()) return Validate(validate_filter, validate_format);
+  if (effects->parsed()) return Effects(effects_format);
+  if (model->parsed()) {
+    absl::StatusOr<dem::ModelSpec> spec = dem::ParseModelSpec(model_text);
+    if (!spec.ok()) {
+      std::cerr << spec.status().message() << "\n";
+      return 2;
+    }
+    std::cout << spec->ToString() << "\n";
+    return 0;
+  }
+  if (bench->parsed()) return crosscut::RunBench(bench_options, SelfPath(argv[0]));
+  if (bench_child->parsed()) return crosscut::RunBenchChild(bench_options);
+  return 0;
+}

@@ -1,0 +1,24 @@
+#pragma once
+// A small typed table printed as an aligned text table, CSV or JSON records, so
+// every command that prints a table honours --format table|csv|json.
+#include <ostream>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace crosscut {
+
+using Cell = std::variant<std::string, double, int64_t, bool>;
+
+enum class Format { kTable, kCsv, kJson };
+
+struct Table {
+  std::vector<std::string> columns;
+  std::vector<std::vector<Cell>> rows;
+  void Print(std::ostream& out, Format format) const;
+};
+
+// Formats a double with `digits` significant digits for the text table.
+std::string FormatNumber(double value, int digits = 6);
+
+}  // namespace crosscut

@@ -1,0 +1,6 @@
+#pragma once
+#include "dem/effects/effect.h"
+
+namespace dem {
+EffectEntry AdhesionConstantEffect();
+}  // namespace dem

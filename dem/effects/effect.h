@@ -1,0 +1,147 @@
+#pragma once
+// What a physical effect is (name, slot, typed parameters, citation) and the
+// block interface through which it is computed. An effect sees the kinematics
+// of a block of contacts, its own slice of per-contact history, and writes the
+// output field of its slot; it never reads another effect's private state.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dem/vec.h"
+
+namespace dem {
+
+enum class Slot : uint8_t { kNormal, kTangential, kRolling, kAdhesion, kBody };
+const char* SlotName(Slot slot);
+
+// Which contacts a contact effect applies to.
+enum class Scope : uint8_t { kParticleParticle, kParticleWall, kBoth };
+
+struct ParamSpec {
+  std::string name;
+  std::string unit;  // SI; "-" for dimensionless
+  std::string description;
+  double default_value = 0.0;
+  double min = 0.0;
+  double max = 0.0;
+  bool required = false;               // no default: the model spec must give it
+  std::string follows;                 // unset: takes the value of this other parameter
+  std::vector<std::string> choices;    // non-empty: a named option, value = index
+  bool per_pair = true;                // may an interaction pair override it?
+};
+
+struct EffectInfo {
+  std::string name;
+  Slot slot = Slot::kNormal;
+  Scope scope = Scope::kBoth;
+  std::string summary;
+  std::string citation;
+  std::vector<ParamSpec> params;
+  int history_size = 0;  // doubles of per-contact history this effect keeps
+  int ParamIndex(const std::string& param_name) const;
+};
+
+inline constexpr int kBlockCapacity = 64;
+
+// Kinematics and outputs of up to kBlockCapacity contacts, structure of arrays.
+// Normal n points from j to i; overlap s > 0 in contact, s < 0 is a gap.
+struct ContactBlock {
+  int count = 0;
+  double dt = 0.0;
+  bool compute_energy = false;
+
+  uint16_t pair_type[kBlockCapacity];
+  bool is_wall[kBlockCapacity];
+  double overlap[kBlockCapacity];
+  Vec3 normal[kBlockCapacity];
+  double normal_velocity[kBlockCapacity];  // (v_i - v_j).n, > 0 separating
+  Vec3 tangential_velocity[kBlockCapacity];  // relative slip velocity at the contact point
+  Vec3 rolling_velocity[kBlockCapacity];     // tangential part of w_i - w_j
+  double radius_i[kBlockCapacity], radius_j[kBlockCapacity];  // wall: radius_j = radius_i
+  double mass_i[kBlockCapacity], mass_j[kBlockCapacity];      // wall: mass_j = 0
+  double reduced_radius[kBlockCapacity], reduced_mass[kBlockCapacity];
+  double reduced_inertia[kBlockCapacity];
+  double lever_i[kBlockCapacity], lever_j[kBlockCapacity];  // centre to contact point, m
+  double* history[kBlockCapacity];  // the contact's whole record; effects add their offset
+
+  // Hand-offs, written in slot order: normal, adhesion, (composite), tangential, rolling.
+  double normal_stiffness[kBlockCapacity];  // loading stiffness, N/m
+  double normal_damping[kBlockCapacity];    // viscous coefficient, N s/m (0 if none)
+  double normal_force[kBlockCapacity];      // contact force along n, N (> 0 repulsive)
+  double adhesion_force[kBlockCapacity];    // along n, N (< 0 attractive)
+  double friction_load[kBlockCapacity];     // the load that caps friction and rolling, N
+  Vec3 tangential_force[kBlockCapacity];
+  Vec3 rolling_torque[kBlockCapacity];
+  double elastic_energy[kBlockCapacity];    // recoverable spring energy (diagnostics), J
+};
+
+// Parameter values of one effect, resolved for one interaction pair, in schema order.
+using ParamValues = std::vector<double>;
+
+// What an effect may know about the scene when it binds its parameters.
+struct BindContext {
+  int material_count = 0;
+  std::vector<double> youngs_modulus;  // per material, Pa
+  std::vector<double> poisson_ratio;   // per material
+  double smallest_radius = 0.0;        // m, over the particles of the scene
+  double largest_radius = 0.0;         // m
+  double gravity = kStandardGravity;   // m/s^2, magnitude
+  int PairType(int a, int b) const { return a * material_count + b; }
+};
+
+class ContactEffect {
+ public:
+  virtual ~ContactEffect() = default;
+  virtual void Compute(ContactBlock& block) const = 0;
+  // Largest surface gap at which the effect still acts (0: contact only), m.
+  virtual double InteractionRange() const { return 0.0; }
+  void SetHistoryOffset(int offset) { history_offset_ = offset; }
+
+ protected:
+  int history_offset_ = 0;
+};
+
+// A normal law also tells the time scales that fix the time step.
+class NormalEffect : public ContactEffect {
+ public:
+  struct PairProbe {
+    int pair_type;
+    bool is_wall;
+    double radius_i, radius_j, mass_i, mass_j;
+  };
+  // Shortest stage of a binary impact that the integrator must resolve, s.
+  virtual double ResolvedTime(const PairProbe& probe) const = 0;
+  // Full duration of a binary impact, s (reported).
+  virtual double ContactDuration(const PairProbe& probe) const = 0;
+};
+
+struct ParticleStore;
+
+class BodyEffect {
+ public:
+  virtual ~BodyEffect() = default;
+  virtual void AddForces(const ParticleStore& particles, size_t begin, size_t end,
+                         Vec3* force) const = 0;
+  // Potential energy of particle k in this field, J (0 for dissipative fields).
+  virtual double PotentialEnergy(const ParticleStore&, size_t) const { return 0.0; }
+};
+
+// Creates the computing object of an effect from its parameters resolved per pair type.
+struct EffectFactory {
+  std::unique_ptr<NormalEffect> (*make_normal)(const BindContext&, const std::vector<ParamValues>&) =
+      nullptr;
+  std::unique_ptr<ContactEffect> (*make_contact)(const BindContext&,
+                                                 const std::vector<ParamValues>&) = nullptr;
+  std::unique_ptr<BodyEffect> (*make_body)(const BindContext&, const ParamValues&) = nullptr;
+};
+
+struct EffectEntry {
+  EffectInfo info;
+  EffectFactory factory;
+};
+
+// The catalogue: every built-in effect, in one table (effects/builtin_effects.cpp).
+const std::vector<EffectEntry>& EffectCatalogue();
+const EffectEntry* FindEffect(const std::string& name);
+
+}  // namespace dem

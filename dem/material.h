@@ -1,0 +1,22 @@
+#pragma once
+#include <string>
+#include <vector>
+
+namespace dem {
+
+struct Material {
+  std::string name;
+  double density = 2830.0;        // kg/m^3 (particles)
+  double youngs_modulus = 1.0e7;  // Pa
+  double poisson_ratio = 0.3;
+};
+
+// An interaction pair's own value of one model parameter ("mu_s" or "effect.param").
+struct ParamOverride {
+  int material_a = 0;
+  int material_b = 0;
+  std::string parameter;
+  double value = 0.0;
+};
+
+}  // namespace dem

@@ -1,0 +1,52 @@
+#pragma once
+// A model spec is data: which effect fills each slot and the parameters given to it,
+// e.g. "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.9)
+// rolling=rolling_epsd(mu_r=0.69) adhesion=adhesion_constant(f=0.58) body=gravity".
+// Only explicitly given parameters are kept, so a canonical spec prints back unchanged.
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "dem/effects/effect.h"
+
+namespace dem {
+
+enum class FrictionLoad : uint8_t { kRepulsive, kNet };
+
+struct EffectUse {
+  const EffectEntry* entry = nullptr;
+  std::map<int, double> given;  // parameter index -> value (choice: index into choices)
+  const EffectInfo& info() const { return entry->info; }
+};
+
+struct ModelSpec {
+  std::optional<EffectUse> normal, tangential, rolling;
+  std::vector<EffectUse> adhesion, body;
+  FrictionLoad friction_load = FrictionLoad::kRepulsive;
+
+  std::string ToString() const;
+  // Every effect of the spec in slot order (normal, tangential, rolling, adhesion..., body...).
+  std::vector<const EffectUse*> Effects() const;
+  std::vector<EffectUse*> MutableEffects();
+};
+
+absl::StatusOr<ModelSpec> ParseModelSpec(std::string_view text);
+
+// Parses one parameter value: a number in range, or a choice name. `where` prefixes errors.
+absl::StatusOr<double> ParseParamValue(const ParamSpec& spec, std::string_view text,
+                                       std::string_view where);
+absl::Status CheckParamValue(const ParamSpec& spec, double value, std::string_view where);
+std::string FormatParamValue(const ParamSpec& spec, double value);
+
+// Finds a parameter by "name" (unique among the spec's effects) or "effect.name".
+absl::StatusOr<std::pair<EffectUse*, int>> FindModelParam(ModelSpec& model,
+                                                          std::string_view qualified_name);
+
+// "did you mean" helper: the closest candidate by edit distance, or "".
+std::string ClosestName(std::string_view name, const std::vector<std::string>& candidates);
+std::string JoinNames(const std::vector<std::string>& names);
+
+}  // namespace dem

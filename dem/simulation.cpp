@@ -1,0 +1,793 @@
+#include "dem/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+
+#include "absl/strings/str_format.h"
+#include "spdlog/spdlog.h"
+
+namespace dem {
+namespace {
+
+// Particles are processed in fixed chunks: the chunk, not the thread, decides every
+// order of summation, so results do not depend on how many threads run the chunks.
+constexpr size_t kChunk = 256;
+constexpr uint32_t kNoTriangle = UINT32_MAX;
+
+template <typename Body>
+void ForEachChunk(size_t n, Body body) {
+  const size_t chunks = (n + kChunk - 1) / kChunk;
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, chunks, 1),
+      [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t c = r.begin(); c != r.end(); ++c) {
+          body(c, c * kChunk, std::min(n, (c + 1) * kChunk));
+        }
+      },
+      tbb::simple_partitioner());
+}
+
+inline uint64_t Key(uint32_t a, uint32_t b) { return (uint64_t{a} << 32) | b; }
+
+// A contact found with a mesh, before the mesh's features are reconciled.
+struct MeshHit {
+  Vec3 point;
+  Vec3 normal;
+  double distance;
+  Feature feature;
+  uint32_t candidate;
+};
+
+}  // namespace
+
+// Histories of the contacts alive before a rebuild, keyed by persistent ids.
+struct Simulation::Carry {
+  std::vector<uint64_t> keys;
+  std::vector<double> values;  // history_size per key
+  void Sort(int h) {
+    std::vector<uint32_t> order(keys.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return keys[a] < keys[b]; });
+    std::vector<uint64_t> sorted_keys(keys.size());
+    std::vector<double> sorted_values(values.size());
+    for (size_t k = 0; k < order.size(); ++k) {
+      sorted_keys[k] = keys[order[k]];
+      std::copy_n(values.begin() + size_t{order[k]} * h, h, sorted_values.begin() + k * h);
+    }
+    keys.swap(sorted_keys);
+    values.swap(sorted_values);
+  }
+  const double* Find(uint64_t key, int h) const {
+    auto it = std::lower_bound(keys.begin(), keys.end(), key);
+    if (it == keys.end() || *it != key) return nullptr;
+    return values.data() + (it - keys.begin()) * h;
+  }
+};
+
+Simulation::~Simulation() = default;
+
+absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig config,
+                                                               std::vector<ParticleInit> inits) {
+  std::unique_ptr<Simulation> sim(new Simulation());
+  if (config.materials.empty()) {
+    return absl::InvalidArgumentError("materials: at least one material is required");
+  }
+  const int material_count = static_cast<int>(config.materials.size());
+  for (const Material& m : config.materials) {
+    if (!(m.density > 0.0 && m.density < 1e5)) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "material %s: density=%g must be in (0, 1e5) kg/m^3", m.name, m.density));
+    }
+    if (!(m.youngs_modulus > 0.0 && m.youngs_modulus <= 1e13)) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "material %s: youngs_modulus=%g must be in (0, 1e13] Pa", m.name, m.youngs_modulus));
+    }
+    if (!(m.poisson_ratio >= 0.0 && m.poisson_ratio < 0.5)) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "material %s: poisson_ratio=%g must be in [0, 0.5)", m.name, m.poisson_ratio));
+    }
+  }
+  if (inits.empty()) return absl::InvalidArgumentError("particles: the scene holds no particle");
+  double smallest = 1e300, largest = 0.0;
+  for (size_t k = 0; k < inits.size(); ++k) {
+    const ParticleInit& p = inits[k];
+    if (!(p.radius > 0.0 && p.radius < 10.0)) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("particle %d: radius=%g must be in (0, 10) m", k, p.radius));
+    }
+    if (p.material >= material_count) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "particle %d: material=%d must be in [0, %d)", k, p.material, material_count));
+    }
+    if (!p.position.allFinite() || !p.velocity.allFinite() || !p.angular_velocity.allFinite()) {
+      return absl::InvalidArgumentError(absl::StrFormat("particle %d: non-finite state", k));
+    }
+    smallest = std::min(smallest, p.radius);
+    largest = std::max(largest, p.radius);
+  }
+  for (const Wall& w : config.walls) {
+    if (w.material < 0 || w.material >= material_count) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "wall %s: material=%d must be in [0, %d)", w.name, w.material, material_count));
+    }
+  }
+  if (config.steps_per_resolved_time < 10) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "time step: steps_per_resolved_time=%d must be >= 10", config.steps_per_resolved_time));
+  }
+
+  BindContext context;
+  context.smallest_radius = smallest;
+  context.largest_radius = largest;
+  absl::StatusOr<std::unique_ptr<ContactModel>> model =
+      ContactModel::Bind(config.model, config.materials, config.overrides, context);
+  if (!model.ok()) return model.status();
+  sim->model_ = std::move(*model);
+  sim->history_size_ = sim->model_->history_size();
+  sim->range_ = sim->model_->interaction_range();
+  sim->skin_ = config.skin > 0.0 ? config.skin : smallest;  // half the smallest diameter
+
+  // Time step: the shortest stage of the stiffest, lightest impact (PHYSICS.md).
+  {
+    std::vector<double> min_radius(material_count, 0.0);
+    for (const ParticleInit& p : inits) {
+      if (min_radius[p.material] == 0.0 || p.radius < min_radius[p.material]) {
+        min_radius[p.material] = p.radius;
+      }
+    }
+    TimeStepReport& ts = sim->time_step_;
+    ts.resolved_time = 1e300;
+    auto probe = [&](int type, bool wall, double ri, double rj, int mi, int mj) {
+      NormalEffect::PairProbe pr{type, wall, ri, rj,
+                                 SphereMass(ri, config.materials[mi].density),
+                                 wall ? 0.0 : SphereMass(rj, config.materials[mj].density)};
+      const double t = sim->model_->normal().ResolvedTime(pr);
+      if (t < ts.resolved_time) {
+        ts.resolved_time = t;
+        ts.contact_duration = sim->model_->normal().ContactDuration(pr);
+        ts.critical_radius = wall ? ri : std::min(ri, rj);
+        ts.critical_is_wall = wall;
+      }
+    };
+    for (int a = 0; a < material_count; ++a) {
+      if (min_radius[a] == 0.0) continue;
+      for (int b = 0; b < material_count; ++b) {
+        if (min_radius[b] != 0.0) probe(a * material_count + b, false, min_radius[a], min_radius[b], a, b);
+      }
+      for (const Wall& w : config.walls) probe(a * material_count + w.material, true, min_radius[a], 0.0, a, 0);
+    }
+    ts.stable_time_step = ts.resolved_time / 10.0;
+    if (config.time_step > 0.0) {
+      if (config.time_step > ts.stable_time_step && !config.force_time_step) {
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "time_step=%g s is above the stable %g s (1/10 of the %g s the contact law must "
+            "resolve); lower it or set force_time_step",
+            config.time_step, ts.stable_time_step, ts.resolved_time));
+      }
+      ts.time_step = config.time_step;
+      ts.forced = config.time_step > ts.stable_time_step;
+    } else {
+      ts.time_step = ts.resolved_time / config.steps_per_resolved_time;
+    }
+    sim->dt_ = ts.time_step;
+  }
+
+  sim->threads_ = config.threads > 0 ? config.threads : tbb::this_task_arena::max_concurrency();
+  sim->arena_ = std::make_unique<tbb::task_arena>(sim->threads_);
+  sim->walls_ = config.walls;
+  for (uint32_t w = 0; w < sim->walls_.size(); ++w) {
+    Wall& wall = sim->walls_[w];
+    if (wall.kind == Wall::Kind::kPlane) {
+      sim->elements_.push_back({w, kNoTriangle});
+    } else {
+      if (wall.vertices.empty()) wall.vertices = wall.reference_vertices;
+      for (uint32_t t = 0; t < wall.triangles.size(); ++t) sim->elements_.push_back({w, t});
+    }
+    wall.MoveTo(0.0);
+  }
+  for (const ParticleInit& p : inits) {
+    sim->particles_.Add(p, config.materials[p.material].density, sim->next_id_++);
+  }
+  sim->config_ = std::move(config);
+  sim->arena_->execute([&] {
+    sim->Rebuild();
+    sim->ComputeForces();
+  });
+  return sim;
+}
+
+absl::Status Simulation::AddParticles(const std::vector<ParticleInit>& inits) {
+  const int material_count = static_cast<int>(config_.materials.size());
+  for (size_t k = 0; k < inits.size(); ++k) {
+    if (!(inits[k].radius > 0.0) || inits[k].material >= material_count) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "inserted particle %d: radius=%g must be > 0 and material=%d in [0, %d)", k,
+          inits[k].radius, inits[k].material, material_count));
+    }
+  }
+  for (const ParticleInit& p : inits) {
+    particles_.Add(p, config_.materials[p.material].density, next_id_++);
+    position_at_build_.push_back(p.position);
+  }
+  rebuild_requested_ = true;
+  return absl::OkStatus();
+}
+
+absl::Status Simulation::Run(int64_t steps) {
+  absl::Status status = absl::OkStatus();
+  arena_->execute([&] {
+    for (int64_t s = 0; s < steps; ++s) {
+      StepOnce();
+      if (step_ % 64 == 0 || s + 1 == steps) {
+        for (size_t k = 0; k < particles_.size(); ++k) {
+          if (!particles_.position[k].allFinite() || !particles_.velocity[k].allFinite()) {
+            status = absl::InternalError(absl::StrFormat(
+                "step %d (t=%g s): particle id %d has a non-finite state; the time step %g s "
+                "may be too large for the contact law",
+                step_, time_, particles_.id[k], dt_));
+            return;
+          }
+        }
+      }
+    }
+  });
+  return status;
+}
+
+void Simulation::StepOnce() {
+  Drift();
+  time_ += dt_;
+  ++step_;
+  for (Wall& w : walls_) w.MoveTo(time_);
+  if (rebuild_requested_ || NeedsRebuild()) Rebuild();
+  ComputeForces();
+  Kick();
+}
+
+void Simulation::Drift() {
+  const size_t n = particles_.size();
+  chunk_max_displacement_sq_.assign((n + kChunk - 1) / kChunk, 0.0);
+  const double half_dt = 0.5 * dt_;
+  ParticleStore& p = particles_;
+  ForEachChunk(n, [&](size_t chunk, size_t begin, size_t end) {
+    double max_sq = 0.0;
+    for (size_t k = begin; k < end; ++k) {
+      p.velocity[k] += (half_dt * p.inv_mass[k]) * p.force[k];
+      p.angular_velocity[k] += (half_dt * p.inv_inertia[k]) * p.torque[k];
+      p.position[k] += dt_ * p.velocity[k];
+      max_sq = std::max(max_sq, (p.position[k] - position_at_build_[k]).squaredNorm());
+    }
+    chunk_max_displacement_sq_[chunk] = max_sq;
+  });
+}
+
+void Simulation::Kick() {
+  const double half_dt = 0.5 * dt_;
+  ParticleStore& p = particles_;
+  ForEachChunk(p.size(), [&](size_t, size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      p.velocity[k] += (half_dt * p.inv_mass[k]) * p.force[k];
+      p.angular_velocity[k] += (half_dt * p.inv_inertia[k]) * p.torque[k];
+    }
+  });
+}
+
+bool Simulation::NeedsRebuild() const {
+  double particle_sq = 0.0;
+  for (double d : chunk_max_displacement_sq_) particle_sq = std::max(particle_sq, d);
+  const double particle_move = std::sqrt(particle_sq);
+  double wall_move = 0.0;
+  for (size_t w = 0; w < walls_.size(); ++w) {
+    if (walls_[w].motion.kind == Motion::Kind::kNone) continue;
+    const auto& before = wall_vertices_at_build_[w];
+    for (size_t v = 0; v < before.size(); ++v) {
+      wall_move = std::max(wall_move, (walls_[w].vertices[v] - before[v]).norm());
+    }
+  }
+  return 2.0 * particle_move >= skin_ || particle_move + wall_move >= skin_;
+}
+
+void Simulation::RemoveOutsideDomain() {
+  if (!config_.domain) return;
+  const auto& [lo, hi] = *config_.domain;
+  std::vector<uint32_t> keep;
+  keep.reserve(particles_.size());
+  for (uint32_t k = 0; k < particles_.size(); ++k) {
+    const Vec3& x = particles_.position[k];
+    if ((x.array() >= lo.array()).all() && (x.array() <= hi.array()).all()) {
+      keep.push_back(k);
+    } else {
+      removed_.push_back({particles_.id[k], x, particles_.velocity[k], particles_.mass[k],
+                          particles_.size_group[k], time_});
+    }
+  }
+  if (keep.size() != particles_.size()) particles_.Permute(keep);
+}
+
+void Simulation::Rebuild() {
+  ++builds_;
+  rebuild_requested_ = false;
+  const int h = history_size_;
+  // Keep the histories of live contacts, keyed by persistent ids.
+  Carry pair_carry, wall_carry;
+  for (size_t i = 0; i + 1 < pair_start_.size(); ++i) {
+    for (uint32_t p = pair_start_[i]; p < pair_start_[i + 1]; ++p) {
+      if (!pair_active_[p]) continue;
+      pair_carry.keys.push_back(Key(particles_.id[i], particles_.id[pair_j_[p]]));
+      pair_carry.values.insert(pair_carry.values.end(), pair_history_.begin() + size_t{p} * h,
+                               pair_history_.begin() + size_t{p} * h + h);
+    }
+  }
+  for (size_t i = 0; i + 1 < wall_start_.size(); ++i) {
+    for (uint32_t c = wall_start_[i]; c < wall_start_[i + 1]; ++c) {
+      if (!wall_active_[c]) continue;
+      wall_carry.keys.push_back(Key(particles_.id[i], wall_element_[c]));
+      wall_carry.values.insert(wall_carry.values.end(), wall_history_.begin() + size_t{c} * h,
+                               wall_history_.begin() + size_t{c} * h + h);
+    }
+  }
+  pair_carry.Sort(h);
+  wall_carry.Sort(h);
+
+  RemoveOutsideDomain();
+  BuildGrid();
+  BuildPairs();
+  BuildWallCandidates();
+
+  const size_t pairs = pair_j_.size();
+  pair_history_.assign(pairs * h, 0.0);
+  pair_active_.assign(pairs, 0);
+  reaction_force_.resize(pairs);
+  reaction_torque_.resize(pairs);
+  const ParticleStore& p = particles_;
+  ForEachChunk(p.size(), [&](size_t, size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      for (uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
+        if (const double* old = pair_carry.Find(Key(p.id[i], p.id[pair_j_[q]]), h)) {
+          std::copy_n(old, h, pair_history_.begin() + size_t{q} * h);
+          pair_active_[q] = 1;
+        }
+      }
+      for (uint32_t c = wall_start_[i]; c < wall_start_[i + 1]; ++c) {
+        if (const double* old = wall_carry.Find(Key(p.id[i], wall_element_[c]), h)) {
+          std::copy_n(old, h, wall_history_.begin() + size_t{c} * h);
+          wall_active_[c] = 1;
+        }
+      }
+    }
+  });
+
+  position_at_build_ = particles_.position;
+  wall_vertices_at_build_.resize(walls_.size());
+  for (size_t w = 0; w < walls_.size(); ++w) wall_vertices_at_build_[w] = walls_[w].vertices;
+}
+
+void Simulation::BuildGrid() {
+  ParticleStore& p = particles_;
+  const size_t n = p.size();
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  double smallest = 1e300;
+  for (size_t k = 0; k < n; ++k) {
+    lo = lo.cwiseMin(p.position[k]);
+    hi = hi.cwiseMax(p.position[k]);
+    smallest = std::min(smallest, p.radius[k]);
+  }
+  if (n == 0) lo = hi = Vec3::Zero();
+  double cell = 2.0 * smallest + range_ + skin_;
+  const Vec3 extent = hi - lo;
+  const double cap = std::max<double>(4.0 * n, 4096.0);
+  for (;;) {
+    double cells = 1.0;
+    for (int d = 0; d < 3; ++d) cells *= std::floor(extent[d] / cell) + 1.0;
+    if (cells <= cap) break;
+    cell *= std::max(1.01, std::cbrt(cells / cap));
+  }
+  cell_size_ = cell;
+  grid_origin_ = lo;
+  for (int d = 0; d < 3; ++d) grid_dims_[d] = static_cast<int>(std::floor(extent[d] / cell)) + 1;
+  const size_t cells = size_t(grid_dims_[0]) * grid_dims_[1] * grid_dims_[2];
+
+  std::vector<uint32_t> cell_of(n);
+  for (size_t k = 0; k < n; ++k) {
+    int c[3];
+    for (int d = 0; d < 3; ++d) {
+      c[d] = std::clamp(static_cast<int>((p.position[k][d] - lo[d]) / cell), 0, grid_dims_[d] - 1);
+    }
+    cell_of[k] = static_cast<uint32_t>((size_t(c[2]) * grid_dims_[1] + c[1]) * grid_dims_[0] + c[0]);
+  }
+  // Counting sort by cell: neighbours in space become neighbours in memory.
+  cell_start_.assign(cells + 1, 0);
+  for (uint32_t c : cell_of) ++cell_start_[c + 1];
+  for (size_t c = 0; c < cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  std::vector<uint32_t> order(n);
+  std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (uint32_t k = 0; k < n; ++k) order[fill[cell_of[k]]++] = k;
+  p.Permute(order);
+}
+
+void Simulation::BuildPairs() {
+  const ParticleStore& p = particles_;
+  const size_t n = p.size();
+  const size_t chunks = (n + kChunk - 1) / kChunk;
+  std::vector<std::vector<uint32_t>> chunk_j(chunks), chunk_count(chunks);
+  const double inv_cell = 1.0 / cell_size_;
+  ForEachChunk(n, [&](size_t chunk, size_t begin, size_t end) {
+    std::vector<uint32_t>& js = chunk_j[chunk];
+    std::vector<uint32_t>& counts = chunk_count[chunk];
+    counts.assign(end - begin, 0);
+    for (size_t i = begin; i < end; ++i) {
+      const Vec3& xi = p.position[i];
+      const double ri = p.radius[i];
+      const uint32_t id_i = p.id[i];
+      const double reach = 2.0 * ri + range_ + skin_;
+      int lo[3], hi[3];
+      for (int d = 0; d < 3; ++d) {
+        lo[d] = std::clamp(static_cast<int>(std::floor((xi[d] - reach - grid_origin_[d]) * inv_cell)), 0, grid_dims_[d] - 1);
+        hi[d] = std::clamp(static_cast<int>(std::floor((xi[d] + reach - grid_origin_[d]) * inv_cell)), 0, grid_dims_[d] - 1);
+      }
+      const size_t first = js.size();
+      for (int z = lo[2]; z <= hi[2]; ++z) {
+        for (int y = lo[1]; y <= hi[1]; ++y) {
+          const size_t row = (size_t(z) * grid_dims_[1] + y) * grid_dims_[0];
+          const uint32_t j_begin = cell_start_[row + lo[0]];
+          const uint32_t j_end = cell_start_[row + hi[0] + 1];
+          for (uint32_t j = j_begin; j < j_end; ++j) {
+            const double rj = p.radius[j];
+            if (rj > ri || (rj == ri && p.id[j] <= id_i)) continue;
+            const double cut = ri + rj + range_ + skin_;
+            if ((xi - p.position[j]).squaredNorm() < cut * cut) js.push_back(j);
+          }
+        }
+      }
+      std::sort(js.begin() + first, js.end());
+      counts[i - begin] = static_cast<uint32_t>(js.size() - first);
+    }
+  });
+  pair_start_.assign(n + 1, 0);
+  for (size_t c = 0; c < chunks; ++c) {
+    for (size_t k = 0; k < chunk_count[c].size(); ++k) {
+      const size_t i = c * kChunk + k;
+      pair_start_[i + 1] = pair_start_[i] + chunk_count[c][k];
+    }
+  }
+  pair_j_.resize(pair_start_[n]);
+  ForEachChunk(n, [&](size_t chunk, size_t begin, size_t) {
+    std::copy(chunk_j[chunk].begin(), chunk_j[chunk].end(), pair_j_.begin() + pair_start_[begin]);
+  });
+  // Transposed list: the pairs in which each particle is the partner j.
+  incoming_start_.assign(n + 1, 0);
+  for (uint32_t j : pair_j_) ++incoming_start_[j + 1];
+  for (size_t k = 0; k < n; ++k) incoming_start_[k + 1] += incoming_start_[k];
+  incoming_pair_.resize(pair_j_.size());
+  std::vector<uint32_t> fill(incoming_start_.begin(), incoming_start_.end() - 1);
+  for (uint32_t q = 0; q < pair_j_.size(); ++q) incoming_pair_[fill[pair_j_[q]]++] = q;
+}
+
+void Simulation::BuildWallCandidates() {
+  const ParticleStore& p = particles_;
+  const size_t n = p.size();
+  double largest = 0.0;
+  for (size_t k = 0; k < n; ++k) largest = std::max(largest, p.radius[k]);
+  const double margin = range_ + skin_;
+  const size_t element_count = elements_.size();
+  const size_t element_chunks = (element_count + 63) / 64;
+  std::vector<std::vector<uint64_t>> found(element_chunks);
+  const double inv_cell = 1.0 / cell_size_;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, element_chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t chunk = r.begin(); chunk != r.end(); ++chunk) {
+      std::vector<uint64_t>& out = found[chunk];
+      for (size_t e = chunk * 64; e < std::min(element_count, (chunk + 1) * 64); ++e) {
+        const WallElement& el = elements_[e];
+        const Wall& w = walls_[el.wall];
+        if (el.triangle == kNoTriangle) {
+          for (uint32_t k = 0; k < n; ++k) {
+            if ((p.position[k] - w.plane_point).dot(w.plane_normal) < p.radius[k] + margin) {
+              out.push_back(Key(k, static_cast<uint32_t>(e)));
+            }
+          }
+          continue;
+        }
+        const auto& t = w.triangles[el.triangle];
+        const Vec3& a = w.vertices[t[0]];
+        const Vec3& b = w.vertices[t[1]];
+        const Vec3& c = w.vertices[t[2]];
+        const Vec3 box_lo = a.cwiseMin(b).cwiseMin(c) - Vec3::Constant(largest + margin);
+        const Vec3 box_hi = a.cwiseMax(b).cwiseMax(c) + Vec3::Constant(largest + margin);
+        int lo[3], hi[3];
+        bool outside = false;
+        for (int d = 0; d < 3; ++d) {
+          const double l = std::floor((box_lo[d] - grid_origin_[d]) * inv_cell);
+          const double u = std::floor((box_hi[d] - grid_origin_[d]) * inv_cell);
+          if (u < 0 || l > grid_dims_[d] - 1) outside = true;
+          lo[d] = static_cast<int>(std::clamp(l, 0.0, double(grid_dims_[d] - 1)));
+          hi[d] = static_cast<int>(std::clamp(u, 0.0, double(grid_dims_[d] - 1)));
+        }
+        if (outside) continue;
+        for (int z = lo[2]; z <= hi[2]; ++z) {
+          for (int y = lo[1]; y <= hi[1]; ++y) {
+            const size_t row = (size_t(z) * grid_dims_[1] + y) * grid_dims_[0];
+            for (uint32_t k = cell_start_[row + lo[0]]; k < cell_start_[row + hi[0] + 1]; ++k) {
+              const double reach = p.radius[k] + margin;
+              const Vec3 q = ClosestPointOnTriangle(p.position[k], a, b, c).point;
+              if ((p.position[k] - q).squaredNorm() < reach * reach) {
+                out.push_back(Key(k, static_cast<uint32_t>(e)));
+              }
+            }
+          }
+        }
+      }
+    }
+  });
+  std::vector<uint64_t> all;
+  for (const auto& f : found) all.insert(all.end(), f.begin(), f.end());
+  std::sort(all.begin(), all.end());
+  wall_start_.assign(n + 1, 0);
+  wall_element_.resize(all.size());
+  for (size_t k = 0; k < all.size(); ++k) {
+    ++wall_start_[(all[k] >> 32) + 1];
+    wall_element_[k] = static_cast<uint32_t>(all[k] & 0xffffffffu);
+  }
+  for (size_t k = 0; k < n; ++k) wall_start_[k + 1] += wall_start_[k];
+  wall_history_.assign(all.size() * history_size_, 0.0);
+  wall_active_.assign(all.size(), 0);
+}
+
+void Simulation::FlushPairBlock(ContactBlock& b, const uint32_t* owner, const uint32_t* pair,
+                                double& energy, int64_t& touching) {
+  model_->ComputeBlock(b, false);
+  ParticleStore& p = particles_;
+  for (int k = 0; k < b.count; ++k) {
+    const Vec3& n = b.normal[k];
+    const Vec3& ft = b.tangential_force[k];
+    const Vec3 force = (b.normal_force[k] + b.adhesion_force[k]) * n + ft;
+    const Vec3 n_cross_ft = n.cross(ft);
+    const uint32_t i = owner[k];
+    p.force[i] += force;
+    p.torque[i] += b.rolling_torque[k] - b.lever_i[k] * n_cross_ft;
+    reaction_force_[pair[k]] = -force;
+    reaction_torque_[pair[k]] = -b.rolling_torque[k] - b.lever_j[k] * n_cross_ft;
+    touching += b.overlap[k] > 0.0;
+    if (b.compute_energy) energy += b.elastic_energy[k];
+  }
+  b.count = 0;
+}
+
+void Simulation::FlushWallBlock(ContactBlock& b, const uint32_t* owner, double& energy,
+                                int64_t& touching) {
+  model_->ComputeBlock(b, true);
+  ParticleStore& p = particles_;
+  for (int k = 0; k < b.count; ++k) {
+    const Vec3& n = b.normal[k];
+    const Vec3& ft = b.tangential_force[k];
+    const uint32_t i = owner[k];
+    p.force[i] += (b.normal_force[k] + b.adhesion_force[k]) * n + ft;
+    p.torque[i] += b.rolling_torque[k] - b.lever_i[k] * n.cross(ft);
+    touching += b.overlap[k] > 0.0;
+    if (b.compute_energy) energy += b.elastic_energy[k];
+  }
+  b.count = 0;
+}
+
+void Simulation::ComputeForces() {
+  ParticleStore& p = particles_;
+  const size_t n = p.size();
+  const size_t chunks = (n + kChunk - 1) / kChunk;
+  const int h = history_size_;
+  const int material_count = static_cast<int>(config_.materials.size());
+  std::vector<double> chunk_energy(chunks, 0.0);
+  std::vector<int64_t> chunk_pp(chunks, 0), chunk_pw(chunks, 0);
+
+  ForEachChunk(n, [&](size_t chunk, size_t begin, size_t end) {
+    auto pair_block = std::make_unique<ContactBlock>();
+    auto wall_block = std::make_unique<ContactBlock>();
+    ContactBlock& pb = *pair_block;
+    ContactBlock& wb = *wall_block;
+    pb.dt = wb.dt = dt_;
+    pb.compute_energy = wb.compute_energy = track_energy_;
+    uint32_t pair_owner[kBlockCapacity], pair_index[kBlockCapacity], wall_owner[kBlockCapacity];
+    double energy = 0.0;
+    int64_t touching_pp = 0, touching_pw = 0;
+    for (size_t i = begin; i < end; ++i) {
+      p.force[i] = p.external_force[i];
+      p.torque[i].setZero();
+    }
+    MeshHit hits[16];
+    int accepted[16];
+    for (size_t i = begin; i < end; ++i) {
+      const Vec3& xi = p.position[i];
+      const Vec3& vi = p.velocity[i];
+      const Vec3& wi = p.angular_velocity[i];
+      const double ri = p.radius[i];
+      const int type_row = p.material[i] * material_count;
+      for (uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
+        const uint32_t j = pair_j_[q];
+        const Vec3 d = xi - p.position[j];
+        const double reach = ri + p.radius[j] + range_;
+        const double dist_sq = d.squaredNorm();
+        if (dist_sq >= reach * reach) {
+          if (pair_active_[q]) {
+            std::fill_n(pair_history_.begin() + size_t{q} * h, h, 0.0);
+            pair_active_[q] = 0;
+          }
+          continue;
+        }
+        pair_active_[q] = 1;
+        const int k = pb.count++;
+        const double dist = std::sqrt(dist_sq);
+        const Vec3 nrm = d / dist;
+        const double rj = p.radius[j];
+        const double s = ri + rj - dist;
+        const double lever_i = ri - 0.5 * s, lever_j = rj - 0.5 * s;
+        const Vec3 v_rel = vi - p.velocity[j];
+        const double v_n = v_rel.dot(nrm);
+        const Vec3& wj = p.angular_velocity[j];
+        const Vec3 w_rel = wi - wj;
+        pb.pair_type[k] = static_cast<uint16_t>(type_row + p.material[j]);
+        pb.is_wall[k] = false;
+        pb.overlap[k] = s;
+        pb.normal[k] = nrm;
+        pb.normal_velocity[k] = v_n;
+        pb.tangential_velocity[k] = v_rel - v_n * nrm - (lever_i * wi + lever_j * wj).cross(nrm);
+        pb.rolling_velocity[k] = w_rel - w_rel.dot(nrm) * nrm;
+        pb.radius_i[k] = ri;
+        pb.radius_j[k] = rj;
+        pb.mass_i[k] = p.mass[i];
+        pb.mass_j[k] = p.mass[j];
+        pb.reduced_radius[k] = ri * rj / (ri + rj);
+        pb.reduced_mass[k] = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+        pb.reduced_inertia[k] = p.inertia[i] * p.inertia[j] / (p.inertia[i] + p.inertia[j]);
+        pb.lever_i[k] = lever_i;
+        pb.lever_j[k] = lever_j;
+        pb.history[k] = pair_history_.data() + size_t{q} * h;
+        pair_owner[k] = static_cast<uint32_t>(i);
+        pair_index[k] = q;
+        if (pb.count == kBlockCapacity) FlushPairBlock(pb, pair_owner, pair_index, energy, touching_pp);
+      }
+
+      // Wall contacts, one wall at a time so that a mesh's features can be reconciled.
+      uint32_t c = wall_start_[i];
+      const uint32_t c_end = wall_start_[i + 1];
+      while (c < c_end) {
+        const uint32_t wall_index = elements_[wall_element_[c]].wall;
+        const Wall& w = walls_[wall_index];
+        int hit_count = 0;
+        uint32_t group_end = c;
+        while (group_end < c_end && elements_[wall_element_[group_end]].wall == wall_index) ++group_end;
+        for (uint32_t cand = c; cand < group_end; ++cand) {
+          const WallElement& el = elements_[wall_element_[cand]];
+          MeshHit hit;
+          if (el.triangle == kNoTriangle) {
+            hit.distance = (xi - w.plane_point).dot(w.plane_normal);
+            hit.normal = w.plane_normal;
+            hit.point = xi - hit.distance * w.plane_normal;
+            hit.feature = Feature::kFace;
+          } else {
+            const auto& t = w.triangles[el.triangle];
+            const ClosestPoint cp = ClosestPointOnTriangle(xi, w.vertices[t[0]], w.vertices[t[1]], w.vertices[t[2]]);
+            hit.point = cp.point;
+            hit.feature = cp.feature;
+            const Vec3 d = xi - cp.point;
+            hit.distance = d.norm();
+            hit.normal = hit.distance > 0.0 ? Vec3(d / hit.distance) : Vec3::UnitZ();
+          }
+          hit.candidate = cand;
+          if (hit.distance - ri < range_ && hit_count < 16) {
+            hits[hit_count++] = hit;
+          } else if (wall_active_[cand]) {
+            std::fill_n(wall_history_.begin() + size_t{cand} * h, h, 0.0);
+            wall_active_[cand] = 0;
+          }
+        }
+        // Faces before edges before vertices, nearest first; a feature that does not stand
+        // out of the tangent plane of an accepted contact is the same contact seen through
+        // a neighbouring triangle, and is dropped.
+        std::sort(hits, hits + hit_count, [](const MeshHit& a, const MeshHit& b) {
+          if (a.feature != b.feature) return a.feature < b.feature;
+          if (a.distance != b.distance) return a.distance < b.distance;
+          return a.candidate < b.candidate;
+        });
+        int accepted_count = 0;
+        const double tolerance = 1e-6 * ri;
+        for (int k = 0; k < hit_count; ++k) {
+          bool shadowed = false;
+          for (int a = 0; a < accepted_count && !shadowed; ++a) {
+            const MeshHit& kept = hits[accepted[a]];
+            shadowed = (hits[k].point - kept.point).dot(kept.normal) <= tolerance;
+          }
+          if (shadowed) {
+            const uint32_t cand = hits[k].candidate;
+            if (wall_active_[cand]) {
+              std::fill_n(wall_history_.begin() + size_t{cand} * h, h, 0.0);
+              wall_active_[cand] = 0;
+            }
+            continue;
+          }
+          accepted[accepted_count++] = k;
+          const MeshHit& hit = hits[k];
+          wall_active_[hit.candidate] = 1;
+          const int b = wb.count++;
+          const double s = ri - hit.distance;
+          const double lever = ri - 0.5 * s;
+          const Vec3 v_rel = vi - w.PointVelocity(hit.point);
+          const double v_n = v_rel.dot(hit.normal);
+          const Vec3 w_rel = wi - w.angular_velocity;
+          wb.pair_type[b] = static_cast<uint16_t>(type_row + w.material);
+          wb.is_wall[b] = true;
+          wb.overlap[b] = s;
+          wb.normal[b] = hit.normal;
+          wb.normal_velocity[b] = v_n;
+          wb.tangential_velocity[b] = v_rel - v_n * hit.normal - lever * wi.cross(hit.normal);
+          wb.rolling_velocity[b] = w_rel - w_rel.dot(hit.normal) * hit.normal;
+          wb.radius_i[b] = wb.radius_j[b] = ri;
+          wb.mass_i[b] = p.mass[i];
+          wb.mass_j[b] = 0.0;
+          wb.reduced_radius[b] = ri;
+          wb.reduced_mass[b] = p.mass[i];
+          wb.reduced_inertia[b] = p.inertia[i];
+          wb.lever_i[b] = lever;
+          wb.lever_j[b] = 0.0;
+          wb.history[b] = wall_history_.data() + size_t{hit.candidate} * h;
+          wall_owner[b] = static_cast<uint32_t>(i);
+          if (wb.count == kBlockCapacity) FlushWallBlock(wb, wall_owner, energy, touching_pw);
+        }
+        c = group_end;
+      }
+    }
+    if (pb.count > 0) FlushPairBlock(pb, pair_owner, pair_index, energy, touching_pp);
+    if (wb.count > 0) FlushWallBlock(wb, wall_owner, energy, touching_pw);
+    chunk_energy[chunk] = energy;
+    chunk_pp[chunk] = touching_pp;
+    chunk_pw[chunk] = touching_pw;
+  });
+
+  // Reactions on the partners, then body forces, in a fixed order per particle.
+  const auto& body = model_->body_effects();
+  ForEachChunk(n, [&](size_t, size_t begin, size_t end) {
+    for (size_t j = begin; j < end; ++j) {
+      for (uint32_t q = incoming_start_[j]; q < incoming_start_[j + 1]; ++q) {
+        const uint32_t pair = incoming_pair_[q];
+        if (!pair_active_[pair]) continue;
+        p.force[j] += reaction_force_[pair];
+        p.torque[j] += reaction_torque_[pair];
+      }
+    }
+    for (const auto& effect : body) effect->AddForces(p, begin, end, p.force.data());
+  });
+
+  contacts_ = {};
+  elastic_energy_ = 0.0;
+  for (size_t c = 0; c < chunks; ++c) {
+    contacts_.particle_particle += chunk_pp[c];
+    contacts_.particle_wall += chunk_pw[c];
+    elastic_energy_ += chunk_energy[c];
+  }
+}
+
+EnergyReport Simulation::Energies() const {
+  EnergyReport e;
+  const ParticleStore& p = particles_;
+  for (size_t k = 0; k < p.size(); ++k) {
+    e.translational += 0.5 * p.mass[k] * p.velocity[k].squaredNorm();
+    if (p.inv_inertia[k] > 0.0) e.rotational += 0.5 * p.inertia[k] * p.angular_velocity[k].squaredNorm();
+    for (const auto& effect : model_->body_effects()) e.potential += effect->PotentialEnergy(p, k);
+  }
+  e.elastic = elastic_energy_;
+  return e;
+}
+
+size_t Simulation::MemoryBytes() const {
+  const ParticleStore& p = particles_;
+  size_t bytes = p.size() * (7 * sizeof(Vec3) + 5 * sizeof(double) + 2 + 1 + 4);
+  bytes += pair_j_.capacity() * 4 + pair_start_.capacity() * 4 + pair_history_.capacity() * 8 +
+           pair_active_.capacity() + reaction_force_.capacity() * 24 + reaction_torque_.capacity() * 24 +
+           incoming_pair_.capacity() * 4 + incoming_start_.capacity() * 4 + cell_start_.capacity() * 4 +
+           wall_element_.capacity() * 4 + wall_history_.capacity() * 8 + wall_active_.capacity() +
+           position_at_build_.capacity() * 24;
+  return bytes;
+}
+
+}  // namespace dem

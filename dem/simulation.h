@@ -1,0 +1,163 @@
+#pragma once
+// The DEM engine: velocity-Verlet time stepping of spheres against each other and
+// rigid walls, with a Verlet neighbour list (linked cells, skin) whose per-contact
+// history survives rebuilds. Every floating-point sum has a fixed order, so the
+// same input gives bit-identical states for any number of threads.
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <tbb/task_arena.h>
+
+#include "absl/status/statusor.h"
+#include "dem/contact_model.h"
+#include "dem/material.h"
+#include "dem/model_spec.h"
+#include "dem/particles.h"
+#include "dem/walls.h"
+
+namespace dem {
+
+struct SimulationConfig {
+  std::vector<Material> materials;
+  ModelSpec model;
+  std::vector<ParamOverride> overrides;
+  std::vector<Wall> walls;
+  double time_step = 0.0;           // s; 0 = computed from the contact law
+  int steps_per_resolved_time = 10; // N in dt = t_resolved / N; at least 10 (PHYSICS.md)
+  bool force_time_step = false;     // accept a time_step above the stable one
+  double skin = 0.0;                // m; 0 = half the smallest diameter
+  int threads = 0;                  // 0 = all cores
+  // Particles leaving this box are removed (and reported) at the next list rebuild.
+  std::optional<std::pair<Vec3, Vec3>> domain;
+};
+
+struct TimeStepReport {
+  double time_step = 0.0;          // s, used
+  double stable_time_step = 0.0;   // s, t_resolved / 10
+  double resolved_time = 0.0;      // s, shortest stage of the critical impact
+  double contact_duration = 0.0;   // s, full duration of the critical impact
+  double critical_radius = 0.0;    // m, smaller particle of the critical pair
+  bool critical_is_wall = false;
+  bool forced = false;
+};
+
+struct EnergyReport {
+  double translational = 0.0;  // J
+  double rotational = 0.0;     // J
+  double potential = 0.0;      // J, body fields (gravity)
+  double elastic = 0.0;        // J, recoverable normal spring energy at the last force evaluation
+  double Total() const { return translational + rotational + potential + elastic; }
+};
+
+struct ContactCounts {
+  int64_t particle_particle = 0;  // touching pairs (overlap > 0)
+  int64_t particle_wall = 0;
+};
+
+struct RemovedParticle {
+  uint32_t id;
+  Vec3 position, velocity;
+  double mass;
+  uint8_t size_group;
+  double time;
+};
+
+class Simulation {
+ public:
+  static absl::StatusOr<std::unique_ptr<Simulation>> Create(SimulationConfig config,
+                                                            std::vector<ParticleInit> particles);
+  ~Simulation();
+
+  // Advances `steps` steps; fails (with step and particle) on a non-finite state.
+  absl::Status Run(int64_t steps);
+  // Inserts particles now; they enter the neighbour list at the next step.
+  absl::Status AddParticles(const std::vector<ParticleInit>& particles);
+
+  double time() const { return time_; }
+  int64_t step_count() const { return step_; }
+  const TimeStepReport& time_step() const { return time_step_; }
+  int64_t neighbour_builds() const { return builds_; }
+  const ParticleStore& particles() const { return particles_; }
+  ParticleStore& mutable_particles() { return particles_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const std::vector<Material>& materials() const { return config_.materials; }
+  const std::vector<RemovedParticle>& removed() const { return removed_; }
+  const ContactModel& model() const { return *model_; }
+  double skin() const { return skin_; }
+  int threads() const { return threads_; }
+
+  // Energies of the current state; the elastic part needs TrackElasticEnergy(true)
+  // before the last step.
+  EnergyReport Energies() const;
+  void TrackElasticEnergy(bool on) { track_energy_ = on; }
+  ContactCounts contacts() const { return contacts_; }
+  size_t neighbour_pairs() const { return pair_j_.size(); }
+  // Bytes held by the engine's arrays (particles, lists, histories).
+  size_t MemoryBytes() const;
+
+ private:
+  Simulation() = default;
+  void StepOnce();
+  void Drift();
+  void ComputeForces();
+  void Kick();
+  bool NeedsRebuild() const;
+  void Rebuild();
+  void BuildGrid();
+  void BuildPairs();
+  void BuildWallCandidates();
+  void RemoveOutsideDomain();
+  struct Carry;
+  void FlushPairBlock(ContactBlock& block, const uint32_t* owner, const uint32_t* pair,
+                      double& energy, int64_t& touching);
+  void FlushWallBlock(ContactBlock& block, const uint32_t* owner, double& energy,
+                      int64_t& touching);
+
+  SimulationConfig config_;
+  std::unique_ptr<ContactModel> model_;
+  std::unique_ptr<tbb::task_arena> arena_;
+  int threads_ = 1;
+  ParticleStore particles_;
+  std::vector<Wall> walls_;
+  std::vector<double> wall_material_youngs_;
+  std::vector<RemovedParticle> removed_;
+  uint32_t next_id_ = 0;
+  TimeStepReport time_step_;
+  double dt_ = 0.0, time_ = 0.0, skin_ = 0.0, range_ = 0.0;
+  int64_t step_ = 0, builds_ = 0;
+  bool rebuild_requested_ = true;
+  bool track_energy_ = false;
+  double elastic_energy_ = 0.0;
+  ContactCounts contacts_;
+  int history_size_ = 0;
+
+  // Linked cells over the particles' bounding box (particles are stored in cell order).
+  Vec3 grid_origin_ = Vec3::Zero();
+  double cell_size_ = 1.0;
+  int grid_dims_[3] = {1, 1, 1};
+  std::vector<uint32_t> cell_start_;
+
+  // Half neighbour list in CSR form by owner i; the partner j is never larger than i.
+  std::vector<uint32_t> pair_start_, pair_j_;
+  std::vector<double> pair_history_;
+  std::vector<uint8_t> pair_active_;
+  std::vector<Vec3> reaction_force_, reaction_torque_;
+  std::vector<uint32_t> incoming_start_, incoming_pair_;
+
+  // Wall elements (a plane, or one triangle of a mesh) and per-particle candidates.
+  struct WallElement {
+    uint32_t wall;
+    uint32_t triangle;  // UINT32_MAX for a plane
+  };
+  std::vector<WallElement> elements_;
+  std::vector<uint32_t> wall_start_, wall_element_;
+  std::vector<double> wall_history_;
+  std::vector<uint8_t> wall_active_;
+
+  std::vector<Vec3> position_at_build_;
+  std::vector<std::vector<Vec3>> wall_vertices_at_build_;
+  std::vector<double> chunk_max_displacement_sq_;
+};
+
+}  // namespace dem

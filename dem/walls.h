@@ -1,0 +1,88 @@
+#pragma once
+// Rigid walls: infinite planes and triangle meshes, each with a prescribed motion
+// and an optional surface (conveyor) velocity.
+#include <array>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "dem/vec.h"
+
+namespace dem {
+
+struct Motion {
+  enum class Kind { kNone, kTranslation, kRotation };
+  Kind kind = Kind::kNone;
+  double start_time = 0.0;  // s
+  // Translation: accelerate at `acceleration` to `speed`, cruise, decelerate at
+  // `deceleration` to rest after `distance`. Zero acceleration means an instant start;
+  // an infinite distance never stops.
+  Vec3 direction = Vec3::UnitX();
+  double speed = 0.0;         // m/s
+  double acceleration = 0.0;  // m/s^2 (0: instant)
+  double deceleration = 0.0;  // m/s^2 (0: instant stop)
+  double distance = std::numeric_limits<double>::infinity();  // m
+  // Rotation about an axis at constant angular speed, up to `angle`.
+  Vec3 axis_point = Vec3::Zero();
+  Vec3 axis_direction = Vec3::UnitZ();
+  double angular_speed = 0.0;  // rad/s
+  double angle = std::numeric_limits<double>::infinity();  // rad
+
+  // Travelled distance (translation) or angle (rotation) and its rate at time t.
+  double Progress(double t) const;
+  double Rate(double t) const;
+};
+
+struct Wall {
+  enum class Kind { kPlane, kMesh };
+  std::string name;
+  Kind kind = Kind::kMesh;
+  int material = 0;
+  Motion motion;
+  Vec3 surface_velocity = Vec3::Zero();  // conveyor: tangential velocity of the surface, m/s
+
+  // Plane (static, one-sided): the sphere lives on the side the normal points to.
+  Vec3 plane_point = Vec3::Zero();
+  Vec3 plane_normal = Vec3::UnitZ();
+
+  // Mesh (two-sided triangles).
+  std::vector<Vec3> reference_vertices;
+  std::vector<Vec3> vertices;
+  std::vector<std::array<uint32_t, 3>> triangles;
+
+  // Rigid-body velocity at the current time.
+  Vec3 linear_velocity = Vec3::Zero();
+  Vec3 angular_velocity = Vec3::Zero();
+  Vec3 rotation_centre = Vec3::Zero();
+
+  // Moves the vertices to their place at time t and sets the rigid-body velocity.
+  void MoveTo(double t);
+  Vec3 PointVelocity(const Vec3& p) const {
+    return linear_velocity + angular_velocity.cross(p - rotation_centre) + surface_velocity;
+  }
+};
+
+// Meshes built in code.
+Wall MakePlane(std::string name, const Vec3& point, const Vec3& normal, int material);
+// Rectangle with corner `origin`, sides `u` and `v`, split into 2 n_u n_v triangles.
+Wall MakeRectangle(std::string name, const Vec3& origin, const Vec3& u, const Vec3& v, int material,
+                   int n_u = 1, int n_v = 1);
+// Axis-aligned box of triangles; `open_top` leaves out the z = max face.
+Wall MakeBox(std::string name, const Vec3& min, const Vec3& max, int material, bool open_top);
+// Open cylinder (tube) about the z axis through `base_centre`, with `segments` facets.
+Wall MakeCylinder(std::string name, const Vec3& base_centre, double radius, double height,
+                  int segments, int material);
+// ASCII or binary STL, scaled by `scale` (e.g. 0.001 for millimetres); vertices welded.
+absl::StatusOr<Wall> LoadStl(const std::string& path, std::string name, int material,
+                             double scale);
+
+enum class Feature : uint8_t { kFace, kEdge, kVertex };
+struct ClosestPoint {
+  Vec3 point;
+  Feature feature;
+};
+// Closest point of triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
+ClosestPoint ClosestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+}  // namespace dem

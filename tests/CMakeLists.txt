@@ -1,0 +1,15 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests: every tests/**/*_test.cpp file joins one binary, labelled `unit`.
+file(GLOB_RECURSE CROSSCUT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(crosscut_tests ${CROSSCUT_TEST_SOURCES})
+target_link_libraries(crosscut_tests PRIVATE crosscut_dem GTest::gtest GTest::gtest_main)
+target_compile_definitions(crosscut_tests PRIVATE CROSSCUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(crosscut_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Physics validation: the same cases `crosscut validate` prints, one ctest per kind.
+foreach(kind restitution incline rolling adhesion energy drag conservation determinism)
+  add_test(NAME validate_${kind} COMMAND crosscut validate --filter ${kind}_)
+  set_tests_properties(validate_${kind} PROPERTIES LABELS validation TIMEOUT 900)
+endforeach()
