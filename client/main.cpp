@@ -11,6 +11,7 @@
 #include "client/table.h"
 #include "dem/effects/effect.h"
 #include "dem/model_spec.h"
+#include "dem/scene/scene.h"
 #include "dem/validation/validation.h"
 #include "fmt/format.h"
 #include "spdlog/spdlog.h"
@@ -71,6 +72,67 @@ int Validate(const std::string& filter, Format format) {
   return failures == 0 ? 0 : 1;
 }
 
+// A one-line progress bar on stderr for long runs (only on a terminal).
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string label) : label_(std::move(label)), tty_(isatty(STDERR_FILENO)) {}
+  void Update(double fraction) {
+    if (!tty_) return;
+    const int filled = static_cast<int>(fraction * 40);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+    std::cerr << fmt::format("\r{} [{}{}] {:5.1f} %  elapsed {:.0f} s  ETA {:.0f} s", label_,
+                             std::string(filled, '#'), std::string(40 - filled, '.'), 100 * fraction,
+                             elapsed, eta)
+              << std::flush;
+  }
+  ~ProgressBar() {
+    if (tty_) std::cerr << "\n";
+  }
+
+ private:
+  std::string label_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+int Sim(const std::string& path, Format format) {
+  absl::StatusOr<dem::Scene> scene = dem::LoadSceneFile(path);
+  if (!scene.ok()) {
+    std::cerr << scene.status().message() << "\n";
+    return 2;
+  }
+  absl::StatusOr<dem::SceneSummary> summary;
+  {
+    ProgressBar bar("sim " + scene->name);
+    summary = dem::RunScene(*scene, [&](double f) { bar.Update(f); });
+  }
+  if (!summary.ok()) {
+    std::cerr << summary.status().message() << "\n";
+    return 1;
+  }
+  const dem::SceneSummary& s = *summary;
+  Table table;
+  table.columns = {"quantity", "value", "unit"};
+  table.rows = {
+      {std::string("particles"), s.particles, std::string("-")},
+      {std::string("steps"), s.steps, std::string("-")},
+      {std::string("time_step"), s.time_step, std::string("s")},
+      {std::string("simulated_time"), s.simulated_time, std::string("s")},
+      {std::string("wall_time"), s.wall_seconds, std::string("s")},
+      {std::string("neighbour_builds"), s.neighbour_builds, std::string("-")},
+      {std::string("kinetic_energy"), s.final_energy.translational, std::string("J")},
+      {std::string("rotational_energy"), s.final_energy.rotational, std::string("J")},
+      {std::string("contacts_particle_particle"), s.final_contacts.particle_particle, std::string("-")},
+      {std::string("contacts_particle_wall"), s.final_contacts.particle_wall, std::string("-")},
+  };
+  table.Print(std::cout, format);
+  if (format == Format::kTable) {
+    for (const std::string& f : s.files_written) std::cout << "wrote " << f << "\n";
+  }
+  return 0;
+}
+
 int Effects(Format format) {
   Table table;
   table.columns = {"effect", "slot", "parameter", "unit", "default", "min", "max", "description"};
@@ -115,6 +177,12 @@ int main(int argc, char** argv) {
   CLI::App* model = app.add_subcommand("model", "check a model spec and print it in canonical form");
   model->add_option("spec", model_text, "e.g. \"normal=hysteretic_linear(restitution=0.3) body=gravity\"")->required();
 
+  std::string scene_path;
+  Format sim_format = Format::kTable;
+  CLI::App* sim = app.add_subcommand("sim", "run a scene file (docs/scene-format.md)");
+  sim->add_option("scene", scene_path, "scene YAML file")->required()->check(CLI::ExistingFile);
+  AddFormatOption(sim, &sim_format);
+
   crosscut::BenchOptions bench_options;
   CLI::App* bench = app.add_subcommand("bench", "time the benchmark problem against LIGGGHTS (interleaved runs)");
   CLI::App* bench_child = app.add_subcommand("bench-child", "one timed run (used by bench)");
@@ -147,6 +215,7 @@ int main(int argc, char** argv) {
     std::cout << spec->ToString() << "\n";
     return 0;
   }
+  if (sim->parsed()) return Sim(scene_path, sim_format);
   if (bench->parsed()) return crosscut::RunBench(bench_options, SelfPath(argv[0]));
   if (bench_child->parsed()) return crosscut::RunBenchChild(bench_options);
   return 0;

@@ -18,17 +18,19 @@ namespace {
 constexpr size_t kChunk = 256;
 constexpr uint32_t kNoTriangle = UINT32_MAX;
 
+// One contiguous run of chunks per core (static partition: the same particles stay
+// with the same core and its cache from step to step).
 template <typename Body>
 void ForEachChunk(size_t n, Body body) {
   const size_t chunks = (n + kChunk - 1) / kChunk;
   tbb::parallel_for(
-      tbb::blocked_range<size_t>(0, chunks, 1),
+      tbb::blocked_range<size_t>(0, chunks),
       [&](const tbb::blocked_range<size_t>& r) {
         for (size_t c = r.begin(); c != r.end(); ++c) {
           body(c, c * kChunk, std::min(n, (c + 1) * kChunk));
         }
       },
-      tbb::simple_partitioner());
+      tbb::static_partitioner());
 }
 
 inline uint64_t Key(uint32_t a, uint32_t b) { return (uint64_t{a} << 32) | b; }
@@ -244,8 +246,9 @@ void Simulation::StepOnce() {
   ++step_;
   for (Wall& w : walls_) w.MoveTo(time_);
   if (rebuild_requested_ || NeedsRebuild()) Rebuild();
+  kick_after_forces_ = true;
   ComputeForces();
-  Kick();
+  kick_after_forces_ = false;
 }
 
 void Simulation::Drift() {
@@ -262,17 +265,6 @@ void Simulation::Drift() {
       max_sq = std::max(max_sq, (p.position[k] - position_at_build_[k]).squaredNorm());
     }
     chunk_max_displacement_sq_[chunk] = max_sq;
-  });
-}
-
-void Simulation::Kick() {
-  const double half_dt = 0.5 * dt_;
-  ParticleStore& p = particles_;
-  ForEachChunk(p.size(), [&](size_t, size_t begin, size_t end) {
-    for (size_t k = begin; k < end; ++k) {
-      p.velocity[k] += (half_dt * p.inv_mass[k]) * p.force[k];
-      p.angular_velocity[k] += (half_dt * p.inv_inertia[k]) * p.torque[k];
-    }
   });
 }
 
@@ -582,10 +574,9 @@ void Simulation::ComputeForces() {
   std::vector<int64_t> chunk_pp(chunks, 0), chunk_pw(chunks, 0);
 
   ForEachChunk(n, [&](size_t chunk, size_t begin, size_t end) {
-    auto pair_block = std::make_unique<ContactBlock>();
-    auto wall_block = std::make_unique<ContactBlock>();
-    ContactBlock& pb = *pair_block;
-    ContactBlock& wb = *wall_block;
+    ContactBlock& pb = pair_blocks_.local();
+    ContactBlock& wb = wall_blocks_.local();
+    pb.count = wb.count = 0;
     pb.dt = wb.dt = dt_;
     pb.compute_energy = wb.compute_energy = track_energy_;
     uint32_t pair_owner[kBlockCapacity], pair_index[kBlockCapacity], wall_owner[kBlockCapacity];
@@ -744,8 +735,11 @@ void Simulation::ComputeForces() {
     chunk_pw[chunk] = touching_pw;
   });
 
-  // Reactions on the partners, then body forces, in a fixed order per particle.
+  // Reactions on the partners, then body forces, in a fixed order per particle; then the
+  // closing half kick of velocity Verlet, while the particle is in cache.
   const auto& body = model_->body_effects();
+  const double half_dt = 0.5 * dt_;
+  const bool kick = kick_after_forces_;
   ForEachChunk(n, [&](size_t, size_t begin, size_t end) {
     for (size_t j = begin; j < end; ++j) {
       for (uint32_t q = incoming_start_[j]; q < incoming_start_[j + 1]; ++q) {
@@ -756,6 +750,11 @@ void Simulation::ComputeForces() {
       }
     }
     for (const auto& effect : body) effect->AddForces(p, begin, end, p.force.data());
+    if (!kick) return;
+    for (size_t k = begin; k < end; ++k) {
+      p.velocity[k] += (half_dt * p.inv_mass[k]) * p.force[k];
+      p.angular_velocity[k] += (half_dt * p.inv_inertia[k]) * p.torque[k];
+    }
   });
 
   contacts_ = {};

@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/task_arena.h>
 
 #include "absl/status/statusor.h"
@@ -101,7 +102,6 @@ class Simulation {
   void StepOnce();
   void Drift();
   void ComputeForces();
-  void Kick();
   bool NeedsRebuild() const;
   void Rebuild();
   void BuildGrid();
@@ -158,6 +158,8 @@ class Simulation {
   std::vector<Vec3> position_at_build_;
   std::vector<std::vector<Vec3>> wall_vertices_at_build_;
   std::vector<double> chunk_max_displacement_sq_;
+  tbb::enumerable_thread_specific<ContactBlock> pair_blocks_, wall_blocks_;
+  bool kick_after_forces_ = false;
 };
 
 }  // namespace dem

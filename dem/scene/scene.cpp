@@ -1,0 +1,1346 @@
+#include "dem/scene/scene.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "dem/io/particle_output.h"
+#include "dem/model_spec.h"
+#include "fmt/format.h"
+#include "spdlog/spdlog.h"
+
+namespace dem {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int64_t kMaxParticles = 20'000'000;
+constexpr int64_t kMaxSeriesRows = 1'000'000;
+
+// Compact number text for messages: 1e+07 -> 1e7, 1e-05 -> 1e-5, inf.
+std::string Num(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  const bool scientific = std::abs(v) >= 1e4 || (v != 0.0 && std::abs(v) < 1e-3);
+  std::string s = absl::StrFormat(scientific ? "%.5e" : "%g", v);
+  const size_t e = s.find('e');
+  if (e == std::string::npos) return s;
+  std::string mantissa = s.substr(0, e);
+  if (mantissa.find('.') != std::string::npos) {
+    while (mantissa.back() == '0') mantissa.pop_back();
+    if (mantissa.back() == '.') mantissa.pop_back();
+  }
+  std::string exponent = s.substr(e + 1);
+  const bool negative = !exponent.empty() && exponent[0] == '-';
+  if (!exponent.empty() && (exponent[0] == '-' || exponent[0] == '+')) exponent.erase(0, 1);
+  while (exponent.size() > 1 && exponent[0] == '0') exponent.erase(0, 1);
+  return mantissa + "e" + (negative ? "-" : "") + exponent;
+}
+
+struct Range {
+  double lo = -kInf, hi = kInf;
+  bool lo_open = false, hi_open = false;
+  std::string unit;  // "" for dimensionless
+  bool Contains(double v) const {
+    return (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  }
+  std::string Text() const {
+    std::string t = absl::StrCat(lo_open ? "(" : "[", Num(lo), ", ", Num(hi), hi_open ? ")" : "]");
+    if (!unit.empty()) absl::StrAppend(&t, " ", unit);
+    return t;
+  }
+};
+
+Range Closed(double lo, double hi, std::string unit) { return {lo, hi, false, false, std::move(unit)}; }
+Range OpenLow(double lo, double hi, std::string unit) { return {lo, hi, true, false, std::move(unit)}; }
+
+const Range kCoordinate = Closed(-1e6, 1e6, "m");
+const Range kVelocity = Closed(-100, 100, "m/s");
+const Range kStartTime = Closed(0, 1e6, "s");
+
+std::string Join(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? key : prefix + "." + key;
+}
+std::string Index(const std::string& prefix, size_t k) { return absl::StrFormat("%s[%d]", prefix, k); }
+
+int LineOf(const YAML::Node& node) {
+  try {
+    if (!node.IsDefined()) return 0;
+    const YAML::Mark mark = node.Mark();
+    return mark.is_null() ? 0 : mark.line + 1;
+  } catch (const YAML::Exception&) {
+    return 0;
+  }
+}
+
+std::string Describe(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "nothing";
+  if (n.IsMap()) return "a map";
+  if (n.IsSequence()) return absl::StrFormat("a list of %d items", n.size());
+  return absl::StrFormat("'%s'", n.Scalar());
+}
+
+std::optional<double> ParseDouble(std::string text) {
+  if (text == ".inf" || text == ".Inf" || text == ".INF" || text == "+.inf" || text == "+.Inf" ||
+      text == "+.INF") {
+    return kInf;
+  }
+  if (text == "-.inf" || text == "-.Inf" || text == "-.INF") return -kInf;
+  if (!text.empty() && text[0] == '+') text.erase(0, 1);
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || text.empty()) return std::nullopt;
+  if (std::isnan(value)) return std::nullopt;
+  return value;
+}
+
+std::optional<int64_t> ParseInt(std::string text) {
+  if (!text.empty() && text[0] == '+') text.erase(0, 1);
+  int64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || text.empty()) return std::nullopt;
+  return value;
+}
+
+// A value looked up in a map: the node (undefined when absent), its key path, its parent.
+struct Field {
+  YAML::Node node;
+  YAML::Node parent;
+  std::string path;
+  bool present() const { return node.IsDefined(); }
+};
+
+Field Get(const YAML::Node& map, const std::string& prefix, const std::string& key) {
+  const YAML::Node& const_map = map;
+  return {const_map[key], map, Join(prefix, key)};
+}
+
+struct SizeClass {
+  double diameter = 0.0;
+  double mass_fraction = 0.0;
+};
+
+// Uniform double in [0, 1) from the top 53 bits: the same on every platform.
+double Uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+class SceneParser {
+ public:
+  SceneParser(std::string source, std::string base_dir)
+      : source_(std::move(source)), base_dir_(std::move(base_dir)) {}
+
+  absl::StatusOr<Scene> Parse(const std::string& text);
+
+ private:
+  absl::Status Error(const YAML::Node& at, const std::string& message) const {
+    const int line = LineOf(at);
+    return absl::InvalidArgumentError(
+        line > 0 ? absl::StrFormat("%s: %s (line %d)", source_, message, line)
+                 : absl::StrFormat("%s: %s", source_, message));
+  }
+  absl::Status Missing(const Field& f, const std::string& what) const {
+    return Error(f.parent, absl::StrFormat("%s: required key missing (%s)", f.path, what));
+  }
+
+  absl::Status Keys(const YAML::Node& n, const std::string& path,
+                    const std::vector<std::string>& allowed) const;
+  absl::Status Number(const Field& f, const Range& range, double* out, bool required) const;
+  absl::Status NumberNode(const YAML::Node& n, const std::string& path, const Range& range,
+                          double* out) const;
+  absl::Status Integer(const Field& f, int64_t lo, int64_t hi, int64_t* out, bool required) const;
+  absl::Status Boolean(const Field& f, bool* out) const;
+  absl::Status String(const Field& f, std::string* out, bool required) const;
+  absl::Status Vector(const Field& f, const Range& range, Vec3* out, bool required,
+                      bool nonzero = false) const;
+  absl::Status MaterialName(const Field& f, int* out) const;
+  absl::Status Choice(const Field& f, const std::vector<std::string>& allowed, std::string* out) const;
+
+  absl::Status ParseMaterials(const Field& f);
+  absl::Status ParseModel(const Field& f);
+  absl::Status ParseInteractions(const Field& f);
+  absl::Status ParseTimeStep(const Field& f);
+  absl::Status ParseDomain(const Field& f);
+  absl::Status ParseWalls(const Field& f);
+  absl::Status ParseWall(const YAML::Node& n, const std::string& path, size_t index);
+  absl::Status ParseMotion(const Field& f, Motion* motion);
+  absl::Status ParseParticles(const Field& f);
+  absl::Status ParseGroup(const YAML::Node& n, const std::string& path);
+  absl::Status ParseRandomPack(const Field& f, const ParticleInit& base, int size_group_base);
+  absl::Status ParseOutput(const Field& f);
+
+  std::string source_, base_dir_;
+  Scene scene_;
+  std::vector<std::string> material_names_;
+};
+
+absl::Status SceneParser::Keys(const YAML::Node& n, const std::string& path,
+                               const std::vector<std::string>& allowed) const {
+  const std::string where = path.empty() ? "scene" : path;
+  if (!n.IsMap()) {
+    return Error(n, absl::StrFormat("%s: expected a map with keys %s, got %s", where,
+                                    JoinNames(allowed), Describe(n)));
+  }
+  std::set<std::string> seen;
+  for (auto it = n.begin(); it != n.end(); ++it) {
+    const YAML::Node key = it->first;
+    if (!key.IsScalar()) return Error(key, absl::StrFormat("%s: keys must be plain names", where));
+    const std::string name = key.Scalar();
+    if (!seen.insert(name).second) {
+      return Error(key, absl::StrFormat("%s: key given twice", Join(path, name)));
+    }
+    if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+      const std::string closest = ClosestName(name, allowed);
+      return Error(key, absl::StrFormat("%s: unknown key%s; allowed: %s", Join(path, name),
+                                        closest.empty() ? "" : "; did you mean '" + closest + "'?",
+                                        JoinNames(allowed)));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::NumberNode(const YAML::Node& n, const std::string& path,
+                                     const Range& range, double* out) const {
+  if (!n.IsScalar()) {
+    return Error(n, absl::StrFormat("%s: expected a number in %s, got %s", path, range.Text(),
+                                    Describe(n)));
+  }
+  const std::optional<double> v = ParseDouble(n.Scalar());
+  if (!v) {
+    return Error(n, absl::StrFormat("%s='%s' is not a number; expected a number in %s", path,
+                                    n.Scalar(), range.Text()));
+  }
+  if (!range.Contains(*v)) {
+    return Error(n, absl::StrFormat("%s=%s must be in %s", path, n.Scalar(), range.Text()));
+  }
+  *out = *v;
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::Number(const Field& f, const Range& range, double* out,
+                                 bool required) const {
+  if (!f.present()) {
+    return required ? Missing(f, "a number in " + range.Text()) : absl::OkStatus();
+  }
+  return NumberNode(f.node, f.path, range, out);
+}
+
+absl::Status SceneParser::Integer(const Field& f, int64_t lo, int64_t hi, int64_t* out,
+                                  bool required) const {
+  const std::string range = absl::StrFormat("[%d, %d]", lo, hi);
+  if (!f.present()) return required ? Missing(f, "a whole number in " + range) : absl::OkStatus();
+  if (!f.node.IsScalar()) {
+    return Error(f.node, absl::StrFormat("%s: expected a whole number in %s, got %s", f.path,
+                                         range, Describe(f.node)));
+  }
+  const std::optional<int64_t> v = ParseInt(f.node.Scalar());
+  if (!v) {
+    return Error(f.node, absl::StrFormat("%s='%s' is not a whole number; expected one in %s",
+                                         f.path, f.node.Scalar(), range));
+  }
+  if (*v < lo || *v > hi) {
+    return Error(f.node, absl::StrFormat("%s=%s must be in %s", f.path, f.node.Scalar(), range));
+  }
+  *out = *v;
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::Boolean(const Field& f, bool* out) const {
+  if (!f.present()) return absl::OkStatus();
+  if (f.node.IsScalar()) {
+    const std::string& s = f.node.Scalar();
+    if (s == "true" || s == "True" || s == "TRUE") {
+      *out = true;
+      return absl::OkStatus();
+    }
+    if (s == "false" || s == "False" || s == "FALSE") {
+      *out = false;
+      return absl::OkStatus();
+    }
+  }
+  return Error(f.node, absl::StrFormat("%s=%s must be true or false", f.path,
+                                       f.node.IsScalar() ? f.node.Scalar() : Describe(f.node)));
+}
+
+absl::Status SceneParser::String(const Field& f, std::string* out, bool required) const {
+  if (!f.present()) return required ? Missing(f, "a text") : absl::OkStatus();
+  if (!f.node.IsScalar()) {
+    return Error(f.node, absl::StrFormat("%s: expected a text, got %s", f.path, Describe(f.node)));
+  }
+  *out = f.node.Scalar();
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::Choice(const Field& f, const std::vector<std::string>& allowed,
+                                 std::string* out) const {
+  if (!f.present()) return Missing(f, "one of " + JoinNames(allowed));
+  if (!f.node.IsScalar()) {
+    return Error(f.node, absl::StrFormat("%s: expected one of %s, got %s", f.path,
+                                         JoinNames(allowed), Describe(f.node)));
+  }
+  const std::string& v = f.node.Scalar();
+  if (std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+    const std::string closest = ClosestName(v, allowed);
+    return Error(f.node, absl::StrFormat("%s=%s is unknown%s; allowed: %s", f.path, v,
+                                         closest.empty() ? "" : "; did you mean '" + closest + "'?",
+                                         JoinNames(allowed)));
+  }
+  *out = v;
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::Vector(const Field& f, const Range& range, Vec3* out, bool required,
+                                 bool nonzero) const {
+  if (!f.present()) {
+    return required ? Missing(f, "[x, y, z] with components in " + range.Text())
+                    : absl::OkStatus();
+  }
+  if (!f.node.IsSequence() || f.node.size() != 3) {
+    return Error(f.node, absl::StrFormat("%s: expected [x, y, z] (3 numbers in %s), got %s",
+                                         f.path, range.Text(), Describe(f.node)));
+  }
+  Vec3 v;
+  for (int k = 0; k < 3; ++k) {
+    if (absl::Status s = NumberNode(f.node[k], Index(f.path, k), range, &v[k]); !s.ok()) return s;
+  }
+  if (nonzero && !(v.norm() > 0.0)) {
+    return Error(f.node, absl::StrFormat("%s=[0, 0, 0] must be a non-zero vector", f.path));
+  }
+  *out = v;
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::MaterialName(const Field& f, int* out) const {
+  if (!f.present()) {
+    *out = 0;  // the first material
+    return absl::OkStatus();
+  }
+  if (!f.node.IsScalar()) {
+    return Error(f.node, absl::StrFormat("%s: expected a material name (%s), got %s", f.path,
+                                         JoinNames(material_names_), Describe(f.node)));
+  }
+  const std::string& name = f.node.Scalar();
+  for (size_t k = 0; k < material_names_.size(); ++k) {
+    if (material_names_[k] == name) {
+      *out = static_cast<int>(k);
+      return absl::OkStatus();
+    }
+  }
+  const std::string closest = ClosestName(name, material_names_);
+  return Error(f.node, absl::StrFormat("%s=%s is not a material of the scene%s; materials: %s",
+                                       f.path, name,
+                                       closest.empty() ? "" : "; did you mean '" + closest + "'?",
+                                       JoinNames(material_names_)));
+}
+
+absl::Status SceneParser::ParseMaterials(const Field& f) {
+  if (!f.present()) return Missing(f, "a map of material name to properties");
+  if (!f.node.IsMap() || f.node.size() == 0) {
+    return Error(f.node, absl::StrFormat("materials: expected a map of material name to "
+                                         "{density, youngs_modulus, poisson_ratio}, got %s",
+                                         Describe(f.node)));
+  }
+  std::set<std::string> seen;
+  for (auto it = f.node.begin(); it != f.node.end(); ++it) {
+    const YAML::Node key = it->first;
+    const YAML::Node value = it->second;
+    if (!key.IsScalar() || key.Scalar().empty()) {
+      return Error(key, "materials: material names must be plain names");
+    }
+    const std::string name = key.Scalar();
+    const std::string path = "materials." + name;
+    if (!seen.insert(name).second) return Error(key, path + ": material given twice");
+    if (material_names_.size() >= 256) return Error(key, "materials: at most 256 materials");
+    Material m;
+    m.name = name;
+    if (value.IsDefined() && !value.IsNull()) {
+      if (absl::Status s = Keys(value, path, {"density", "youngs_modulus", "poisson_ratio"});
+          !s.ok()) {
+        return s;
+      }
+      if (absl::Status s = Number(Get(value, path, "density"), OpenLow(0, 1e5, "kg/m^3"),
+                                  &m.density, false);
+          !s.ok()) {
+        return s;
+      }
+      if (absl::Status s = Number(Get(value, path, "youngs_modulus"), OpenLow(0, 1e13, "Pa"),
+                                  &m.youngs_modulus, false);
+          !s.ok()) {
+        return s;
+      }
+      if (absl::Status s = Number(Get(value, path, "poisson_ratio"), {0, 0.5, false, true, ""},
+                                  &m.poisson_ratio, false);
+          !s.ok()) {
+        return s;
+      }
+    }
+    material_names_.push_back(name);
+    scene_.config.materials.push_back(m);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::ParseModel(const Field& f) {
+  std::string text;
+  if (absl::Status s = String(f, &text, true); !s.ok()) return s;
+  absl::StatusOr<ModelSpec> spec = ParseModelSpec(text);
+  if (!spec.ok()) return Error(f.node, std::string(spec.status().message()));
+  scene_.config.model = std::move(*spec);
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::ParseInteractions(const Field& f) {
+  if (!f.present() || f.node.IsNull()) return absl::OkStatus();
+  if (!f.node.IsSequence()) {
+    return Error(f.node, absl::StrFormat("interactions: expected a list of {between: [a, b], "
+                                         "set: {parameter: value}}, got %s",
+                                         Describe(f.node)));
+  }
+  std::set<std::tuple<int, int, std::string>> given;
+  for (size_t i = 0; i < f.node.size(); ++i) {
+    const YAML::Node item = f.node[i];
+    const std::string path = Index("interactions", i);
+    if (absl::Status s = Keys(item, path, {"between", "set"}); !s.ok()) return s;
+    const Field between = Get(item, path, "between");
+    if (!between.present()) return Missing(between, "[material, material]");
+    if (!between.node.IsSequence() || between.node.size() != 2) {
+      return Error(between.node, absl::StrFormat("%s: expected [material, material], got %s",
+                                                 between.path, Describe(between.node)));
+    }
+    int a = 0, b = 0;
+    for (int k = 0; k < 2; ++k) {
+      const Field name{between.node[k], between.node, Index(between.path, k)};
+      if (absl::Status s = MaterialName(name, k == 0 ? &a : &b); !s.ok()) return s;
+    }
+    const Field set = Get(item, path, "set");
+    if (!set.present()) return Missing(set, "{parameter: value, ...}");
+    if (!set.node.IsMap() || set.node.size() == 0) {
+      return Error(set.node, absl::StrFormat("%s: expected a map of parameter: value, got %s",
+                                             set.path, Describe(set.node)));
+    }
+    for (auto it = set.node.begin(); it != set.node.end(); ++it) {
+      const YAML::Node key = it->first;
+      const YAML::Node value = it->second;
+      if (!key.IsScalar()) return Error(key, set.path + ": parameter names must be plain names");
+      const std::string name = key.Scalar();
+      const std::string where = Join(set.path, name);
+      absl::StatusOr<std::pair<EffectUse*, int>> found = FindModelParam(scene_.config.model, name);
+      if (!found.ok()) return Error(key, absl::StrCat(where, ": ", found.status().message()));
+      const ParamSpec& spec = found->first->info().params[found->second];
+      const std::string qualified = found->first->info().name + "." + spec.name;
+      if (!spec.per_pair) {
+        return Error(key, absl::StrFormat("%s: parameter %s is global to the model, not per "
+                                          "interaction pair; set it in `model`",
+                                          where, qualified));
+      }
+      if (!given.insert({std::min(a, b), std::max(a, b), qualified}).second) {
+        return Error(key, absl::StrFormat("%s: %s is set twice for %s-%s", where, qualified,
+                                          material_names_[a], material_names_[b]));
+      }
+      double v = 0.0;
+      if (!spec.choices.empty()) {
+        const Field choice{value, set.node, where};
+        std::string picked;
+        if (absl::Status s = Choice(choice, spec.choices, &picked); !s.ok()) return s;
+        v = static_cast<double>(std::find(spec.choices.begin(), spec.choices.end(), picked) -
+                                spec.choices.begin());
+      } else {
+        const Range range = Closed(spec.min, spec.max, spec.unit == "-" ? "" : spec.unit);
+        if (absl::Status s = NumberNode(value, where, range, &v); !s.ok()) return s;
+      }
+      scene_.config.overrides.push_back({a, b, name, v});
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::ParseTimeStep(const Field& f) {
+  if (!f.present()) return absl::OkStatus();
+  SimulationConfig& c = scene_.config;
+  const Range value_range = Closed(0, 1, "s");
+  if (f.node.IsScalar()) return Number(f, value_range, &c.time_step, false);
+  if (absl::Status s = Keys(f.node, f.path, {"value", "steps_per_resolved_time", "force"}); !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = Number(Get(f.node, f.path, "value"), value_range, &c.time_step, false);
+      !s.ok()) {
+    return s;
+  }
+  int64_t n = c.steps_per_resolved_time;
+  if (absl::Status s = Integer(Get(f.node, f.path, "steps_per_resolved_time"), 10, 1'000'000, &n, false);
+      !s.ok()) {
+    return s;
+  }
+  c.steps_per_resolved_time = static_cast<int>(n);
+  return Boolean(Get(f.node, f.path, "force"), &c.force_time_step);
+}
+
+absl::Status SceneParser::ParseDomain(const Field& f) {
+  if (!f.present() || f.node.IsNull()) return absl::OkStatus();
+  if (absl::Status s = Keys(f.node, f.path, {"min", "max"}); !s.ok()) return s;
+  Vec3 lo, hi;
+  if (absl::Status s = Vector(Get(f.node, f.path, "min"), kCoordinate, &lo, true); !s.ok()) return s;
+  const Field max = Get(f.node, f.path, "max");
+  if (absl::Status s = Vector(max, kCoordinate, &hi, true); !s.ok()) return s;
+  for (int k = 0; k < 3; ++k) {
+    if (!(hi[k] > lo[k])) {
+      return Error(max.node, absl::StrFormat("%s[%d]=%s must be > domain.min[%d]=%s", max.path, k,
+                                             Num(hi[k]), k, Num(lo[k])));
+    }
+  }
+  scene_.config.domain = std::make_pair(lo, hi);
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::ParseMotion(const Field& f, Motion* motion) {
+  if (!f.node.IsMap()) {
+    return Error(f.node, absl::StrFormat("%s: expected a map with `type` translation, rotation or "
+                                         "lift, got %s",
+                                         f.path, Describe(f.node)));
+  }
+  std::string type;
+  if (absl::Status s = Choice(Get(f.node, f.path, "type"), {"translation", "rotation", "lift"}, &type);
+      !s.ok()) {
+    return s;
+  }
+  Motion m;
+  const Range speed_range = Closed(0, 100, "m/s");
+  const Range acceleration_range = Closed(0, 1e4, "m/s^2");
+  const Range distance_range = OpenLow(0, kInf, "m");
+  const std::string& p = f.path;
+  const YAML::Node& n = f.node;
+  absl::Status s;
+  if (type == "translation") {
+    if (s = Keys(n, p, {"type", "direction", "speed", "acceleration", "deceleration", "distance",
+                        "start_time"});
+        !s.ok()) {
+      return s;
+    }
+    m.kind = Motion::Kind::kTranslation;
+    if (s = Vector(Get(n, p, "direction"), Closed(-1e6, 1e6, ""), &m.direction, true, true); !s.ok()) return s;
+    m.direction.normalize();
+    if (s = Number(Get(n, p, "speed"), speed_range, &m.speed, true); !s.ok()) return s;
+    if (s = Number(Get(n, p, "acceleration"), acceleration_range, &m.acceleration, false); !s.ok()) return s;
+    if (s = Number(Get(n, p, "deceleration"), acceleration_range, &m.deceleration, false); !s.ok()) return s;
+    if (s = Number(Get(n, p, "distance"), distance_range, &m.distance, false); !s.ok()) return s;
+  } else if (type == "rotation") {
+    if (s = Keys(n, p, {"type", "axis_point", "axis_direction", "angular_speed", "angle",
+                        "start_time"});
+        !s.ok()) {
+      return s;
+    }
+    m.kind = Motion::Kind::kRotation;
+    if (s = Vector(Get(n, p, "axis_point"), kCoordinate, &m.axis_point, true); !s.ok()) return s;
+    if (s = Vector(Get(n, p, "axis_direction"), Closed(-1e6, 1e6, ""), &m.axis_direction, true, true);
+        !s.ok()) {
+      return s;
+    }
+    m.axis_direction.normalize();
+    if (s = Number(Get(n, p, "angular_speed"), Closed(0, 1000, "rad/s"), &m.angular_speed, true); !s.ok()) {
+      return s;
+    }
+    if (s = Number(Get(n, p, "angle"), OpenLow(0, kInf, "rad"), &m.angle, false); !s.ok()) return s;
+  } else {  // lift: translation along +z at constant speed
+    if (s = Keys(n, p, {"type", "speed", "distance", "start_time"}); !s.ok()) return s;
+    m.kind = Motion::Kind::kTranslation;
+    m.direction = Vec3::UnitZ();
+    if (s = Number(Get(n, p, "speed"), speed_range, &m.speed, true); !s.ok()) return s;
+    if (s = Number(Get(n, p, "distance"), distance_range, &m.distance, false); !s.ok()) return s;
+  }
+  if (s = Number(Get(n, p, "start_time"), kStartTime, &m.start_time, false); !s.ok()) return s;
+  *motion = m;
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::ParseWall(const YAML::Node& n, const std::string& path, size_t index) {
+  if (!n.IsMap()) {
+    return Error(n, absl::StrFormat("%s: expected a map with `type` plane, rectangle, box, "
+                                    "cylinder or stl, got %s",
+                                    path, Describe(n)));
+  }
+  std::string type;
+  if (absl::Status s = Choice(Get(n, path, "type"), {"plane", "rectangle", "box", "cylinder", "stl"}, &type);
+      !s.ok()) {
+    return s;
+  }
+  std::vector<std::string> keys = {"type", "name", "material", "surface_velocity"};
+  if (type != "plane") keys.push_back("motion");
+  if (type == "plane") keys.insert(keys.end(), {"point", "normal"});
+  if (type == "rectangle") keys.insert(keys.end(), {"origin", "u", "v", "divisions"});
+  if (type == "box") keys.insert(keys.end(), {"min", "max", "open_top"});
+  if (type == "cylinder") keys.insert(keys.end(), {"base_centre", "radius", "height", "segments"});
+  if (type == "stl") keys.insert(keys.end(), {"file", "scale"});
+  if (absl::Status s = Keys(n, path, keys); !s.ok()) {
+    if (type == "plane" && n["motion"].IsDefined()) {
+      return Error(n["motion"], absl::StrFormat("%s.motion: plane walls are static; use a "
+                                                "rectangle or box to move a wall",
+                                                path));
+    }
+    return s;
+  }
+  std::string name = absl::StrFormat("wall%d", index);
+  if (absl::Status s = String(Get(n, path, "name"), &name, false); !s.ok()) return s;
+  for (const Wall& w : scene_.config.walls) {
+    if (w.name == name) {
+      return Error(n, absl::StrFormat("%s.name=%s: another wall has this name", path, name));
+    }
+  }
+  int material = 0;
+  if (absl::Status s = MaterialName(Get(n, path, "material"), &material); !s.ok()) return s;
+
+  absl::Status s;
+  Wall wall;
+  if (type == "plane") {
+    Vec3 point, normal;
+    if (s = Vector(Get(n, path, "point"), kCoordinate, &point, true); !s.ok()) return s;
+    if (s = Vector(Get(n, path, "normal"), Closed(-1e6, 1e6, ""), &normal, true, true); !s.ok()) return s;
+    wall = MakePlane(name, point, normal, material);
+  } else if (type == "rectangle") {
+    Vec3 origin, u, v;
+    if (s = Vector(Get(n, path, "origin"), kCoordinate, &origin, true); !s.ok()) return s;
+    if (s = Vector(Get(n, path, "u"), kCoordinate, &u, true, true); !s.ok()) return s;
+    const Field vf = Get(n, path, "v");
+    if (s = Vector(vf, kCoordinate, &v, true, true); !s.ok()) return s;
+    if (!(u.cross(v).norm() > 1e-9 * u.norm() * v.norm())) {
+      return Error(vf.node, absl::StrFormat("%s: the sides u and v must not be parallel", path));
+    }
+    int64_t divisions[2] = {1, 1};
+    const Field df = Get(n, path, "divisions");
+    if (df.present()) {
+      if (!df.node.IsSequence() || df.node.size() != 2) {
+        return Error(df.node, absl::StrFormat("%s: expected [n_u, n_v] (2 whole numbers in "
+                                              "[1, 1000]), got %s",
+                                              df.path, Describe(df.node)));
+      }
+      for (int k = 0; k < 2; ++k) {
+        if (s = Integer({df.node[k], df.node, Index(df.path, k)}, 1, 1000, &divisions[k], true); !s.ok()) {
+          return s;
+        }
+      }
+    }
+    wall = MakeRectangle(name, origin, u, v, material, static_cast<int>(divisions[0]),
+                         static_cast<int>(divisions[1]));
+  } else if (type == "box") {
+    Vec3 lo, hi;
+    bool open_top = false;
+    if (s = Vector(Get(n, path, "min"), kCoordinate, &lo, true); !s.ok()) return s;
+    const Field max = Get(n, path, "max");
+    if (s = Vector(max, kCoordinate, &hi, true); !s.ok()) return s;
+    for (int k = 0; k < 3; ++k) {
+      if (!(hi[k] > lo[k])) {
+        return Error(max.node, absl::StrFormat("%s[%d]=%s must be > %s.min[%d]=%s", max.path, k,
+                                               Num(hi[k]), path, k, Num(lo[k])));
+      }
+    }
+    if (s = Boolean(Get(n, path, "open_top"), &open_top); !s.ok()) return s;
+    wall = MakeBox(name, lo, hi, material, open_top);
+  } else if (type == "cylinder") {
+    Vec3 base;
+    double radius = 0.0, height = 0.0;
+    int64_t segments = 32;
+    if (s = Vector(Get(n, path, "base_centre"), kCoordinate, &base, true); !s.ok()) return s;
+    if (s = Number(Get(n, path, "radius"), OpenLow(0, 1e3, "m"), &radius, true); !s.ok()) return s;
+    if (s = Number(Get(n, path, "height"), OpenLow(0, 1e3, "m"), &height, true); !s.ok()) return s;
+    if (s = Integer(Get(n, path, "segments"), 3, 100000, &segments, false); !s.ok()) return s;
+    wall = MakeCylinder(name, base, radius, height, static_cast<int>(segments), material);
+  } else {  // stl
+    std::string file;
+    double scale = 1.0;
+    const Field ff = Get(n, path, "file");
+    if (s = String(ff, &file, true); !s.ok()) return s;
+    if (s = Number(Get(n, path, "scale"), OpenLow(0, 1e3, ""), &scale, false); !s.ok()) return s;
+    fs::path full(file);
+    if (full.is_relative() && !base_dir_.empty()) full = fs::path(base_dir_) / full;
+    absl::StatusOr<Wall> loaded = LoadStl(full.string(), name, material, scale);
+    if (!loaded.ok()) {
+      return Error(ff.node, absl::StrFormat("%s=%s: %s", ff.path, file, loaded.status().message()));
+    }
+    wall = std::move(*loaded);
+  }
+  if (s = Vector(Get(n, path, "surface_velocity"), kVelocity, &wall.surface_velocity, false); !s.ok()) {
+    return s;
+  }
+  const Field motion = Get(n, path, "motion");
+  if (motion.present()) {
+    if (s = ParseMotion(motion, &wall.motion); !s.ok()) return s;
+  }
+  scene_.config.walls.push_back(std::move(wall));
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::ParseWalls(const Field& f) {
+  if (!f.present() || f.node.IsNull()) return absl::OkStatus();
+  if (!f.node.IsSequence()) {
+    return Error(f.node, absl::StrFormat("walls: expected a list of walls, got %s", Describe(f.node)));
+  }
+  for (size_t i = 0; i < f.node.size(); ++i) {
+    if (absl::Status s = ParseWall(f.node[i], Index("walls", i), i); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::ParseRandomPack(const Field& f, const ParticleInit& base,
+                                          int size_group_base) {
+  const int material = base.material;
+  const std::string& p = f.path;
+  const YAML::Node& n = f.node;
+  absl::Status s;
+  if (s = Keys(n, p, {"min", "max", "count", "mass", "seed", "sizes", "max_attempts"}); !s.ok()) {
+    return s;
+  }
+  Vec3 lo, hi;
+  if (s = Vector(Get(n, p, "min"), kCoordinate, &lo, true); !s.ok()) return s;
+  const Field max = Get(n, p, "max");
+  if (s = Vector(max, kCoordinate, &hi, true); !s.ok()) return s;
+  for (int k = 0; k < 3; ++k) {
+    if (!(hi[k] > lo[k])) {
+      return Error(max.node, absl::StrFormat("%s[%d]=%s must be > %s.min[%d]=%s", max.path, k,
+                                             Num(hi[k]), p, k, Num(lo[k])));
+    }
+  }
+  const Field count_field = Get(n, p, "count");
+  const Field mass_field = Get(n, p, "mass");
+  if (count_field.present() == mass_field.present()) {
+    return Error(n, absl::StrFormat("%s: give exactly one of `count` (particles) or `mass` (kg)", p));
+  }
+  int64_t count = 0;
+  double mass = 0.0;
+  if (s = Integer(count_field, 1, kMaxParticles, &count, false); !s.ok()) return s;
+  if (s = Number(mass_field, OpenLow(0, 1e7, "kg"), &mass, false); !s.ok()) return s;
+  int64_t seed = 0;
+  if (s = Integer(Get(n, p, "seed"), 0, std::numeric_limits<int64_t>::max(), &seed, false); !s.ok()) {
+    return s;
+  }
+  int64_t max_attempts = 10000;
+  if (s = Integer(Get(n, p, "max_attempts"), 1, 1'000'000'000, &max_attempts, false); !s.ok()) {
+    return s;
+  }
+
+  // Size classes, sorted by descending diameter (stable for equal diameters).
+  const Field sizes_field = Get(n, p, "sizes");
+  if (!sizes_field.present()) return Missing(sizes_field, "a list of {diameter, mass_fraction}");
+  if (!sizes_field.node.IsSequence() || sizes_field.node.size() == 0) {
+    return Error(sizes_field.node, absl::StrFormat("%s: expected a list of {diameter, "
+                                                   "mass_fraction}, got %s",
+                                                   sizes_field.path, Describe(sizes_field.node)));
+  }
+  std::vector<SizeClass> sizes;
+  double fraction_sum = 0.0;
+  for (size_t k = 0; k < sizes_field.node.size(); ++k) {
+    const YAML::Node item = sizes_field.node[k];
+    const std::string ip = Index(sizes_field.path, k);
+    if (s = Keys(item, ip, {"diameter", "mass_fraction"}); !s.ok()) return s;
+    SizeClass c;
+    if (s = Number(Get(item, ip, "diameter"), OpenLow(0, 20, "m"), &c.diameter, true); !s.ok()) return s;
+    if (s = Number(Get(item, ip, "mass_fraction"), OpenLow(0, 1, ""), &c.mass_fraction, true); !s.ok()) {
+      return s;
+    }
+    fraction_sum += c.mass_fraction;
+    sizes.push_back(c);
+  }
+  if (std::abs(fraction_sum - 1.0) > 1e-6) {
+    return Error(sizes_field.node, absl::StrFormat("%s: the mass fractions add up to %s; they must "
+                                                   "add up to 1",
+                                                   sizes_field.path, Num(fraction_sum)));
+  }
+  if (size_group_base + static_cast<int>(sizes.size()) - 1 > 255) {
+    return Error(sizes_field.node, absl::StrFormat("%s: size groups %d..%d exceed 255", sizes_field.path,
+                                                   size_group_base,
+                                                   size_group_base + static_cast<int>(sizes.size()) - 1));
+  }
+  std::stable_sort(sizes.begin(), sizes.end(),
+                   [](const SizeClass& a, const SizeClass& b) { return a.diameter > b.diameter; });
+  const double density = scene_.config.materials[material].density;
+  std::vector<int64_t> counts(sizes.size(), 0);
+  std::vector<double> one_mass(sizes.size());
+  for (size_t k = 0; k < sizes.size(); ++k) one_mass[k] = SphereMass(0.5 * sizes[k].diameter, density);
+  if (mass_field.present()) {
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      const double exact = sizes[k].mass_fraction * mass / one_mass[k];
+      if (exact > double(kMaxParticles)) {
+        return Error(mass_field.node, absl::StrFormat("%s: mass=%s makes more than %d particles",
+                                                      mass_field.path, mass_field.node.Scalar(),
+                                                      kMaxParticles));
+      }
+      counts[k] = std::llround(exact);
+    }
+  } else {
+    // Number fractions from mass fractions; largest remainders keep the total exact.
+    double weight_sum = 0.0;
+    for (size_t k = 0; k < sizes.size(); ++k) weight_sum += sizes[k].mass_fraction / one_mass[k];
+    std::vector<std::pair<double, size_t>> remainders;
+    int64_t assigned = 0;
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      const double exact = double(count) * (sizes[k].mass_fraction / one_mass[k]) / weight_sum;
+      counts[k] = static_cast<int64_t>(std::floor(exact));
+      assigned += counts[k];
+      remainders.emplace_back(exact - double(counts[k]), k);
+    }
+    std::stable_sort(remainders.begin(), remainders.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (size_t r = 0; assigned < count && r < remainders.size(); ++r, ++assigned) {
+      ++counts[remainders[r].second];
+    }
+  }
+  int64_t total = 0;
+  for (int64_t c : counts) total += c;
+  if (total == 0) {
+    return Error(n, absl::StrFormat("%s: the count or mass gives no particle of any size", p));
+  }
+  if (total + static_cast<int64_t>(scene_.particles.size()) > kMaxParticles) {
+    return Error(n, absl::StrFormat("%s: %d particles; a scene holds at most %d", p, total, kMaxParticles));
+  }
+  double largest = 0.0;
+  for (size_t k = 0; k < sizes.size(); ++k) {
+    if (counts[k] > 0) largest = std::max(largest, sizes[k].diameter);
+  }
+  for (size_t k = 0; k < sizes.size(); ++k) {
+    if (counts[k] == 0) continue;
+    for (int d = 0; d < 3; ++d) {
+      if (!(hi[d] - lo[d] > sizes[k].diameter)) {
+        return Error(max.node, absl::StrFormat("%s: the box (%s m along axis %d) is too small for "
+                                               "diameter %s m",
+                                               p, Num(hi[d] - lo[d]), d, Num(sizes[k].diameter)));
+      }
+    }
+  }
+
+  // Random sequential addition, largest first, overlaps rejected with a hashed grid
+  // of cells one largest diameter wide (so a neighbour is at most one cell away).
+  const double cell = largest;
+  int64_t dims[3];
+  for (int d = 0; d < 3; ++d) {
+    dims[d] = static_cast<int64_t>(std::floor((hi[d] - lo[d]) / cell)) + 1;
+    if (dims[d] > (int64_t{1} << 20)) {
+      return Error(n, absl::StrFormat("%s: the box is more than 2^20 largest diameters wide", p));
+    }
+  }
+  auto cell_of = [&](const Vec3& x, int d) {
+    return std::clamp<int64_t>(static_cast<int64_t>(std::floor((x[d] - lo[d]) / cell)), 0, dims[d] - 1);
+  };
+  auto key_of = [](int64_t i, int64_t j, int64_t k) {
+    return static_cast<uint64_t>(i) | (static_cast<uint64_t>(j) << 21) | (static_cast<uint64_t>(k) << 42);
+  };
+  std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
+  std::vector<Vec3> centres;
+  std::vector<double> radii;
+  centres.reserve(total);
+  radii.reserve(total);
+  std::mt19937_64 rng(static_cast<uint64_t>(seed));
+  double placed_volume = 0.0;
+  const double box_volume = (hi - lo).prod();
+  for (size_t k = 0; k < sizes.size(); ++k) {
+    const double r = 0.5 * sizes[k].diameter;
+    const Vec3 span = (hi - lo).array() - 2.0 * r;
+    for (int64_t q = 0; q < counts[k]; ++q) {
+      bool placed = false;
+      for (int64_t attempt = 0; attempt < max_attempts && !placed; ++attempt) {
+        Vec3 x;
+        for (int d = 0; d < 3; ++d) x[d] = lo[d] + r + Uniform(rng) * span[d];
+        const int64_t ci = cell_of(x, 0), cj = cell_of(x, 1), ck = cell_of(x, 2);
+        bool overlaps = false;
+        for (int64_t i = std::max<int64_t>(ci - 1, 0); i <= std::min(ci + 1, dims[0] - 1) && !overlaps; ++i) {
+          for (int64_t j = std::max<int64_t>(cj - 1, 0); j <= std::min(cj + 1, dims[1] - 1) && !overlaps; ++j) {
+            for (int64_t l = std::max<int64_t>(ck - 1, 0); l <= std::min(ck + 1, dims[2] - 1) && !overlaps; ++l) {
+              auto it = grid.find(key_of(i, j, l));
+              if (it == grid.end()) continue;
+              for (uint32_t other : it->second) {
+                const double reach = r + radii[other];
+                if ((centres[other] - x).squaredNorm() < reach * reach) {
+                  overlaps = true;
+                  break;
+                }
+              }
+            }
+          }
+        }
+        if (overlaps) continue;
+        grid[key_of(ci, cj, ck)].push_back(static_cast<uint32_t>(centres.size()));
+        centres.push_back(x);
+        radii.push_back(r);
+        placed_volume += 4.0 / 3.0 * kPi * r * r * r;
+        placed = true;
+      }
+      if (!placed) {
+        return Error(n, absl::StrFormat("%s: could not place particle %d of %d (diameter %s m) "
+                                        "after max_attempts=%d tries; the box is %.1f%% full — "
+                                        "enlarge the box, or lower count/mass",
+                                        p, centres.size() + 1, total, Num(sizes[k].diameter),
+                                        max_attempts, 100.0 * placed_volume / box_volume));
+      }
+      ParticleInit init = base;
+      init.position = centres.back();
+      init.radius = r;
+      init.size_group = static_cast<uint8_t>(size_group_base + static_cast<int>(k));
+      scene_.particles.push_back(init);
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::ParseGroup(const YAML::Node& n, const std::string& path) {
+  if (absl::Status s = Keys(n, path, {"material", "size_group", "velocity", "rotation_locked",
+                                      "explicit", "lattice", "random_pack"});
+      !s.ok()) {
+    return s;
+  }
+  int kinds = 0;
+  for (const char* k : {"explicit", "lattice", "random_pack"}) kinds += n[k].IsDefined() ? 1 : 0;
+  if (kinds != 1) {
+    return Error(n, absl::StrFormat("%s: give exactly one of explicit, lattice, random_pack "
+                                    "(got %d)",
+                                    path, kinds));
+  }
+  absl::Status s;
+  int material = 0;
+  if (s = MaterialName(Get(n, path, "material"), &material); !s.ok()) return s;
+  int64_t size_group = 0;
+  if (s = Integer(Get(n, path, "size_group"), 0, 255, &size_group, false); !s.ok()) return s;
+  Vec3 velocity = Vec3::Zero();
+  if (s = Vector(Get(n, path, "velocity"), kVelocity, &velocity, false); !s.ok()) return s;
+  bool rotation_locked = false;
+  if (s = Boolean(Get(n, path, "rotation_locked"), &rotation_locked); !s.ok()) return s;
+  ParticleInit base;
+  base.velocity = velocity;
+  base.rotation_locked = rotation_locked;
+  base.material = static_cast<uint16_t>(material);
+  base.size_group = static_cast<uint8_t>(size_group);
+
+  if (const Field f = Get(n, path, "explicit"); f.present()) {
+    if (!f.node.IsSequence() || f.node.size() == 0) {
+      return Error(f.node, absl::StrFormat("%s: expected a list of [x, y, z, radius], got %s",
+                                           f.path, Describe(f.node)));
+    }
+    if (static_cast<int64_t>(scene_.particles.size() + f.node.size()) > kMaxParticles) {
+      return Error(f.node, absl::StrFormat("%s: a scene holds at most %d particles", f.path, kMaxParticles));
+    }
+    for (size_t k = 0; k < f.node.size(); ++k) {
+      const YAML::Node row = f.node[k];
+      const std::string rp = Index(f.path, k);
+      if (!row.IsSequence() || row.size() != 4) {
+        return Error(row, absl::StrFormat("%s: expected [x, y, z, radius] (4 numbers, m), got %s",
+                                          rp, Describe(row)));
+      }
+      ParticleInit p = base;
+      for (int d = 0; d < 3; ++d) {
+        if (s = NumberNode(row[d], Index(rp, d), kCoordinate, &p.position[d]); !s.ok()) return s;
+      }
+      if (s = NumberNode(row[3], Index(rp, 3), {0, 10, true, true, "m"}, &p.radius); !s.ok()) return s;
+      scene_.particles.push_back(p);
+    }
+    return absl::OkStatus();
+  }
+  if (const Field f = Get(n, path, "lattice"); f.present()) {
+    if (s = Keys(f.node, f.path, {"min", "max", "spacing", "radius"}); !s.ok()) return s;
+    Vec3 lo, hi;
+    double spacing = 0.0, radius = 0.0;
+    if (s = Vector(Get(f.node, f.path, "min"), kCoordinate, &lo, true); !s.ok()) return s;
+    const Field max = Get(f.node, f.path, "max");
+    if (s = Vector(max, kCoordinate, &hi, true); !s.ok()) return s;
+    for (int d = 0; d < 3; ++d) {
+      if (!(hi[d] >= lo[d])) {
+        return Error(max.node, absl::StrFormat("%s[%d]=%s must be >= %s.min[%d]=%s", max.path, d,
+                                               Num(hi[d]), f.path, d, Num(lo[d])));
+      }
+    }
+    if (s = Number(Get(f.node, f.path, "spacing"), OpenLow(0, 20, "m"), &spacing, true); !s.ok()) return s;
+    if (s = Number(Get(f.node, f.path, "radius"), OpenLow(0, 0.5 * spacing, "m (half the spacing)"),
+                   &radius, true);
+        !s.ok()) {
+      return s;
+    }
+    int64_t per_axis[3];
+    double total = 1.0;
+    for (int d = 0; d < 3; ++d) {
+      per_axis[d] = static_cast<int64_t>(std::floor((hi[d] - lo[d]) / spacing + 1e-9)) + 1;
+      total *= double(per_axis[d]);
+    }
+    if (total + double(scene_.particles.size()) > double(kMaxParticles)) {
+      return Error(f.node, absl::StrFormat("%s: %.0f particles; a scene holds at most %d", f.path,
+                                           total, kMaxParticles));
+    }
+    for (int64_t k = 0; k < per_axis[2]; ++k) {
+      for (int64_t j = 0; j < per_axis[1]; ++j) {
+        for (int64_t i = 0; i < per_axis[0]; ++i) {
+          ParticleInit p = base;
+          p.position = lo + spacing * Vec3(double(i), double(j), double(k));
+          p.radius = radius;
+          scene_.particles.push_back(p);
+        }
+      }
+    }
+    return absl::OkStatus();
+  }
+  return ParseRandomPack(Get(n, path, "random_pack"), base, static_cast<int>(size_group));
+}
+
+absl::Status SceneParser::ParseParticles(const Field& f) {
+  if (!f.present()) return Missing(f, "a list of particle groups");
+  if (!f.node.IsSequence() || f.node.size() == 0) {
+    return Error(f.node, absl::StrFormat("particles: expected a list of particle groups, got %s",
+                                         Describe(f.node)));
+  }
+  for (size_t i = 0; i < f.node.size(); ++i) {
+    if (absl::Status s = ParseGroup(f.node[i], Index("particles", i)); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SceneParser::ParseOutput(const Field& f) {
+  OutputSpec& out = scene_.output;
+  out.directory = "out/" + scene_.name;
+  if (!f.present() || f.node.IsNull()) return absl::OkStatus();
+  if (absl::Status s = Keys(f.node, f.path, {"directory", "state_times", "energy_interval",
+                                             "contact_interval"});
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = String(Get(f.node, f.path, "directory"), &out.directory, false); !s.ok()) return s;
+  if (out.directory.empty()) {
+    return Error(f.node, "output.directory: must not be empty");
+  }
+  const Range times = Closed(0, scene_.duration, "s (the duration)");
+  const Field st = Get(f.node, f.path, "state_times");
+  if (st.present()) {
+    if (!st.node.IsSequence()) {
+      return Error(st.node, absl::StrFormat("%s: expected a list of times in %s, got %s", st.path,
+                                            times.Text(), Describe(st.node)));
+    }
+    for (size_t k = 0; k < st.node.size(); ++k) {
+      double t = 0.0;
+      if (absl::Status s = NumberNode(st.node[k], Index(st.path, k), times, &t); !s.ok()) return s;
+      if (!out.state_times.empty() && !(t > out.state_times.back())) {
+        return Error(st.node[k], absl::StrFormat("%s=%s must be later than the time before it (%s s)",
+                                                 Index(st.path, k), st.node[k].Scalar(),
+                                                 Num(out.state_times.back())));
+      }
+      out.state_times.push_back(t);
+    }
+  }
+  for (auto [key, target] : {std::pair{"energy_interval", &out.energy_interval},
+                             std::pair{"contact_interval", &out.contact_interval}}) {
+    const Field field = Get(f.node, f.path, key);
+    if (absl::Status s = Number(field, Closed(0, scene_.duration, "s (the duration)"), target, false);
+        !s.ok()) {
+      return s;
+    }
+    if (*target > 0.0 && scene_.duration / *target > double(kMaxSeriesRows)) {
+      return Error(field.node, absl::StrFormat("%s=%s gives more than %d rows; at least %s s",
+                                               field.path, field.node.Scalar(), kMaxSeriesRows,
+                                               Num(scene_.duration / double(kMaxSeriesRows))));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<Scene> SceneParser::Parse(const std::string& text) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    if (e.mark.is_null()) {
+      return absl::InvalidArgumentError(absl::StrFormat("%s: YAML syntax error: %s", source_, e.msg));
+    }
+    return absl::InvalidArgumentError(absl::StrFormat("%s: YAML syntax error: %s (line %d, column %d)",
+                                                      source_, e.msg, e.mark.line + 1,
+                                                      e.mark.column + 1));
+  }
+  const std::vector<std::string> top = {"name",     "description", "domain", "materials",
+                                        "model",    "interactions", "time_step", "skin",
+                                        "threads",  "duration",    "walls",  "particles",
+                                        "output"};
+  if (!root.IsDefined() || root.IsNull()) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s: the scene is empty; required keys: materials, model, duration, particles", source_));
+  }
+  if (absl::Status s = Keys(root, "", top); !s.ok()) return s;
+  const YAML::Node& r = root;
+  absl::Status s;
+
+  scene_.name = fs::path(source_).stem().string();
+  if (scene_.name.empty()) scene_.name = "scene";
+  if (s = String(Get(r, "", "name"), &scene_.name, false); !s.ok()) return s;
+  if (scene_.name.empty() || scene_.name.find_first_of("/\\") != std::string::npos) {
+    return Error(r["name"], absl::StrFormat("name='%s' must be non-empty, without '/'", scene_.name));
+  }
+  std::string description;
+  if (s = String(Get(r, "", "description"), &description, false); !s.ok()) return s;
+  if (s = ParseMaterials(Get(r, "", "materials")); !s.ok()) return s;
+  if (s = ParseModel(Get(r, "", "model")); !s.ok()) return s;
+  if (s = ParseInteractions(Get(r, "", "interactions")); !s.ok()) return s;
+  if (s = ParseTimeStep(Get(r, "", "time_step")); !s.ok()) return s;
+  if (s = Number(Get(r, "", "skin"), Closed(0, 1, "m"), &scene_.config.skin, false); !s.ok()) return s;
+  int64_t threads = 0;
+  if (s = Integer(Get(r, "", "threads"), 0, 1024, &threads, false); !s.ok()) return s;
+  scene_.config.threads = static_cast<int>(threads);
+  if (s = Number(Get(r, "", "duration"), OpenLow(0, 1e6, "s"), &scene_.duration, true); !s.ok()) return s;
+  if (s = ParseDomain(Get(r, "", "domain")); !s.ok()) return s;
+  if (s = ParseWalls(Get(r, "", "walls")); !s.ok()) return s;
+  if (s = ParseParticles(Get(r, "", "particles")); !s.ok()) return s;
+  if (s = ParseOutput(Get(r, "", "output")); !s.ok()) return s;
+  return std::move(scene_);
+}
+
+// Output steps: what to do when the run reaches a step.
+struct Event {
+  int state = -1;  // index into output.state_times
+  bool energy = false;
+  bool contacts = false;
+};
+
+std::string Csv(double v) { return fmt::format("{}", v); }
+
+}  // namespace
+
+absl::StatusOr<Scene> ParseScene(const std::string& yaml_text, const std::string& source_name,
+                                 const std::string& base_dir) {
+  try {
+    SceneParser parser(source_name, base_dir);
+    return parser.Parse(yaml_text);
+  } catch (const YAML::Exception& e) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s: %s%s", source_name, e.msg,
+        e.mark.is_null() ? "" : absl::StrFormat(" (line %d)", e.mark.line + 1)));
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrFormat("%s: %s", source_name, e.what()));
+  }
+}
+
+absl::StatusOr<Scene> LoadSceneFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrFormat("%s: cannot open the scene file", path));
+  std::stringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return absl::UnavailableError(absl::StrFormat("%s: cannot read the scene file", path));
+  std::string base_dir = fs::path(path).parent_path().string();
+  if (base_dir.empty()) base_dir = ".";
+  return ParseScene(text.str(), path, base_dir);
+}
+
+absl::StatusOr<SceneSummary> RunScene(Scene& scene,
+                                      const std::function<void(double fraction)>& progress) {
+  const auto started = std::chrono::steady_clock::now();
+  if (!(scene.duration > 0.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("scene %s: duration=%g must be > 0 s", scene.name, scene.duration));
+  }
+  absl::StatusOr<std::unique_ptr<Simulation>> created =
+      Simulation::Create(scene.config, scene.particles);
+  if (!created.ok()) {
+    return absl::Status(created.status().code(),
+                        absl::StrFormat("scene %s: %s", scene.name, created.status().message()));
+  }
+  Simulation& sim = **created;
+  const TimeStepReport& ts = sim.time_step();
+  spdlog::info(
+      "scene {}: {} particles, {} walls, {} thread(s); time_step {:.4g} s{} (stable_time_step "
+      "{:.4g} s, resolved_time {:.4g} s, contact_duration {:.4g} s, critical radius {:.4g} mm "
+      "against {})",
+      scene.name, sim.particles().size(), sim.walls().size(), sim.threads(), ts.time_step,
+      ts.forced ? " FORCED above the stable step" : "", ts.stable_time_step, ts.resolved_time,
+      ts.contact_duration, 1e3 * ts.critical_radius, ts.critical_is_wall ? "a wall" : "a particle");
+
+  if (ts.forced) {
+    spdlog::warn("scene {}: time_step {:.4g} s is above the stable {:.4g} s (forced); the contact "
+                 "law is under-resolved",
+                 scene.name, ts.time_step, ts.stable_time_step);
+  }
+  const double dt = ts.time_step;
+  const double steps_exact = scene.duration / dt;
+  if (steps_exact > 9e15) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "scene %s: duration %g s needs %g steps of %g s", scene.name, scene.duration, steps_exact, dt));
+  }
+  const int64_t total = std::max<int64_t>(1, std::llround(steps_exact));
+  auto step_of = [&](double t) { return std::clamp<int64_t>(std::llround(t / dt), 0, total); };
+
+  const OutputSpec& out = scene.output;
+  std::map<int64_t, Event> events;
+  for (size_t k = 0; k < out.state_times.size(); ++k) {
+    Event& e = events[step_of(out.state_times[k])];
+    if (e.state >= 0) {
+      spdlog::warn("scene {}: state_times {} s and {} s fall on the same step; writing it once",
+                   scene.name, out.state_times[e.state], out.state_times[k]);
+      continue;
+    }
+    e.state = static_cast<int>(k);
+  }
+  for (auto [interval, is_energy] : {std::pair{out.energy_interval, true},
+                                     std::pair{out.contact_interval, false}}) {
+    if (!(interval > 0.0)) continue;
+    if (scene.duration / interval > double(kMaxSeriesRows)) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "scene %s: output.%s=%g s gives more than %d rows", scene.name,
+          is_energy ? "energy_interval" : "contact_interval", interval, kMaxSeriesRows));
+    }
+    for (int64_t k = 0;; ++k) {
+      const double t = double(k) * interval;
+      if (t > scene.duration * (1.0 + 1e-12)) break;
+      Event& e = events[step_of(t)];
+      (is_energy ? e.energy : e.contacts) = true;
+    }
+  }
+  events[total];  // the end of the run
+
+  const std::string directory = out.directory.empty() ? "out/" + scene.name : out.directory;
+  {
+    std::error_code ec;
+    fs::create_directories(directory, ec);
+    if (ec) {
+      return absl::UnavailableError(absl::StrFormat("scene %s: cannot create output directory "
+                                                    "'%s': %s",
+                                                    scene.name, directory, ec.message()));
+    }
+  }
+  const fs::path dir(directory);
+  SceneSummary summary;
+  summary.time_step = dt;
+  bool has_mesh = false;
+  for (const Wall& w : sim.walls()) has_mesh = has_mesh || w.kind == Wall::Kind::kMesh;
+
+  std::string energy_rows, contact_rows;
+  std::vector<std::pair<double, std::string>> particle_frames, wall_frames;
+
+  auto write_series = [&]() -> absl::Status {
+    auto write = [&](const std::string& name, const std::string& contents) -> absl::Status {
+      const std::string path = (dir / name).string();
+      if (absl::Status s = WriteFileAtomically(path, contents); !s.ok()) return s;
+      summary.files_written.push_back(path);
+      return absl::OkStatus();
+    };
+    if (out.energy_interval > 0.0) {
+      if (absl::Status s = write("energies.csv",
+                                 "time_s,translational_J,rotational_J,potential_J,elastic_J,total_J\n" +
+                                     energy_rows);
+          !s.ok()) {
+        return s;
+      }
+    }
+    if (out.contact_interval > 0.0) {
+      if (absl::Status s = write("contacts.csv", "time_s,particle_particle,particle_wall\n" + contact_rows);
+          !s.ok()) {
+        return s;
+      }
+    }
+    for (auto [name, frames] : {std::pair{"particles.pvd", &particle_frames},
+                                std::pair{"walls.pvd", &wall_frames}}) {
+      if (frames->empty()) continue;
+      std::string pvd =
+          "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+      for (const auto& [t, file] : *frames) {
+        pvd += fmt::format("    <DataSet timestep=\"{}\" part=\"0\" file=\"{}\"/>\n", t, file);
+      }
+      pvd += "  </Collection>\n</VTKFile>\n";
+      if (absl::Status s = write(name, pvd); !s.ok()) return s;
+    }
+    if (!sim.removed().empty()) {
+      std::string rows = "id,size_group,time_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,mass_kg\n";
+      for (const RemovedParticle& r : sim.removed()) {
+        rows += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", r.id, int{r.size_group}, r.time,
+                            r.position.x(), r.position.y(), r.position.z(), r.velocity.x(),
+                            r.velocity.y(), r.velocity.z(), r.mass);
+      }
+      if (absl::Status s = write("removed.csv", rows); !s.ok()) return s;
+    }
+    return absl::OkStatus();
+  };
+
+  auto handle = [&](const Event& e) -> absl::Status {
+    const double t = sim.time();
+    if (e.state >= 0) {
+      const std::string stem = fmt::format("{:04d}", e.state);
+      const std::string csv = (dir / ("particles_" + stem + ".csv")).string();
+      const std::string vtu_name = "particles_" + stem + ".vtu";
+      const std::string vtu = (dir / vtu_name).string();
+      if (absl::Status s = WriteParticlesCsv(sim, csv); !s.ok()) return s;
+      summary.files_written.push_back(csv);
+      if (absl::Status s = WriteParticlesVtu(sim, vtu); !s.ok()) return s;
+      summary.files_written.push_back(vtu);
+      particle_frames.emplace_back(t, vtu_name);
+      if (has_mesh) {
+        const std::string walls_name = "walls_" + stem + ".vtu";
+        const std::string walls = (dir / walls_name).string();
+        if (absl::Status s = WriteWallsVtu(sim, walls); !s.ok()) return s;
+        summary.files_written.push_back(walls);
+        wall_frames.emplace_back(t, walls_name);
+      }
+      spdlog::info("scene {}: t={:.6g} s, state {} written ({} particles)", scene.name, t, stem,
+                   sim.particles().size());
+    }
+    if (e.energy) {
+      const EnergyReport r = sim.Energies();
+      energy_rows += fmt::format("{},{},{},{},{},{}\n", Csv(t), r.translational, r.rotational,
+                                 r.potential, r.elastic, r.Total());
+    }
+    if (e.contacts) {
+      const ContactCounts c = sim.contacts();
+      contact_rows += fmt::format("{},{},{}\n", Csv(t), c.particle_particle, c.particle_wall);
+    }
+    return absl::OkStatus();
+  };
+
+  auto fail = [&](absl::Status status) -> absl::Status {
+    if (absl::Status s = write_series(); !s.ok()) {
+      spdlog::error("scene {}: {}", scene.name, std::string(s.message()));
+    }
+    return status;
+  };
+
+  if (progress) progress(0.0);
+  const int64_t chunk = std::max<int64_t>(1, total / 200);
+  for (const auto& [target, event] : events) {
+    // The elastic energy is that of the last force evaluation: track it in the step
+    // that ends on an energy output (and the final step, for the summary).
+    const bool needs_elastic = event.energy || target == total;
+    while (sim.step_count() < target) {
+      const int64_t n = std::min(chunk, target - sim.step_count());
+      const bool last = sim.step_count() + n == target;
+      absl::Status s;
+      if (last && needs_elastic) {
+        if (n > 1) s = sim.Run(n - 1);
+        if (s.ok()) {
+          sim.TrackElasticEnergy(true);
+          s = sim.Run(1);
+          sim.TrackElasticEnergy(false);
+        }
+      } else {
+        s = sim.Run(n);
+      }
+      if (!s.ok()) {
+        return fail(absl::Status(s.code(), absl::StrFormat("scene %s: %s", scene.name, s.message())));
+      }
+      if (progress) progress(double(sim.step_count()) / double(total));
+    }
+    if (absl::Status s = handle(event); !s.ok()) return fail(s);
+  }
+  if (absl::Status s = write_series(); !s.ok()) return s;
+
+  summary.steps = sim.step_count();
+  summary.simulated_time = sim.time();
+  summary.particles = static_cast<int64_t>(sim.particles().size());
+  summary.neighbour_builds = sim.neighbour_builds();
+  summary.final_energy = sim.Energies();
+  summary.final_contacts = sim.contacts();
+  summary.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (progress) progress(1.0);
+  spdlog::info(
+      "scene {}: {} steps, {:.6g} s simulated in {:.2f} s wall time; {} particles ({} removed), "
+      "{} neighbour-list builds, {} files in {}",
+      scene.name, summary.steps, summary.simulated_time, summary.wall_seconds, summary.particles,
+      sim.removed().size(), summary.neighbour_builds, summary.files_written.size(), directory);
+  return summary;
+}
+
+}  // namespace dem
