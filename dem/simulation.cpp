@@ -15,8 +15,9 @@ namespace {
 
 // Particles are processed in fixed chunks: the chunk, not the thread, decides every
 // order of summation, so results do not depend on how many threads run the chunks.
-constexpr size_t kChunk = 256;
+constexpr size_t kChunk = 1024;
 constexpr uint32_t kNoTriangle = UINT32_MAX;
+constexpr uint32_t kNoSlot = UINT32_MAX;
 
 // One contiguous run of chunks per core (static partition: the same particles stay
 // with the same core and its cache from step to step).
@@ -34,6 +35,7 @@ void ForEachChunk(size_t n, Body body) {
 }
 
 inline uint64_t Key(uint32_t a, uint32_t b) { return (uint64_t{a} << 32) | b; }
+
 
 // A contact found with a mesh, before the mesh's features are reconciled.
 struct MeshHit {
@@ -71,6 +73,7 @@ struct Simulation::Carry {
 };
 
 Simulation::~Simulation() = default;
+
 
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig config,
                                                                std::vector<ParticleInit> inits) {
@@ -222,8 +225,12 @@ absl::Status Simulation::AddParticles(const std::vector<ParticleInit>& inits) {
 absl::Status Simulation::Run(int64_t steps) {
   absl::Status status = absl::OkStatus();
   arena_->execute([&] {
+    RefreshPositionRadius();
     for (int64_t s = 0; s < steps; ++s) {
-      StepOnce();
+      // The opening half kick and drift of the next step ride along with this step's closing
+      // kick (one sweep over the particles), except after the last step of the run, so that
+      // between runs velocities and positions belong to the same time.
+      StepOnce(/*drifted=*/s > 0, /*drift_next=*/s + 1 < steps);
       if (step_ % 64 == 0 || s + 1 == steps) {
         for (size_t k = 0; k < particles_.size(); ++k) {
           if (!particles_.position[k].allFinite() || !particles_.velocity[k].allFinite()) {
@@ -240,15 +247,23 @@ absl::Status Simulation::Run(int64_t steps) {
   return status;
 }
 
-void Simulation::StepOnce() {
-  Drift();
+void Simulation::StepOnce(bool drifted, bool drift_next) {
+  if (!drifted) Drift();
   time_ += dt_;
   ++step_;
   for (Wall& w : walls_) w.MoveTo(time_);
   if (rebuild_requested_ || NeedsRebuild()) Rebuild();
-  kick_after_forces_ = true;
+  integrate_ = drift_next ? Integrate::kKickAndDrift : Integrate::kKick;
   ComputeForces();
-  kick_after_forces_ = false;
+  integrate_ = Integrate::kNone;
+}
+
+void Simulation::RefreshPositionRadius() {
+  const ParticleStore& p = particles_;
+  position_radius_.resize(p.size());
+  for (size_t k = 0; k < p.size(); ++k) {
+    position_radius_[k] << p.position[k], p.radius[k];
+  }
 }
 
 void Simulation::Drift() {
@@ -262,6 +277,7 @@ void Simulation::Drift() {
       p.velocity[k] += (half_dt * p.inv_mass[k]) * p.force[k];
       p.angular_velocity[k] += (half_dt * p.inv_inertia[k]) * p.torque[k];
       p.position[k] += dt_ * p.velocity[k];
+      position_radius_[k].head<3>() = p.position[k];
       max_sq = std::max(max_sq, (p.position[k] - position_at_build_[k]).squaredNorm());
     }
     chunk_max_displacement_sq_[chunk] = max_sq;
@@ -331,18 +347,23 @@ void Simulation::Rebuild() {
   BuildWallCandidates();
 
   const size_t pairs = pair_j_.size();
-  pair_history_.assign(pairs * h, 0.0);
-  pair_active_.assign(pairs, 0);
-  reaction_force_.resize(pairs);
-  reaction_torque_.resize(pairs);
+  pair_history_.resize(pairs * h);
+  pair_active_.resize(pairs);
+  const size_t slots = incoming_start_.back();
+  slot_active_.assign(slots, 0);
+  reaction_force_.resize(slots);
+  reaction_torque_.resize(slots);
   const ParticleStore& p = particles_;
   ForEachChunk(p.size(), [&](size_t, size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
       for (uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
-        if (const double* old = pair_carry.Find(Key(p.id[i], p.id[pair_j_[q]]), h)) {
+        const double* old = pair_carry.Find(Key(p.id[i], p.id[pair_j_[q]]), h);
+        if (old) {
           std::copy_n(old, h, pair_history_.begin() + size_t{q} * h);
-          pair_active_[q] = 1;
+        } else {
+          std::fill_n(pair_history_.begin() + size_t{q} * h, h, 0.0);
         }
+        pair_active_[q] = old != nullptr;
       }
       for (uint32_t c = wall_start_[i]; c < wall_start_[i + 1]; ++c) {
         if (const double* old = wall_carry.Find(Key(p.id[i], wall_element_[c]), h)) {
@@ -354,6 +375,7 @@ void Simulation::Rebuild() {
   });
 
   position_at_build_ = particles_.position;
+  RefreshPositionRadius();
   wall_vertices_at_build_.resize(walls_.size());
   for (size_t w = 0; w < walls_.size(); ++w) wall_vertices_at_build_[w] = walls_[w].vertices;
 }
@@ -381,7 +403,19 @@ void Simulation::BuildGrid() {
   cell_size_ = cell;
   grid_origin_ = lo;
   for (int d = 0; d < 3; ++d) grid_dims_[d] = static_cast<int>(std::floor(extent[d] / cell)) + 1;
-  const size_t cells = size_t(grid_dims_[0]) * grid_dims_[1] * grid_dims_[2];
+  const size_t real_cells = size_t(grid_dims_[0]) * grid_dims_[1] * grid_dims_[2];
+  // Cells are stored tile by tile, in Morton order inside a tile, so that cells near in
+  // space are near in memory along all three axes; the largest tile whose padding keeps
+  // the key space within twice the cell count (plus one tile) is taken.
+  for (tile_bits_ = 4; tile_bits_ > 0; --tile_bits_) {
+    const int edge = 1 << tile_bits_;
+    size_t keys = size_t{1} << (3 * tile_bits_);
+    for (int d = 0; d < 3; ++d) keys *= (grid_dims_[d] + edge - 1) / edge;
+    if (keys <= 2 * real_cells + 4096) break;
+  }
+  const int edge = 1 << tile_bits_;
+  for (int d = 0; d < 3; ++d) tiles_[d] = (grid_dims_[d] + edge - 1) / edge;
+  const size_t cells = size_t(tiles_[0]) * tiles_[1] * tiles_[2] << (3 * tile_bits_);
 
   std::vector<uint32_t> cell_of(n);
   for (size_t k = 0; k < n; ++k) {
@@ -389,7 +423,7 @@ void Simulation::BuildGrid() {
     for (int d = 0; d < 3; ++d) {
       c[d] = std::clamp(static_cast<int>((p.position[k][d] - lo[d]) / cell), 0, grid_dims_[d] - 1);
     }
-    cell_of[k] = static_cast<uint32_t>((size_t(c[2]) * grid_dims_[1] + c[1]) * grid_dims_[0] + c[0]);
+    cell_of[k] = static_cast<uint32_t>(CellKey(c[0], c[1], c[2]));
   }
   // Counting sort by cell: neighbours in space become neighbours in memory.
   cell_start_.assign(cells + 1, 0);
@@ -424,14 +458,14 @@ void Simulation::BuildPairs() {
       const size_t first = js.size();
       for (int z = lo[2]; z <= hi[2]; ++z) {
         for (int y = lo[1]; y <= hi[1]; ++y) {
-          const size_t row = (size_t(z) * grid_dims_[1] + y) * grid_dims_[0];
-          const uint32_t j_begin = cell_start_[row + lo[0]];
-          const uint32_t j_end = cell_start_[row + hi[0] + 1];
-          for (uint32_t j = j_begin; j < j_end; ++j) {
-            const double rj = p.radius[j];
-            if (rj > ri || (rj == ri && p.id[j] <= id_i)) continue;
-            const double cut = ri + rj + range_ + skin_;
-            if ((xi - p.position[j]).squaredNorm() < cut * cut) js.push_back(j);
+          for (int x = lo[0]; x <= hi[0]; ++x) {
+            const size_t key = CellKey(x, y, z);
+            for (uint32_t j = cell_start_[key]; j < cell_start_[key + 1]; ++j) {
+              const double rj = p.radius[j];
+              if (rj > ri || (rj == ri && p.id[j] <= id_i)) continue;
+              const double cut = ri + rj + range_ + skin_;
+              if ((xi - p.position[j]).squaredNorm() < cut * cut) js.push_back(j);
+            }
           }
         }
       }
@@ -450,13 +484,24 @@ void Simulation::BuildPairs() {
   ForEachChunk(n, [&](size_t chunk, size_t begin, size_t) {
     std::copy(chunk_j[chunk].begin(), chunk_j[chunk].end(), pair_j_.begin() + pair_start_[begin]);
   });
-  // Transposed list: the pairs in which each particle is the partner j.
+  // A pair whose partner lies in the owner's chunk hands its reaction over at once; the
+  // others leave it in a slot, and slots are numbered partner by partner so that the
+  // partners read theirs in one sequential sweep.
   incoming_start_.assign(n + 1, 0);
-  for (uint32_t j : pair_j_) ++incoming_start_[j + 1];
+  reaction_slot_.assign(pair_j_.size(), kNoSlot);
+  for (size_t i = 0; i < n; ++i) {
+    for (uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
+      if (pair_j_[q] / kChunk != i / kChunk) ++incoming_start_[pair_j_[q] + 1];
+    }
+  }
   for (size_t k = 0; k < n; ++k) incoming_start_[k + 1] += incoming_start_[k];
-  incoming_pair_.resize(pair_j_.size());
   std::vector<uint32_t> fill(incoming_start_.begin(), incoming_start_.end() - 1);
-  for (uint32_t q = 0; q < pair_j_.size(); ++q) incoming_pair_[fill[pair_j_[q]]++] = q;
+  for (size_t i = 0; i < n; ++i) {
+    for (uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
+      const uint32_t j = pair_j_[q];
+      if (j / kChunk != i / kChunk) reaction_slot_[q] = fill[j]++;
+    }
+  }
 }
 
 void Simulation::BuildWallCandidates() {
@@ -501,12 +546,14 @@ void Simulation::BuildWallCandidates() {
         if (outside) continue;
         for (int z = lo[2]; z <= hi[2]; ++z) {
           for (int y = lo[1]; y <= hi[1]; ++y) {
-            const size_t row = (size_t(z) * grid_dims_[1] + y) * grid_dims_[0];
-            for (uint32_t k = cell_start_[row + lo[0]]; k < cell_start_[row + hi[0] + 1]; ++k) {
-              const double reach = p.radius[k] + margin;
-              const Vec3 q = ClosestPointOnTriangle(p.position[k], a, b, c).point;
-              if ((p.position[k] - q).squaredNorm() < reach * reach) {
-                out.push_back(Key(k, static_cast<uint32_t>(e)));
+            for (int x = lo[0]; x <= hi[0]; ++x) {
+              const size_t key = CellKey(x, y, z);
+              for (uint32_t k = cell_start_[key]; k < cell_start_[key + 1]; ++k) {
+                const double reach = p.radius[k] + margin;
+                const Vec3 q = ClosestPointOnTriangle(p.position[k], a, b, c).point;
+                if ((p.position[k] - q).squaredNorm() < reach * reach) {
+                  out.push_back(Key(k, static_cast<uint32_t>(e)));
+                }
               }
             }
           }
@@ -528,8 +575,8 @@ void Simulation::BuildWallCandidates() {
   wall_active_.assign(all.size(), 0);
 }
 
-void Simulation::FlushPairBlock(ContactBlock& b, const uint32_t* owner, const uint32_t* pair,
-                                double& energy, int64_t& touching) {
+void Simulation::FlushPairBlock(ContactBlock& b, const uint32_t* owner, const uint32_t* partner,
+                                const uint32_t* pair, double& energy, int64_t& touching) {
   model_->ComputeBlock(b, false);
   ParticleStore& p = particles_;
   for (int k = 0; k < b.count; ++k) {
@@ -540,8 +587,16 @@ void Simulation::FlushPairBlock(ContactBlock& b, const uint32_t* owner, const ui
     const uint32_t i = owner[k];
     p.force[i] += force;
     p.torque[i] += b.rolling_torque[k] - b.lever_i[k] * n_cross_ft;
-    reaction_force_[pair[k]] = -force;
-    reaction_torque_[pair[k]] = -b.rolling_torque[k] - b.lever_j[k] * n_cross_ft;
+    const Vec3 torque_j = -b.rolling_torque[k] - b.lever_j[k] * n_cross_ft;
+    const uint32_t slot = reaction_slot_[pair[k]];
+    if (slot == kNoSlot) {
+      p.force[partner[k]] -= force;
+      p.torque[partner[k]] += torque_j;
+    } else {
+      reaction_force_[slot] = -force;
+      reaction_torque_[slot] = torque_j;
+      slot_active_[slot] = 1;
+    }
     touching += b.overlap[k] > 0.0;
     if (b.compute_energy) energy += b.elastic_energy[k];
   }
@@ -579,7 +634,8 @@ void Simulation::ComputeForces() {
     pb.count = wb.count = 0;
     pb.dt = wb.dt = dt_;
     pb.compute_energy = wb.compute_energy = track_energy_;
-    uint32_t pair_owner[kBlockCapacity], pair_index[kBlockCapacity], wall_owner[kBlockCapacity];
+    uint32_t pair_owner[kBlockCapacity], pair_partner[kBlockCapacity], pair_index[kBlockCapacity];
+    uint32_t wall_owner[kBlockCapacity];
     double energy = 0.0;
     int64_t touching_pp = 0, touching_pw = 0;
     for (size_t i = begin; i < end; ++i) {
@@ -588,21 +644,30 @@ void Simulation::ComputeForces() {
     }
     MeshHit hits[16];
     int accepted[16];
+    // Locals, not members: stores through uint8_t flags may alias anything, and would
+    // otherwise force a reload of every array pointer in the loop.
+    const uint32_t* pair_start = pair_start_.data();
+    const uint32_t* pair_j = pair_j_.data();
+    const Eigen::Vector4d* packed = position_radius_.data();
+    const double range = range_;
     for (size_t i = begin; i < end; ++i) {
       const Vec3& xi = p.position[i];
       const Vec3& vi = p.velocity[i];
       const Vec3& wi = p.angular_velocity[i];
       const double ri = p.radius[i];
       const int type_row = p.material[i] * material_count;
-      for (uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
-        const uint32_t j = pair_j_[q];
-        const Vec3 d = xi - p.position[j];
-        const double reach = ri + p.radius[j] + range_;
+      for (uint32_t q = pair_start[i]; q < pair_start[i + 1]; ++q) {
+        const uint32_t j = pair_j[q];
+        const Eigen::Vector4d& partner = packed[j];
+        const Vec3 d = xi - partner.head<3>();
+        const double rj = partner[3];
+        const double reach = ri + rj + range;
         const double dist_sq = d.squaredNorm();
         if (dist_sq >= reach * reach) {
           if (pair_active_[q]) {
             std::fill_n(pair_history_.begin() + size_t{q} * h, h, 0.0);
             pair_active_[q] = 0;
+            if (reaction_slot_[q] != kNoSlot) slot_active_[reaction_slot_[q]] = 0;
           }
           continue;
         }
@@ -610,7 +675,6 @@ void Simulation::ComputeForces() {
         const int k = pb.count++;
         const double dist = std::sqrt(dist_sq);
         const Vec3 nrm = d / dist;
-        const double rj = p.radius[j];
         const double s = ri + rj - dist;
         const double lever_i = ri - 0.5 * s, lever_j = rj - 0.5 * s;
         const Vec3 v_rel = vi - p.velocity[j];
@@ -635,8 +699,9 @@ void Simulation::ComputeForces() {
         pb.lever_j[k] = lever_j;
         pb.history[k] = pair_history_.data() + size_t{q} * h;
         pair_owner[k] = static_cast<uint32_t>(i);
+        pair_partner[k] = j;
         pair_index[k] = q;
-        if (pb.count == kBlockCapacity) FlushPairBlock(pb, pair_owner, pair_index, energy, touching_pp);
+        if (pb.count == kBlockCapacity) FlushPairBlock(pb, pair_owner, pair_partner, pair_index, energy, touching_pp);
       }
 
       // Wall contacts, one wall at a time so that a mesh's features can be reconciled.
@@ -728,7 +793,7 @@ void Simulation::ComputeForces() {
         c = group_end;
       }
     }
-    if (pb.count > 0) FlushPairBlock(pb, pair_owner, pair_index, energy, touching_pp);
+    if (pb.count > 0) FlushPairBlock(pb, pair_owner, pair_partner, pair_index, energy, touching_pp);
     if (wb.count > 0) FlushWallBlock(wb, wall_owner, energy, touching_pw);
     chunk_energy[chunk] = energy;
     chunk_pp[chunk] = touching_pp;
@@ -739,22 +804,45 @@ void Simulation::ComputeForces() {
   // closing half kick of velocity Verlet, while the particle is in cache.
   const auto& body = model_->body_effects();
   const double half_dt = 0.5 * dt_;
-  const bool kick = kick_after_forces_;
-  ForEachChunk(n, [&](size_t, size_t begin, size_t end) {
+  const Integrate integrate = integrate_;
+  if (integrate == Integrate::kKickAndDrift) chunk_max_displacement_sq_.assign(chunks, 0.0);
+  ForEachChunk(n, [&](size_t chunk, size_t begin, size_t end) {
     for (size_t j = begin; j < end; ++j) {
-      for (uint32_t q = incoming_start_[j]; q < incoming_start_[j + 1]; ++q) {
-        const uint32_t pair = incoming_pair_[q];
-        if (!pair_active_[pair]) continue;
-        p.force[j] += reaction_force_[pair];
-        p.torque[j] += reaction_torque_[pair];
+      for (uint32_t slot = incoming_start_[j]; slot < incoming_start_[j + 1]; ++slot) {
+        if (!slot_active_[slot]) continue;
+        p.force[j] += reaction_force_[slot];
+        p.torque[j] += reaction_torque_[slot];
       }
     }
     for (const auto& effect : body) effect->AddForces(p, begin, end, p.force.data());
-    if (!kick) return;
-    for (size_t k = begin; k < end; ++k) {
-      p.velocity[k] += (half_dt * p.inv_mass[k]) * p.force[k];
-      p.angular_velocity[k] += (half_dt * p.inv_inertia[k]) * p.torque[k];
+    if (integrate == Integrate::kNone) return;
+    Vec3* velocity = p.velocity.data();
+    Vec3* spin = p.angular_velocity.data();
+    const Vec3* force = p.force.data();
+    const Vec3* torque = p.torque.data();
+    const double* inv_mass = p.inv_mass.data();
+    const double* inv_inertia = p.inv_inertia.data();
+    if (integrate == Integrate::kKick) {
+      for (size_t k = begin; k < end; ++k) {
+        velocity[k] += (half_dt * inv_mass[k]) * force[k];
+        spin[k] += (half_dt * inv_inertia[k]) * torque[k];
+      }
+      return;
     }
+    Vec3* position = p.position.data();
+    const Vec3* at_build = position_at_build_.data();
+    Eigen::Vector4d* packed = position_radius_.data();
+    double max_sq = 0.0;
+    for (size_t k = begin; k < end; ++k) {
+      velocity[k] += (half_dt * inv_mass[k]) * force[k];
+      spin[k] += (half_dt * inv_inertia[k]) * torque[k];
+      velocity[k] += (half_dt * inv_mass[k]) * force[k];
+      spin[k] += (half_dt * inv_inertia[k]) * torque[k];
+      position[k] += dt_ * velocity[k];
+      packed[k].head<3>() = position[k];
+      max_sq = std::max(max_sq, (position[k] - at_build[k]).squaredNorm());
+    }
+    chunk_max_displacement_sq_[chunk] = max_sq;
   });
 
   contacts_ = {};
@@ -783,7 +871,7 @@ size_t Simulation::MemoryBytes() const {
   size_t bytes = p.size() * (7 * sizeof(Vec3) + 5 * sizeof(double) + 2 + 1 + 4);
   bytes += pair_j_.capacity() * 4 + pair_start_.capacity() * 4 + pair_history_.capacity() * 8 +
            pair_active_.capacity() + reaction_force_.capacity() * 24 + reaction_torque_.capacity() * 24 +
-           incoming_pair_.capacity() * 4 + incoming_start_.capacity() * 4 + cell_start_.capacity() * 4 +
+           reaction_slot_.capacity() * 4 + slot_active_.capacity() + incoming_start_.capacity() * 4 + cell_start_.capacity() * 4 +
            wall_element_.capacity() * 4 + wall_history_.capacity() * 8 + wall_active_.capacity() +
            position_at_build_.capacity() * 24;
   return bytes;

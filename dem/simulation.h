@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include <Eigen/StdVector>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/task_arena.h>
 
@@ -99,7 +100,7 @@ class Simulation {
 
  private:
   Simulation() = default;
-  void StepOnce();
+  void StepOnce(bool drifted, bool drift_next);
   void Drift();
   void ComputeForces();
   bool NeedsRebuild() const;
@@ -109,8 +110,20 @@ class Simulation {
   void BuildWallCandidates();
   void RemoveOutsideDomain();
   struct Carry;
-  void FlushPairBlock(ContactBlock& block, const uint32_t* owner, const uint32_t* pair,
-                      double& energy, int64_t& touching);
+  void FlushPairBlock(ContactBlock& block, const uint32_t* owner, const uint32_t* partner,
+                      const uint32_t* pair, double& energy, int64_t& touching);
+  // Storage key of a cell: tile by tile, Morton order inside a tile.
+  size_t CellKey(int x, int y, int z) const {
+    const int mask = (1 << tile_bits_) - 1;
+    const size_t tile = (size_t(z >> tile_bits_) * tiles_[1] + (y >> tile_bits_)) * tiles_[0] +
+                        (x >> tile_bits_);
+    return (tile << (3 * tile_bits_)) + (Spread(x & mask) | Spread(y & mask) << 1 | Spread(z & mask) << 2);
+  }
+  static uint32_t Spread(uint32_t v) {  // low 4 bits to every third bit
+    v = (v | (v << 4)) & 0x0C3u;
+    return (v | (v << 2)) & 0x249u;
+  }
+  void RefreshPositionRadius();
   void FlushWallBlock(ContactBlock& block, const uint32_t* owner, double& energy,
                       int64_t& touching);
 
@@ -136,14 +149,19 @@ class Simulation {
   Vec3 grid_origin_ = Vec3::Zero();
   double cell_size_ = 1.0;
   int grid_dims_[3] = {1, 1, 1};
+  int tiles_[3] = {1, 1, 1};
+  int tile_bits_ = 0;
   std::vector<uint32_t> cell_start_;
 
   // Half neighbour list in CSR form by owner i; the partner j is never larger than i.
   std::vector<uint32_t> pair_start_, pair_j_;
   std::vector<double> pair_history_;
   std::vector<uint8_t> pair_active_;
+  // Reactions of pairs whose partner lies in another chunk, in slots ordered by partner.
+  std::vector<uint32_t> reaction_slot_;  // per pair; kNoSlot when handed over at once
+  std::vector<uint32_t> incoming_start_;  // per partner: its first slot
+  std::vector<uint8_t> slot_active_;
   std::vector<Vec3> reaction_force_, reaction_torque_;
-  std::vector<uint32_t> incoming_start_, incoming_pair_;
 
   // Wall elements (a plane, or one triangle of a mesh) and per-particle candidates.
   struct WallElement {
@@ -159,7 +177,12 @@ class Simulation {
   std::vector<std::vector<Vec3>> wall_vertices_at_build_;
   std::vector<double> chunk_max_displacement_sq_;
   tbb::enumerable_thread_specific<ContactBlock> pair_blocks_, wall_blocks_;
-  bool kick_after_forces_ = false;
+  // What the force pass does after the forces: nothing, the closing half kick, or that and
+  // the opening half kick and drift of the next step.
+  enum class Integrate { kNone, kKick, kKickAndDrift };
+  Integrate integrate_ = Integrate::kNone;
+  // Positions and radii packed together: the pair loop's one cache line per partner.
+  std::vector<Eigen::Vector4d, Eigen::aligned_allocator<Eigen::Vector4d>> position_radius_;
 };
 
 }  // namespace dem
