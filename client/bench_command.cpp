@@ -111,8 +111,8 @@ std::optional<RunResult> RunLiggghts(const BenchOptions& o, const std::string& s
   if (o.threads > 1) {
     argv = {"mpirun", "--allow-run-as-root", "--bind-to", "core", "-np", std::to_string(o.threads)};
   }
-  for (const std::string a : {"liggghts", "-log", "none", "-in", deck.c_str(), "-var", "datafile",
-                              DataFile(o.problem).c_str()}) {
+  const std::string data = DataFile(o.problem);
+  for (const std::string& a : std::vector<std::string>{"liggghts", "-log", "none", "-in", deck, "-var", "datafile", data}) {
     argv.push_back(a);
   }
   double rss = 0.0;

@@ -1,0 +1,215 @@
+#include "dem/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+namespace dem {
+namespace {
+
+SimulationConfig Config(const std::string& model, std::vector<Wall> walls = {}) {
+  SimulationConfig config;
+  config.materials = {{"grain", 2830.0, 1e7, 0.3}};
+  config.model = *ParseModelSpec(model);
+  config.walls = std::move(walls);
+  config.threads = 1;
+  return config;
+}
+
+ParticleInit Sphere(const Vec3& x, double r) {
+  ParticleInit p;
+  p.position = x;
+  p.radius = r;
+  return p;
+}
+
+constexpr const char* kModel =
+    "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.5) body=gravity";
+
+TEST(TimeStep, IsComputedFromTheStiffestLightestPair) {
+  auto sim = Simulation::Create(Config(kModel), {Sphere(Vec3::Zero(), 1.25e-3), Sphere(Vec3(0.01, 0, 0), 7.5e-3)});
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  const TimeStepReport& ts = (*sim)->time_step();
+  // 2.5 mm pair: Knl = E d / 2, m* = m / 2: unloading stage e (pi/2) sqrt(m*/Knl).
+  const double m = SphereMass(1.25e-3, 2830.0);
+  const double expected = 0.3 * 0.5 * kPi * std::sqrt((m / 2) / (1e7 * 2.5e-3 / 2));
+  EXPECT_NEAR(ts.resolved_time, expected, 1e-12);
+  EXPECT_NEAR(ts.time_step, expected / 10, 1e-13);
+  EXPECT_EQ(ts.critical_radius, 1.25e-3);
+  EXPECT_GT(ts.contact_duration, ts.resolved_time);
+}
+
+TEST(TimeStep, FixedStepAboveTheStableOneIsRefusedUnlessForced) {
+  SimulationConfig config = Config(kModel);
+  config.time_step = 1e-5;
+  auto refused = Simulation::Create(config, {Sphere(Vec3::Zero(), 1.25e-3)});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(std::string(refused.status().message()).find("time_step=1e-05 s is above the stable"),
+            std::string::npos)
+      << refused.status();
+  config.force_time_step = true;
+  auto forced = Simulation::Create(config, {Sphere(Vec3::Zero(), 1.25e-3)});
+  ASSERT_TRUE(forced.ok());
+  EXPECT_TRUE((*forced)->time_step().forced);
+  EXPECT_EQ((*forced)->time_step().time_step, 1e-5);
+}
+
+// A sphere resting over a face, an edge and a vertex of a finely meshed floor (triangles
+// smaller than the sphere) feels exactly one contact, and the floor carries its weight.
+TEST(MeshWalls, SphereOnAFinelyMeshedFloorFeelsOneContactWhereverItRests) {
+  const double r = 5e-3;
+  const double cell = 2e-3;  // triangle legs shorter than the sphere's radius
+  for (const Vec3& spot : {Vec3(0.0003, 0.0007, 0), Vec3(0.001, 0.0, 0), Vec3(0.0, 0.0, 0)}) {
+    std::vector<Wall> walls = {MakeRectangle("floor", Vec3(-0.02, -0.02, 0), Vec3(0.04, 0, 0),
+                                             Vec3(0, 0.04, 0), 0, 20, 20)};
+    ASSERT_NEAR(0.04 / 20, cell, 1e-12);
+    const double settled = SphereMass(r, 2830.0) * 9.81 / (1e7 * r);
+    auto sim = Simulation::Create(Config(kModel, walls), {Sphere(spot + Vec3(0, 0, r - settled), r)});
+    ASSERT_TRUE(sim.ok()) << sim.status();
+    ASSERT_TRUE((*sim)->Run(20000).ok());
+    EXPECT_EQ((*sim)->contacts().particle_wall, 1) << "at " << spot.transpose();
+    EXPECT_NEAR((*sim)->particles().position[0].z(), r - settled, 1e-7) << "at " << spot.transpose();
+    EXPECT_LT((*sim)->particles().velocity[0].norm(), 1e-4);
+  }
+}
+
+// In a concave corner both faces push: a sphere pressed into the corner of a box by
+// tilted gravity rests with two contacts.
+TEST(MeshWalls, SphereInAConcaveCornerTouchesBothFaces) {
+  const double r = 5e-3;
+  std::vector<Wall> walls = {MakeBox("box", Vec3::Zero(), Vec3(0.05, 0.05, 0.05), 0, true)};
+  SimulationConfig config = Config(
+      "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.5) "
+      "body=gravity(gx=-5,gz=-9.81)",
+      walls);
+  auto sim = Simulation::Create(config, {Sphere(Vec3(r, 0.025, r), r)});
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  ASSERT_TRUE((*sim)->Run(40000).ok());
+  EXPECT_EQ((*sim)->contacts().particle_wall, 2);
+  EXPECT_LT((*sim)->particles().velocity[0].norm(), 1e-3);
+}
+
+TEST(Motion, TranslationProfileAcceleratesCruisesAndStopsAfterItsDistance) {
+  Motion m;
+  m.kind = Motion::Kind::kTranslation;
+  m.speed = 0.45;
+  m.acceleration = 2.0;
+  m.deceleration = 3.0;
+  m.distance = 1.0;
+  m.start_time = 0.5;
+  EXPECT_EQ(m.Progress(0.4), 0.0);
+  const double t_acc = 0.45 / 2.0;
+  EXPECT_NEAR(m.Progress(0.5 + t_acc), 0.5 * 0.45 * t_acc, 1e-12);
+  EXPECT_NEAR(m.Rate(0.5 + t_acc + 0.3), 0.45, 1e-6);
+  const double cruise = 1.0 - 0.5 * 0.45 * t_acc - 0.5 * 0.45 * (0.45 / 3.0);
+  const double t_end = 0.5 + t_acc + cruise / 0.45 + 0.45 / 3.0;
+  EXPECT_NEAR(m.Progress(t_end), 1.0, 1e-9);
+  EXPECT_NEAR(m.Progress(t_end + 5.0), 1.0, 1e-12);
+  EXPECT_NEAR(m.Rate(t_end + 1.0), 0.0, 1e-9);
+}
+
+TEST(Motion, RotatingMeshMovesItsVerticesAboutTheAxis) {
+  Wall flap = MakeRectangle("flap", Vec3(0, 0, 0), Vec3(0.1, 0, 0), Vec3(0, 0.1, 0), 0);
+  flap.motion.kind = Motion::Kind::kRotation;
+  flap.motion.axis_direction = Vec3::UnitY();
+  flap.motion.angular_speed = kPi;  // half a turn per second
+  flap.motion.angle = kPi / 2;
+  flap.MoveTo(0.25);
+  for (const Vec3& v : flap.vertices) {
+    if (v.norm() < 1e-12) continue;
+    // A quarter of the way to 90 degrees about y: (0.1, y, 0) -> 0.1 (cos 45, y, -sin 45).
+    if (std::abs(v.y()) < 1e-12) EXPECT_NEAR(v.x(), 0.1 * std::cos(kPi / 4), 1e-12);
+  }
+  EXPECT_NEAR(flap.angular_velocity.y(), kPi, 1e-6);
+  flap.MoveTo(10.0);
+  EXPECT_NEAR(flap.angular_velocity.norm(), 0.0, 1e-6);
+}
+
+TEST(ContactHistory, SurvivesNeighbourListRebuilds) {
+  // A locked sphere sticking on a 20 degree slope: its tangential spring holds it. With a
+  // skin so small that the list is rebuilt every few steps, it must hold it all the same.
+  const double r = 5e-3, b = 20.0 * kPi / 180.0;
+  const std::string model = "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.5) "
+                            "body=gravity(gx=" + std::to_string(9.81 * std::sin(b)) +
+                            ",gz=" + std::to_string(-9.81 * std::cos(b)) + ")";
+  const double settled = SphereMass(r, 2830.0) * 9.81 * std::cos(b) / (1e7 * r);
+  double travelled[2];
+  int64_t builds[2];
+  for (int k = 0; k < 2; ++k) {
+    SimulationConfig config = Config(model, {MakePlane("floor", Vec3::Zero(), Vec3::UnitZ(), 0)});
+    config.skin = k == 0 ? 0.0 : 1e-9;
+    ParticleInit p = Sphere(Vec3(0, 0, r - settled), r);
+    p.rotation_locked = true;
+    auto sim = Simulation::Create(config, {p});
+    ASSERT_TRUE(sim.ok());
+    ASSERT_TRUE((*sim)->Run(30000).ok());
+    travelled[k] = (*sim)->particles().position[0].x();
+    builds[k] = (*sim)->neighbour_builds();
+  }
+  EXPECT_GT(builds[1], 100 * builds[0]);
+  EXPECT_LT(std::abs(travelled[1]), 1e-6);
+  EXPECT_NEAR(travelled[1], travelled[0], 1e-9);
+}
+
+TEST(Domain, ParticlesLeavingItAreRemovedAndReported) {
+  SimulationConfig config = Config(kModel);
+  config.domain = {{Vec3(-1, -1, -0.01), Vec3(1, 1, 1)}};
+  auto sim = Simulation::Create(config, {Sphere(Vec3(0, 0, 0.0), 1e-3), Sphere(Vec3(0.5, 0, 0.5), 1e-3)});
+  ASSERT_TRUE(sim.ok());
+  ASSERT_TRUE((*sim)->Run(static_cast<int64_t>(0.1 / (*sim)->time_step().time_step)).ok());
+  ASSERT_EQ((*sim)->removed().size(), 1u);
+  EXPECT_EQ((*sim)->removed()[0].id, 0u);
+  EXPECT_EQ((*sim)->particles().size(), 1u);
+  EXPECT_EQ((*sim)->particles().id[0], 1u);
+}
+
+TEST(Stl, AsciiFileLoadsWithSharedVertices) {
+  const auto path = std::filesystem::temp_directory_path() / "crosscut_square.stl";
+  std::ofstream(path) << "solid square\n"
+                         "facet normal 0 0 1\n outer loop\n vertex 0 0 0\n vertex 10 0 0\n vertex 10 10 0\n endloop\nendfacet\n"
+                         "facet normal 0 0 1\n outer loop\n vertex 0 0 0\n vertex 10 10 0\n vertex 0 10 0\n endloop\nendfacet\n"
+                         "endsolid square\n";
+  absl::StatusOr<Wall> wall = LoadStl(path.string(), "square", 0, 0.001);
+  ASSERT_TRUE(wall.ok()) << wall.status();
+  EXPECT_EQ(wall->triangles.size(), 2u);
+  EXPECT_EQ(wall->vertices.size(), 4u);
+  EXPECT_NEAR(wall->vertices[2].x(), 0.01, 1e-12);
+  EXPECT_FALSE(LoadStl("/nonexistent.stl", "x", 0, 1.0).ok());
+}
+
+TEST(ClosestPoint, NamesTheFeature) {
+  const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  EXPECT_EQ(ClosestPointOnTriangle(Vec3(0.2, 0.2, 1), a, b, c).feature, Feature::kFace);
+  EXPECT_EQ(ClosestPointOnTriangle(Vec3(0.5, -1, 1), a, b, c).feature, Feature::kEdge);
+  EXPECT_EQ(ClosestPointOnTriangle(Vec3(-1, -1, 1), a, b, c).feature, Feature::kVertex);
+  EXPECT_TRUE(ClosestPointOnTriangle(Vec3(0.2, 0.2, 1), a, b, c).point.isApprox(Vec3(0.2, 0.2, 0)));
+}
+
+TEST(Materials, InteractionPairsCarryTheirOwnCoefficients) {
+  // Particle on a floor of another material whose pair friction is 0: it slides freely on
+  // a slope where the model's default friction would hold it.
+  SimulationConfig config = Config(
+      "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.9) "
+      "body=gravity(gx=2,gz=-9.81)");
+  config.materials.push_back({"ice", 1000.0, 1e7, 0.3});
+  config.walls = {MakePlane("floor", Vec3::Zero(), Vec3::UnitZ(), 1)};
+  config.overrides = {{0, 1, "mu_s", 0.0}};
+  const double r = 5e-3;
+  ParticleInit p = Sphere(Vec3(0, 0, r), r);
+  p.rotation_locked = true;
+  auto sim = Simulation::Create(config, {p});
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  ASSERT_TRUE((*sim)->Run(20000).ok());
+  const double t = (*sim)->time();
+  EXPECT_NEAR((*sim)->particles().velocity[0].x(), 2.0 * t, 0.02 * 2.0 * t);
+  config.overrides = {{0, 1, "mu_s", 11.0}};
+  auto bad = Simulation::Create(config, {p});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(std::string(bad.status().message()).find("mu_s=11 must be in [0, 10]"), std::string::npos)
+      << bad.status();
+}
+
+}  // namespace
+}  // namespace dem
