@@ -47,6 +47,8 @@ struct RunResult {
   double peak_rss_mb = 0.0;
   int64_t particles = 0;
   double time_step = 0.0;
+  int64_t builds = 0;        // neighbour-list builds in the timed steps (crosscut)
+  double build_share = 0.0;  // fraction of the timed wall time spent in them
   std::string trajectory;
 };
 
@@ -164,14 +166,14 @@ int RunBenchChild(const BenchOptions& o) {
   dem::SimulationConfig config;
   config.materials = {{"grain", 2830.0, 1e7, 0.3}};
   const bool paper = o.model == "paper";
-  config.model = *dem::ParseModelSpec(paper ? kPaperLaw : kLiggghtsLaw);
+  config.model = *dem::ParseModelSpec(kLiggghtsLaw);
   const double ly = data->box_max.y();
   config.walls = {dem::MakePlane("x0", dem::Vec3(0, 0, 0), dem::Vec3::UnitX(), 0),
                   dem::MakePlane("x1", dem::Vec3(0.3, 0, 0), -dem::Vec3::UnitX(), 0),
                   dem::MakePlane("y0", dem::Vec3(0, 0, 0), dem::Vec3::UnitY(), 0),
                   dem::MakePlane("y1", dem::Vec3(0, ly, 0), -dem::Vec3::UnitY(), 0),
                   dem::MakePlane("z0", dem::Vec3(0, 0, 0), dem::Vec3::UnitZ(), 0)};
-  config.time_step = paper ? 0.0 : 1e-5;
+  config.time_step = 1e-5;
   config.skin = 1.25e-3;
   config.threads = o.threads;
   absl::StatusOr<std::unique_ptr<dem::Simulation>> sim = dem::Simulation::Create(config, data->particles);
@@ -179,12 +181,36 @@ int RunBenchChild(const BenchOptions& o) {
     std::cerr << sim.status().message() << "\n";
     return 2;
   }
-  dem::Simulation& s = **sim;
-  if (absl::Status st = s.Run(o.settle_steps); !st.ok()) {
+  if (absl::Status st = (*sim)->Run(o.settle_steps); !st.ok()) {
     std::cerr << st.message() << "\n";
     return 3;
   }
+  if (paper) {
+    // The paper's law takes over the settled state (same particles, same moment of the
+    // collapse) at the time step it needs; contact histories start afresh.
+    std::vector<dem::ParticleInit> state;
+    const dem::ParticleStore& p = (*sim)->particles();
+    for (uint32_t k : p.IndexOfId()) {
+      dem::ParticleInit init;
+      init.position = p.position[k];
+      init.velocity = p.velocity[k];
+      init.angular_velocity = p.angular_velocity[k];
+      init.radius = p.radius[k];
+      init.size_group = p.size_group[k];
+      state.push_back(init);
+    }
+    config.model = *dem::ParseModelSpec(kPaperLaw);
+    config.time_step = 0.0;
+    sim = dem::Simulation::Create(config, state);
+    if (!sim.ok()) {
+      std::cerr << sim.status().message() << "\n";
+      return 2;
+    }
+  }
+  dem::Simulation& s = **sim;
   const int64_t sample = std::max<int64_t>(1, o.timed_steps / 10);
+  const int64_t builds_before = s.neighbour_builds();
+  const double build_seconds_before = s.neighbour_build_seconds();
   std::string z_line = "Z", ke_line = "KE";
   double z_sum = 0.0;
   int z_count = 0;
@@ -208,9 +234,10 @@ int RunBenchChild(const BenchOptions& o) {
   }
   std::cout << fmt::format(
                    "{{\"seconds\": {}, \"particles\": {}, \"steps\": {}, \"time_step\": {}, "
-                   "\"contacts_per_particle\": {}, \"builds\": {}, \"trajectory\": \"{} | {}\"}}",
+                   "\"contacts_per_particle\": {}, \"builds\": {}, \"build_seconds\": {}, \"trajectory\": \"{} | {}\"}}",
                    seconds, s.particles().size(), o.timed_steps, s.time_step().time_step,
-                   z_sum / z_count, s.neighbour_builds(), z_line, ke_line)
+                   z_sum / z_count, s.neighbour_builds() - builds_before,
+                   s.neighbour_build_seconds() - build_seconds_before, z_line, ke_line)
             << std::endl;
   return 0;
 }
@@ -241,7 +268,7 @@ int RunBench(const BenchOptions& o, const std::string& self_path) {
          std::to_string(timed)},
         "", &rss, &code);
     std::smatch m;
-    if (code != 0 || !std::regex_search(out, m, std::regex(R"(\"seconds\": ([^,]+), \"particles\": (\d+), \"steps\": (\d+), \"time_step\": ([^,]+), \"contacts_per_particle\": ([^,]+), \"builds\": (\d+), \"trajectory\": \"([^\"]*)\")"))) {
+    if (code != 0 || !std::regex_search(out, m, std::regex(R"(\"seconds\": ([^,]+), \"particles\": (\d+), \"steps\": (\d+), \"time_step\": ([^,]+), \"contacts_per_particle\": ([^,]+), \"builds\": (\d+), \"build_seconds\": ([^,]+), \"trajectory\": \"([^\"]*)\")"))) {
       spdlog::error("crosscut bench run failed (exit {}): {}", code, out);
       return std::nullopt;
     }
@@ -253,7 +280,9 @@ int RunBench(const BenchOptions& o, const std::string& self_path) {
     r.time_step = std::stod(m[4]);
     r.contacts_per_particle = std::stod(m[5]);
     r.peak_rss_mb = rss;
-    r.trajectory = m[7];
+    r.builds = std::stoll(m[6]);
+    r.build_share = std::stod(m[7]) / r.seconds;
+    r.trajectory = m[8];
     return r;
   };
   for (int run = 1; run <= o.runs; ++run) {
@@ -265,19 +294,21 @@ int RunBench(const BenchOptions& o, const std::string& self_path) {
     }
   }
   if (o.model == "bench") {
-    spdlog::info("bench {}: the paper's model on the same particles (one run, 2000 timed steps)", o.problem);
-    if (auto r = run_crosscut("paper", std::min<int64_t>(o.timed_steps, 2000))) results.push_back(*r);
+    spdlog::info("bench {}: the paper's model from the same state at t = {} s (one run, 5000 timed steps)",
+                 o.problem, o.settle_steps * 1e-5);
+    if (auto r = run_crosscut("paper", std::min<int64_t>(o.timed_steps, 5000))) results.push_back(*r);
   }
   std::filesystem::remove_all(scratch);
 
   Table table;
   table.columns = {"engine", "run", "threads", "time_step_s", "seconds", "particle_steps_per_s",
-                   "contacts_per_particle", "peak_rss_mb"};
+                   "contacts_per_particle", "neighbour_builds", "build_share", "peak_rss_mb"};
   std::map<std::string, std::vector<double>> speeds;
   std::map<std::string, int64_t> run_of;
   for (const RunResult& r : results) {
     table.rows.push_back({r.engine, ++run_of[r.engine], int64_t{o.threads}, r.time_step, r.seconds,
-                          r.particle_steps_per_s, r.contacts_per_particle, r.peak_rss_mb});
+                          r.particle_steps_per_s, r.contacts_per_particle, r.builds, r.build_share,
+                          r.peak_rss_mb});
     speeds[r.engine].push_back(r.particle_steps_per_s);
   }
   table.Print(std::cout, o.format);

@@ -113,6 +113,13 @@ absl::StatusOr<std::unique_ptr<ContactModel>> ContactModel::Bind(
   }
   model->friction_load_ = spec.friction_load;
   model->history_size_ = history;
+  model->history_flips_.assign(history, false);
+  int offset = 0;
+  for (const EffectUse* use : spec.Effects()) {
+    if (use->info().slot == Slot::kBody) continue;
+    for (int k : use->info().odd_history) model->history_flips_[offset + k] = true;
+    offset += use->info().history_size;
+  }
   return model;
 }
 

@@ -23,6 +23,8 @@ class ContactModel {
   void ComputeBlock(ContactBlock& block, bool wall) const;
 
   int history_size() const { return history_size_; }
+  // Per history entry: does it change sign when owner and partner swap?
+  const std::vector<bool>& history_flips() const { return history_flips_; }
   double interaction_range() const { return interaction_range_; }
   const NormalEffect& normal() const { return *normal_; }
   const std::vector<std::unique_ptr<BodyEffect>>& body_effects() const { return body_; }
@@ -40,6 +42,7 @@ class ContactModel {
   std::vector<std::unique_ptr<BodyEffect>> body_;
   FrictionLoad friction_load_ = FrictionLoad::kRepulsive;
   int history_size_ = 0;
+  std::vector<bool> history_flips_;
   double interaction_range_ = 0.0;
 };
 

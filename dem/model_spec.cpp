@@ -120,7 +120,7 @@ absl::StatusOr<EffectUse> ParseEffect(Slot slot, std::string_view body) {
       return absl::InvalidArgumentError(
           absl::StrFormat("model: %s: parameter '%s' given twice", info.name, key));
     }
-    const std::string where = absl::StrFormat("model: %s.%s", info.name, key);
+    const std::string where = absl::StrFormat("model: %s", info.name);
     absl::StatusOr<double> value = ParseParamValue(info.params[index], Trim(item.substr(eq + 1)), where);
     if (!value.ok()) return value.status();
     use.given[index] = *value;
@@ -184,9 +184,9 @@ std::string ClosestName(std::string_view name, const std::vector<std::string>& c
 
 absl::Status CheckParamValue(const ParamSpec& spec, double value, std::string_view where) {
   if (!(value >= spec.min && value <= spec.max)) {
-    return absl::InvalidArgumentError(absl::StrFormat("%s: %s=%g must be in [%g, %g] %s", where,
-                                                      spec.name, value, spec.min, spec.max,
-                                                      spec.unit));
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s: %s=%g must be in [%g, %g]%s", where, spec.name, value, spec.min, spec.max,
+        spec.unit == "-" ? "" : " " + spec.unit));
   }
   return absl::OkStatus();
 }
@@ -197,16 +197,17 @@ absl::StatusOr<double> ParseParamValue(const ParamSpec& spec, std::string_view t
     for (size_t k = 0; k < spec.choices.size(); ++k) {
       if (spec.choices[k] == text) return static_cast<double>(k);
     }
-    return absl::InvalidArgumentError(absl::StrFormat("%s: value '%s' unknown%s; allowed: %s",
-                                                      where, text, DidYouMean(text, spec.choices),
+    return absl::InvalidArgumentError(absl::StrFormat("%s: %s=%s unknown%s; allowed: %s", where,
+                                                      spec.name, text,
+                                                      DidYouMean(text, spec.choices),
                                                       JoinNames(spec.choices)));
   }
   double value = 0.0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (error != std::errc() || end != text.data() + text.size()) {
     return absl::InvalidArgumentError(absl::StrFormat(
-        "%s: value '%s' is not a number (%s, range [%g, %g] %s)", where, text, spec.description,
-        spec.min, spec.max, spec.unit));
+        "%s: %s=%s is not a number (%s, range [%g, %g] %s)", where, spec.name, text,
+        spec.description, spec.min, spec.max, spec.unit));
   }
   if (absl::Status s = CheckParamValue(spec, value, where); !s.ok()) return s;
   return value;

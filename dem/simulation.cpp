@@ -1,6 +1,7 @@
 #include "dem/simulation.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 
@@ -65,10 +66,19 @@ struct Simulation::Carry {
     keys.swap(sorted_keys);
     values.swap(sorted_values);
   }
-  const double* Find(uint64_t key, int h) const {
-    auto it = std::lower_bound(keys.begin(), keys.end(), key);
-    if (it == keys.end() || *it != key) return nullptr;
-    return values.data() + (it - keys.begin()) * h;
+  // Offsets of each owner's entries (keys are sorted by owner id first).
+  std::vector<uint32_t> owner_start;
+  void Index(uint32_t id_count) {
+    owner_start.assign(size_t{id_count} + 1, 0);
+    for (uint64_t k : keys) ++owner_start[(k >> 32) + 1];
+    for (size_t i = 0; i < id_count; ++i) owner_start[i + 1] += owner_start[i];
+  }
+  // An owner has a handful of contacts: a short scan of its own entries finds the partner.
+  const double* Find(uint32_t owner, uint32_t partner, int h) const {
+    for (uint32_t k = owner_start[owner]; k < owner_start[owner + 1]; ++k) {
+      if (static_cast<uint32_t>(keys[k]) == partner) return values.data() + size_t{k} * h;
+    }
+    return nullptr;
   }
 };
 
@@ -317,6 +327,7 @@ void Simulation::RemoveOutsideDomain() {
 }
 
 void Simulation::Rebuild() {
+  const auto started = std::chrono::steady_clock::now();
   ++builds_;
   rebuild_requested_ = false;
   const int h = history_size_;
@@ -340,6 +351,9 @@ void Simulation::Rebuild() {
   }
   pair_carry.Sort(h);
   wall_carry.Sort(h);
+  pair_carry.Index(next_id_);
+  wall_carry.Index(next_id_);
+  const std::vector<bool>& flips = model_->history_flips();
 
   RemoveOutsideDomain();
   BuildGrid();
@@ -357,16 +371,22 @@ void Simulation::Rebuild() {
   ForEachChunk(p.size(), [&](size_t, size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
       for (uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
-        const double* old = pair_carry.Find(Key(p.id[i], p.id[pair_j_[q]]), h);
-        if (old) {
-          std::copy_n(old, h, pair_history_.begin() + size_t{q} * h);
+        double* history = pair_history_.data() + size_t{q} * h;
+        const uint32_t owner = p.id[i], partner = p.id[pair_j_[q]];
+        if (const double* same = pair_carry.Find(owner, partner, h)) {
+          std::copy_n(same, h, history);
+          pair_active_[q] = 1;
+        } else if (const double* swapped = pair_carry.Find(partner, owner, h)) {
+          // The pair changed owner: forces and torques "on the owner" change sign.
+          for (int k = 0; k < h; ++k) history[k] = flips[k] ? -swapped[k] : swapped[k];
+          pair_active_[q] = 1;
         } else {
-          std::fill_n(pair_history_.begin() + size_t{q} * h, h, 0.0);
+          std::fill_n(history, h, 0.0);
+          pair_active_[q] = 0;
         }
-        pair_active_[q] = old != nullptr;
       }
       for (uint32_t c = wall_start_[i]; c < wall_start_[i + 1]; ++c) {
-        if (const double* old = wall_carry.Find(Key(p.id[i], wall_element_[c]), h)) {
+        if (const double* old = wall_carry.Find(p.id[i], wall_element_[c], h)) {
           std::copy_n(old, h, wall_history_.begin() + size_t{c} * h);
           wall_active_[c] = 1;
         }
@@ -378,6 +398,7 @@ void Simulation::Rebuild() {
   RefreshPositionRadius();
   wall_vertices_at_build_.resize(walls_.size());
   for (size_t w = 0; w < walls_.size(); ++w) wall_vertices_at_build_[w] = walls_[w].vertices;
+  build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 }
 
 void Simulation::BuildGrid() {
@@ -433,6 +454,7 @@ void Simulation::BuildGrid() {
   std::vector<uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (uint32_t k = 0; k < n; ++k) order[fill[cell_of[k]]++] = k;
   p.Permute(order);
+  RefreshPositionRadius();
 }
 
 void Simulation::BuildPairs() {
@@ -441,30 +463,42 @@ void Simulation::BuildPairs() {
   const size_t chunks = (n + kChunk - 1) / kChunk;
   std::vector<std::vector<uint32_t>> chunk_j(chunks), chunk_count(chunks);
   const double inv_cell = 1.0 / cell_size_;
+  const Eigen::Vector4d* packed = position_radius_.data();
+  const uint32_t* cell_start = cell_start_.data();
+  double smallest_radius = 1e300;
+  for (size_t k = 0; k < n; ++k) smallest_radius = std::min(smallest_radius, packed[k][3]);
   ForEachChunk(n, [&](size_t chunk, size_t begin, size_t end) {
     std::vector<uint32_t>& js = chunk_j[chunk];
     std::vector<uint32_t>& counts = chunk_count[chunk];
     counts.assign(end - begin, 0);
     for (size_t i = begin; i < end; ++i) {
-      const Vec3& xi = p.position[i];
-      const double ri = p.radius[i];
-      const uint32_t id_i = p.id[i];
+      const Vec3 xi = packed[i].head<3>();
+      const double ri = packed[i][3];
       const double reach = 2.0 * ri + range_ + skin_;
       int lo[3], hi[3];
       for (int d = 0; d < 3; ++d) {
         lo[d] = std::clamp(static_cast<int>(std::floor((xi[d] - reach - grid_origin_[d]) * inv_cell)), 0, grid_dims_[d] - 1);
         hi[d] = std::clamp(static_cast<int>(std::floor((xi[d] + reach - grid_origin_[d]) * inv_cell)), 0, grid_dims_[d] - 1);
       }
+      // The owner of a pair is the larger particle, or of two equal ones the later in
+      // storage (cell) order; the smallest particles have only equal partners, so cells
+      // stored before their own cannot hold one of their pairs.
+      const bool smallest = ri == smallest_radius;
+      const size_t own_key = CellKey(
+          std::clamp(static_cast<int>((xi[0] - grid_origin_[0]) * inv_cell), 0, grid_dims_[0] - 1),
+          std::clamp(static_cast<int>((xi[1] - grid_origin_[1]) * inv_cell), 0, grid_dims_[1] - 1),
+          std::clamp(static_cast<int>((xi[2] - grid_origin_[2]) * inv_cell), 0, grid_dims_[2] - 1));
       const size_t first = js.size();
       for (int z = lo[2]; z <= hi[2]; ++z) {
         for (int y = lo[1]; y <= hi[1]; ++y) {
           for (int x = lo[0]; x <= hi[0]; ++x) {
             const size_t key = CellKey(x, y, z);
-            for (uint32_t j = cell_start_[key]; j < cell_start_[key + 1]; ++j) {
-              const double rj = p.radius[j];
-              if (rj > ri || (rj == ri && p.id[j] <= id_i)) continue;
+            if (smallest && key < own_key) continue;
+            for (uint32_t j = cell_start[key]; j < cell_start[key + 1]; ++j) {
+              const double rj = packed[j][3];
+              if (rj > ri || (rj == ri && j <= i)) continue;
               const double cut = ri + rj + range_ + skin_;
-              if ((xi - p.position[j]).squaredNorm() < cut * cut) js.push_back(j);
+              if ((xi - packed[j].head<3>()).squaredNorm() < cut * cut) js.push_back(j);
             }
           }
         }
@@ -649,6 +683,9 @@ void Simulation::ComputeForces() {
     const uint32_t* pair_start = pair_start_.data();
     const uint32_t* pair_j = pair_j_.data();
     const Eigen::Vector4d* packed = position_radius_.data();
+    uint8_t* pair_active = pair_active_.data();
+    const uint32_t pair_count = static_cast<uint32_t>(pair_j_.size());
+    double* pair_history = pair_history_.data();
     const double range = range_;
     for (size_t i = begin; i < end; ++i) {
       const Vec3& xi = p.position[i];
@@ -656,7 +693,11 @@ void Simulation::ComputeForces() {
       const Vec3& wi = p.angular_velocity[i];
       const double ri = p.radius[i];
       const int type_row = p.material[i] * material_count;
-      for (uint32_t q = pair_start[i]; q < pair_start[i + 1]; ++q) {
+      const uint32_t q_end = pair_start[i + 1];
+      for (uint32_t q = pair_start[i]; q < q_end; ++q) {
+        // The partner's position is the one load of the loop that misses the cache.
+        // Pairs of consecutive owners are contiguous: look 8 pairs ahead across owners.
+        __builtin_prefetch(&packed[pair_j[q + 8 < pair_count ? q + 8 : q]]);
         const uint32_t j = pair_j[q];
         const Eigen::Vector4d& partner = packed[j];
         const Vec3 d = xi - partner.head<3>();
@@ -664,14 +705,14 @@ void Simulation::ComputeForces() {
         const double reach = ri + rj + range;
         const double dist_sq = d.squaredNorm();
         if (dist_sq >= reach * reach) {
-          if (pair_active_[q]) {
-            std::fill_n(pair_history_.begin() + size_t{q} * h, h, 0.0);
-            pair_active_[q] = 0;
+          if (pair_active[q]) {
+            std::fill_n(pair_history + size_t{q} * h, h, 0.0);
+            pair_active[q] = 0;
             if (reaction_slot_[q] != kNoSlot) slot_active_[reaction_slot_[q]] = 0;
           }
           continue;
         }
-        pair_active_[q] = 1;
+        pair_active[q] = 1;
         const int k = pb.count++;
         const double dist = std::sqrt(dist_sq);
         const Vec3 nrm = d / dist;
@@ -697,7 +738,7 @@ void Simulation::ComputeForces() {
         pb.reduced_inertia[k] = p.inertia[i] * p.inertia[j] / (p.inertia[i] + p.inertia[j]);
         pb.lever_i[k] = lever_i;
         pb.lever_j[k] = lever_j;
-        pb.history[k] = pair_history_.data() + size_t{q} * h;
+        pb.history[k] = pair_history + size_t{q} * h;
         pair_owner[k] = static_cast<uint32_t>(i);
         pair_partner[k] = j;
         pair_index[k] = q;

@@ -80,6 +80,8 @@ class Simulation {
   int64_t step_count() const { return step_; }
   const TimeStepReport& time_step() const { return time_step_; }
   int64_t neighbour_builds() const { return builds_; }
+  // Wall-clock seconds spent rebuilding neighbour lists (diagnostics for the benchmark).
+  double neighbour_build_seconds() const { return build_seconds_; }
   const ParticleStore& particles() const { return particles_; }
   ParticleStore& mutable_particles() { return particles_; }
   const std::vector<Wall>& walls() const { return walls_; }
@@ -139,6 +141,7 @@ class Simulation {
   TimeStepReport time_step_;
   double dt_ = 0.0, time_ = 0.0, skin_ = 0.0, range_ = 0.0;
   int64_t step_ = 0, builds_ = 0;
+  double build_seconds_ = 0.0;
   bool rebuild_requested_ = true;
   bool track_energy_ = false;
   double elastic_energy_ = 0.0;

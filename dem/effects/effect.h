@@ -38,6 +38,10 @@ struct EffectInfo {
   std::string citation;
   std::vector<ParamSpec> params;
   int history_size = 0;  // doubles of per-contact history this effect keeps
+  // History entries (indices into the effect's slice) that change sign when the contact
+  // is seen from the other particle (a force or torque on i), so that a pair may change
+  // owner between neighbour-list builds.
+  std::vector<int> odd_history;
   int ParamIndex(const std::string& param_name) const;
 };
 

@@ -78,6 +78,7 @@ EffectEntry RollingEpsdEffect() {
       {"stiffness", "-", "rolling stiffness rule", 0, 0, 1, false, "", {"tangential", "epsd"}},
   };
   info.history_size = 3;
+  info.odd_history = {0, 1, 2};
   return {info, {.make_contact = Make}};
 }
 

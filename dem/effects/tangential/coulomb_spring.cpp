@@ -93,6 +93,7 @@ EffectEntry CoulombSpringEffect() {
        {"rotate", "project"}},
   };
   info.history_size = 3;
+  info.odd_history = {0, 1, 2};
   return {info, {.make_contact = Make}};
 }
 
