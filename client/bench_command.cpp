@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -130,6 +131,9 @@ std::optional<RunResult> RunLiggghts(const BenchOptions& o, const std::string& s
   }
   RunResult r;
   r.engine = "liggghts";
+  r.contacts_per_particle = std::nan("");  // not measured in the timed run (see docs)
+  r.builds = -1;
+  r.build_share = std::nan("");
   r.seconds = std::stod(m[1]);
   r.particles = std::stoll(m[4]);
   r.particle_steps_per_s = r.particles * std::stod(m[3]) / r.seconds;

@@ -50,6 +50,7 @@ std::string Json(const Cell& cell) {
 }  // namespace
 
 std::string FormatNumber(double value, int digits) {
+  if (std::isnan(value)) return "-";
   if (value == 0.0) return "0";
   const double magnitude = std::abs(value);
   if (magnitude >= 1e-3 && magnitude < 1e7) return fmt::format("{:.{}g}", value, digits);
