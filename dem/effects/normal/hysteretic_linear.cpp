@@ -1,5 +1,7 @@
 #include "dem/effects/normal/hysteretic_linear.h"
 
+#include "dem/effects/normal/body_stiffness.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -17,12 +19,8 @@ class HystereticLinear final : public NormalEffect {
  public:
   explicit HystereticLinear(std::vector<PairConstants> pairs) : pairs_(std::move(pairs)) {}
 
-  // Each body is a spring K = E L (L its diameter; a wall uses the particle's diameter and
-  // its own E), the pair combines them in series.
   double LoadingStiffness(const PairConstants& c, double radius_i, double radius_j) const {
-    const double k_i = c.youngs_i * 2.0 * radius_i;
-    const double k_j = c.youngs_j * 2.0 * radius_j;
-    return c.multiplier * k_i * k_j / (k_i + k_j);
+    return c.multiplier * SeriesBodyStiffness(c.youngs_i, radius_i, c.youngs_j, radius_j);
   }
 
   void Compute(ContactBlock& b) const override {

@@ -1,5 +1,7 @@
 #include "dem/effects/normal/linear_dashpot.h"
 
+#include "dem/effects/normal/body_stiffness.h"
+
 #include <cmath>
 
 namespace dem {
@@ -23,11 +25,7 @@ class LinearDashpot final : public NormalEffect {
   // 'rocky': the series spring of E L per body.
   static double Stiffness(const PairConstants& c, double radius_i, double radius_j,
                           double reduced_radius, double reduced_mass) {
-    if (c.rule == kRocky) {
-      const double k_i = c.youngs_i * 2.0 * radius_i;
-      const double k_j = c.youngs_j * 2.0 * radius_j;
-      return k_i * k_j / (k_i + k_j);
-    }
+    if (c.rule == kRocky) return SeriesBodyStiffness(c.youngs_i, radius_i, c.youngs_j, radius_j);
     const double y_star = 1.0 / ((1.0 - c.poisson_i * c.poisson_i) / c.youngs_i +
                                  (1.0 - c.poisson_j * c.poisson_j) / c.youngs_j);
     const double root_r = std::sqrt(reduced_radius);
