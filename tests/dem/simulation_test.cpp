@@ -213,3 +213,29 @@ TEST(Materials, InteractionPairsCarryTheirOwnCoefficients) {
 
 }  // namespace
 }  // namespace dem
+
+namespace dem {
+namespace {
+
+TEST(Stl, BinaryFileLoads) {
+  const auto path = std::filesystem::temp_directory_path() / "crosscut_triangle.stl";
+  {
+    std::ofstream out(path, std::ios::binary);
+    const std::string header(80, ' ');
+    out.write(header.data(), 80);
+    const uint32_t count = 1;
+    out.write(reinterpret_cast<const char*>(&count), 4);
+    const float record[12] = {0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 3, 0};
+    out.write(reinterpret_cast<const char*>(record), sizeof record);
+    const uint16_t attributes = 0;
+    out.write(reinterpret_cast<const char*>(&attributes), 2);
+  }
+  absl::StatusOr<Wall> wall = LoadStl(path.string(), "triangle", 0, 0.5);
+  ASSERT_TRUE(wall.ok()) << wall.status();
+  ASSERT_EQ(wall->triangles.size(), 1u);
+  EXPECT_NEAR(wall->vertices[wall->triangles[0][1]].x(), 1.0, 1e-12);
+  EXPECT_NEAR(wall->vertices[wall->triangles[0][2]].y(), 1.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace dem
