@@ -310,8 +310,9 @@ int RunBench(const BenchOptions& o, const std::string& self_path) {
   std::map<std::string, std::vector<double>> speeds;
   std::map<std::string, int64_t> run_of;
   for (const RunResult& r : results) {
+    const Cell builds = r.builds < 0 ? Cell(std::string("-")) : Cell(r.builds);
     table.rows.push_back({r.engine, ++run_of[r.engine], int64_t{o.threads}, r.time_step, r.seconds,
-                          r.particle_steps_per_s, r.contacts_per_particle, r.builds, r.build_share,
+                          r.particle_steps_per_s, r.contacts_per_particle, builds, r.build_share,
                           r.peak_rss_mb});
     speeds[r.engine].push_back(r.particle_steps_per_s);
   }
