@@ -15,6 +15,7 @@
 #include <regex>
 #include <sstream>
 
+#include "dem/benchmark_law.h"
 #include "dem/io/liggghts_data.h"
 #include "dem/simulation.h"
 #include "fmt/format.h"
@@ -30,11 +31,6 @@
 namespace crosscut {
 namespace {
 
-// LIGGGHTS' `model hooke tangential history rolling_friction epsd2` (shared bench section 5.3).
-constexpr const char* kLiggghtsLaw =
-    "normal=linear_dashpot(restitution=0.3,stiffness=hooke,characteristic_velocity=2) "
-    "tangential=coulomb_spring(mu_s=0.5,dashpot=on,spring_update=project) "
-    "rolling=rolling_epsd(mu_r=0.3) body=gravity";
 // The paper's law on the same particles, at the time step it needs.
 constexpr const char* kPaperLaw =
     "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.5) "
@@ -170,7 +166,7 @@ int RunBenchChild(const BenchOptions& o) {
   dem::SimulationConfig config;
   config.materials = {{"grain", 2830.0, 1e7, 0.3}};
   const bool paper = o.model == "paper";
-  config.model = *dem::ParseModelSpec(kLiggghtsLaw);
+  config.model = *dem::ParseModelSpec(dem::kLiggghtsBenchmarkLaw);
   const double ly = data->box_max.y();
   config.walls = {dem::MakePlane("x0", dem::Vec3(0, 0, 0), dem::Vec3::UnitX(), 0),
                   dem::MakePlane("x1", dem::Vec3(0.3, 0, 0), -dem::Vec3::UnitX(), 0),

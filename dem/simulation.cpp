@@ -907,15 +907,4 @@ EnergyReport Simulation::Energies() const {
   return e;
 }
 
-size_t Simulation::MemoryBytes() const {
-  const ParticleStore& p = particles_;
-  size_t bytes = p.size() * (7 * sizeof(Vec3) + 5 * sizeof(double) + 2 + 1 + 4);
-  bytes += pair_j_.capacity() * 4 + pair_start_.capacity() * 4 + pair_history_.capacity() * 8 +
-           pair_active_.capacity() + reaction_force_.capacity() * 24 + reaction_torque_.capacity() * 24 +
-           reaction_slot_.capacity() * 4 + slot_active_.capacity() + incoming_start_.capacity() * 4 + cell_start_.capacity() * 4 +
-           wall_element_.capacity() * 4 + wall_history_.capacity() * 8 + wall_active_.capacity() +
-           position_at_build_.capacity() * 24;
-  return bytes;
-}
-
 }  // namespace dem

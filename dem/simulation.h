@@ -97,8 +97,6 @@ class Simulation {
   void TrackElasticEnergy(bool on) { track_energy_ = on; }
   ContactCounts contacts() const { return contacts_; }
   size_t neighbour_pairs() const { return pair_j_.size(); }
-  // Bytes held by the engine's arrays (particles, lists, histories).
-  size_t MemoryBytes() const;
 
  private:
   Simulation() = default;

@@ -6,6 +6,7 @@
 #include <tbb/global_control.h>
 
 #include "absl/strings/str_format.h"
+#include "dem/benchmark_law.h"
 #include "dem/io/liggghts_data.h"
 #include "dem/simulation.h"
 #include "dem/validation/validation.h"
@@ -393,10 +394,6 @@ std::vector<ValidationRecord> DragTerminal() {
 
 // ---- 7. conservation: no particle crosses a wall ------------------------------------------
 
-const char* kBenchModel =
-    "normal=linear_dashpot(restitution=0.3,stiffness=hooke,characteristic_velocity=2) "
-    "tangential=coulomb_spring(mu_s=0.5,dashpot=on,spring_update=project) "
-    "rolling=rolling_epsd(mu_r=0.3) body=gravity";
 
 std::vector<ValidationRecord> ConservationSettling() {
   absl::StatusOr<LiggghtsData> data = ReadLiggghtsData(std::string(CROSSCUT_DATA_DIR) + "/data.init20k");
@@ -406,7 +403,7 @@ std::vector<ValidationRecord> ConservationSettling() {
   }
   const Vec3 lo = data->box_min, hi(data->box_max.x(), data->box_max.y(), 0.3);
   std::vector<Wall> walls = {MakeBox("box", lo, hi, 0, true)};
-  auto sim = Build(kBenchModel, walls, data->particles, 10, 1e-5, false, 0);
+  auto sim = Build(kLiggghtsBenchmarkLaw, walls, data->particles, 10, 1e-5, false, 0);
   int64_t crossings = 0;
   for (int k = 0; k < 30; ++k) {
     RunOrDie(*sim, 500);
@@ -440,7 +437,7 @@ std::vector<ValidationRecord> DeterminismThreads() {
   if (!data.ok()) std::abort();
   // The benchmark fill collapsing for 0.04 s, with adhesion: impacts, list rebuilds with
   // history carried over, wall contacts and a re-sorted particle order.
-  const std::string model = std::string(kBenchModel) + " adhesion=adhesion_constant(f=0.58)";
+  const std::string model = std::string(kLiggghtsBenchmarkLaw) + " adhesion=adhesion_constant(f=0.58)";
   // Let TBB run more threads than cores: 4 threads on this 2-core machine are 4 threads.
   tbb::global_control allow(tbb::global_control::max_allowed_parallelism, 4);
   std::vector<double> reference;
