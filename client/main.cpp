@@ -8,6 +8,8 @@
 
 #include "CLI/CLI.hpp"
 #include "client/bench_command.h"
+#include "client/progress_bar.h"
+#include "client/scenario_commands.h"
 #include "client/table.h"
 #include "dem/effects/effect.h"
 #include "dem/model_spec.h"
@@ -19,6 +21,7 @@
 namespace {
 
 using crosscut::Format;
+using crosscut::ProgressBar;
 using crosscut::Table;
 
 const std::map<std::string, Format> kFormats = {
@@ -71,30 +74,6 @@ int Validate(const std::string& filter, Format format) {
   }
   return failures == 0 ? 0 : 1;
 }
-
-// A one-line progress bar on stderr for long runs (only on a terminal).
-class ProgressBar {
- public:
-  explicit ProgressBar(std::string label) : label_(std::move(label)), tty_(isatty(STDERR_FILENO)) {}
-  void Update(double fraction) {
-    if (!tty_) return;
-    const int filled = static_cast<int>(fraction * 40);
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-    std::cerr << fmt::format("\r{} [{}{}] {:5.1f} %  elapsed {:.0f} s  ETA {:.0f} s", label_,
-                             std::string(filled, '#'), std::string(40 - filled, '.'), 100 * fraction,
-                             elapsed, eta)
-              << std::flush;
-  }
-  ~ProgressBar() {
-    if (tty_) std::cerr << "\n";
-  }
-
- private:
-  std::string label_;
-  bool tty_;
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-};
 
 int Sim(const std::string& path, Format format) {
   absl::StatusOr<dem::Scene> scene = dem::LoadSceneFile(path);
@@ -179,9 +158,15 @@ int main(int argc, char** argv) {
 
   std::string scene_path;
   Format sim_format = Format::kTable;
-  CLI::App* sim = app.add_subcommand("sim", "run a scene file (docs/scene-format.md)");
-  sim->add_option("scene", scene_path, "scene YAML file")->required()->check(CLI::ExistingFile);
-  AddFormatOption(sim, &sim_format);
+  CLI::App* sim = app.add_subcommand("sim", "run a scenario (cutter, lab tests) or a scene file");
+  sim->require_subcommand(1);
+  CLI::App* sim_scene = sim->add_subcommand("scene", "run a scene file (docs/scene-format.md)");
+  sim_scene->add_option("scene", scene_path, "scene YAML file")->required()->check(CLI::ExistingFile);
+  AddFormatOption(sim_scene, &sim_format);
+  crosscut::CutterCommand cutter_command;
+  CLI::App* sim_cutter = sim->add_subcommand(
+      "cutter", "belt-fed cross-stream cutter: extraction by size group and grade bias (docs/cutter.md)");
+  crosscut::AddCutterOptions(sim_cutter, cutter_command);
 
   crosscut::BenchOptions bench_options;
   CLI::App* bench = app.add_subcommand("bench", "time the benchmark problem against LIGGGHTS (interleaved runs)");
@@ -215,7 +200,8 @@ int main(int argc, char** argv) {
     std::cout << spec->ToString() << "\n";
     return 0;
   }
-  if (sim->parsed()) return Sim(scene_path, sim_format);
+  if (sim_scene->parsed()) return Sim(scene_path, sim_format);
+  if (sim_cutter->parsed()) return crosscut::RunCutterCommand(cutter_command);
   if (bench->parsed()) return crosscut::RunBench(bench_options, SelfPath(argv[0]));
   if (bench_child->parsed()) return crosscut::RunBenchChild(bench_options);
   return 0;

@@ -309,14 +309,50 @@ bool Simulation::NeedsRebuild() const {
   return 2.0 * particle_move >= skin_ || particle_move + wall_move >= skin_;
 }
 
+void Simulation::RemoveParticles(const std::vector<uint32_t>& ids) {
+  for (uint32_t id : ids) {
+    if (id >= next_id_) continue;
+    if (removal_pending_.size() < next_id_) removal_pending_.resize(next_id_, 0);
+    removal_pending_[id] = 1;
+    any_removal_pending_ = true;
+  }
+}
+
+absl::Status Simulation::SetWallMotion(size_t wall, const Motion& motion) {
+  if (wall >= walls_.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("wall index %d must be in [0, %d)", wall, walls_.size()));
+  }
+  Wall& w = walls_[wall];
+  if (w.motion.kind != Motion::Kind::kNone && w.motion.start_time < time_) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "wall '%s' has been moving since t=%g s; its motion can no longer change", w.name,
+        w.motion.start_time));
+  }
+  if (motion.start_time < time_) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "wall '%s': motion.start_time=%g s must not be before the current time %g s", w.name,
+        motion.start_time, time_));
+  }
+  w.motion = motion;
+  w.MoveTo(time_);
+  rebuild_requested_ = true;
+  return absl::OkStatus();
+}
+
 void Simulation::RemoveOutsideDomain() {
-  if (!config_.domain) return;
-  const auto& [lo, hi] = *config_.domain;
+  if (!config_.domain && !any_removal_pending_) return;
+  const Vec3 lo = config_.domain ? config_.domain->first : Vec3::Constant(-1e300);
+  const Vec3 hi = config_.domain ? config_.domain->second : Vec3::Constant(1e300);
+  const auto pending = [&](uint32_t id) {
+    return any_removal_pending_ && id < removal_pending_.size() && removal_pending_[id];
+  };
   std::vector<uint32_t> keep;
   keep.reserve(particles_.size());
   for (uint32_t k = 0; k < particles_.size(); ++k) {
     const Vec3& x = particles_.position[k];
-    if ((x.array() >= lo.array()).all() && (x.array() <= hi.array()).all()) {
+    if ((x.array() >= lo.array()).all() && (x.array() <= hi.array()).all() &&
+        !pending(particles_.id[k])) {
       keep.push_back(k);
     } else {
       removed_.push_back({particles_.id[k], x, particles_.velocity[k], particles_.mass[k],
@@ -324,6 +360,10 @@ void Simulation::RemoveOutsideDomain() {
     }
   }
   if (keep.size() != particles_.size()) particles_.Permute(keep);
+  if (any_removal_pending_) {
+    std::fill(removal_pending_.begin(), removal_pending_.end(), 0);
+    any_removal_pending_ = false;
+  }
 }
 
 void Simulation::Rebuild() {

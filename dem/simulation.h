@@ -75,6 +75,15 @@ class Simulation {
   absl::Status Run(int64_t steps);
   // Inserts particles now; they enter the neighbour list at the next step.
   absl::Status AddParticles(const std::vector<ParticleInit>& particles);
+  // Takes these particles (persistent ids) out at the next neighbour-list rebuild, as
+  // domain removals are (they move on until then), and records them in removed().
+  // Unknown or already removed ids are ignored.
+  void RemoveParticles(const std::vector<uint32_t>& ids);
+  // Forgets the removal records (a long feed would otherwise keep them all).
+  void ClearRemoved() { removed_.clear(); }
+  // Replaces the motion of a wall that has not started to move yet (a cutter triggered
+  // once the stream is measured); refused for a wall already in motion.
+  absl::Status SetWallMotion(size_t wall, const Motion& motion);
 
   double time() const { return time_; }
   int64_t step_count() const { return step_; }
@@ -135,6 +144,8 @@ class Simulation {
   std::vector<Wall> walls_;
   std::vector<double> wall_material_youngs_;
   std::vector<RemovedParticle> removed_;
+  std::vector<uint8_t> removal_pending_;  // by persistent id
+  bool any_removal_pending_ = false;
   uint32_t next_id_ = 0;
   TimeStepReport time_step_;
   double dt_ = 0.0, time_ = 0.0, skin_ = 0.0, range_ = 0.0;

@@ -138,6 +138,15 @@ Wall MakeRectangle(std::string name, const Vec3& origin, const Vec3& u, const Ve
   return FinishMesh(std::move(w));
 }
 
+void AppendMesh(Wall& into, const Wall& part) {
+  into.kind = Wall::Kind::kMesh;
+  const auto base = static_cast<uint32_t>(into.reference_vertices.size());
+  into.reference_vertices.insert(into.reference_vertices.end(), part.reference_vertices.begin(),
+                                 part.reference_vertices.end());
+  for (const auto& t : part.triangles) into.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  into.vertices = into.reference_vertices;
+}
+
 Wall MakeBox(std::string name, const Vec3& min, const Vec3& max, int material, bool open_top) {
   Wall w;
   w.name = std::move(name);

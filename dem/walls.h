@@ -73,6 +73,8 @@ Wall MakeBox(std::string name, const Vec3& min, const Vec3& max, int material, b
 // Open cylinder (tube) about the z axis through `base_centre`, with `segments` facets.
 Wall MakeCylinder(std::string name, const Vec3& base_centre, double radius, double height,
                   int segments, int material);
+// Adds the triangles of mesh `part` to mesh `into` (one rigid body built from pieces).
+void AppendMesh(Wall& into, const Wall& part);
 // ASCII or binary STL, scaled by `scale` (e.g. 0.001 for millimetres); vertices welded.
 absl::StatusOr<Wall> LoadStl(const std::string& path, std::string name, int material,
                              double scale);

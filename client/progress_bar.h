@@ -1,0 +1,36 @@
+#pragma once
+#include <unistd.h>
+
+#include <chrono>
+#include <iostream>
+#include <string>
+
+#include "fmt/format.h"
+
+namespace crosscut {
+
+// A one-line progress bar on stderr for long runs (only on a terminal).
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string label) : label_(std::move(label)), tty_(isatty(STDERR_FILENO)) {}
+  void Update(double fraction) {
+    if (!tty_) return;
+    const int filled = static_cast<int>(fraction * 40);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+    std::cerr << fmt::format("\r{} [{}{}] {:5.1f} %  elapsed {:.0f} s  ETA {:.0f} s", label_,
+                             std::string(filled, '#'), std::string(40 - filled, '.'), 100 * fraction,
+                             elapsed, eta)
+              << std::flush;
+  }
+  ~ProgressBar() {
+    if (tty_) std::cerr << "\n";
+  }
+
+ private:
+  std::string label_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace crosscut

@@ -1,0 +1,175 @@
+#include "client/scenario_commands.h"
+
+#include <iostream>
+
+#include "client/progress_bar.h"
+#include "fmt/format.h"
+#include "spdlog/spdlog.h"
+
+namespace crosscut {
+
+void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore) {
+  app->add_option("--model", ore.model_spec, "contact model spec (crosscut effects; default: the paper's)")
+      ->default_str("paper Solution 2");
+  app->add_option("--rolling", ore.rolling_friction, "rolling friction coefficient mu_r, - (paper: 0.69)");
+  app->add_option("--sliding", ore.sliding_friction, "particle-particle sliding friction mu_s, - (paper: 0.90)");
+  app->add_option("--adhesion", ore.attractive_force,
+                  "attractive force f, in weights of the lighter particle, - (paper: 0.58)");
+  app->add_option("--belt-friction", ore.belt_friction, "particle-belt friction, - (paper: 0.7)")->capture_default_str();
+  app->add_option("--wall-friction", ore.wall_friction, "particle-boundary friction, - (paper: 0.5)")->capture_default_str();
+  app->add_option("--particle-youngs", ore.particle_youngs, "particle Young's modulus, Pa (paper: 1e7)")->capture_default_str();
+  app->add_option("--density", ore.density, "particle density, kg/m^3 (paper: 2830)")->capture_default_str();
+}
+
+void AddCutterOptions(CLI::App* app, CutterCommand& c) {
+  dem::scenario::CutterParams& p = c.params;
+  app->add_option("--aperture", p.aperture_mm, "cutter aperture A, mm")->capture_default_str();
+  app->add_option("--edge-angle", p.edge_angle_deg, "cutter edge angle (lips' outer faces), deg")->capture_default_str();
+  app->add_option("--cutter-angle", p.cutter_angle_deg, "cutter angle (inclined bottom), deg")->capture_default_str();
+  app->add_option("--velocity", p.velocity_cm_s, "cutter speed Vmax, cm/s")->capture_default_str();
+  app->add_option("--feed", p.feed_t_h, "solids feed rate of the plant stream, t/h")->capture_default_str();
+  app->add_option("--scale", c.scale, "smoke (seconds), standard (minutes) or paper (full stream width)")
+      ->check(CLI::IsMember({"smoke", "standard", "paper"}))
+      ->capture_default_str();
+  app->add_option("--seed", p.seed, "random seed of the feed")->capture_default_str();
+  app->add_option("--threads", p.threads, "TBB threads (0 = all cores)")->capture_default_str();
+  app->add_option("--belt-speed", p.belt_speed_m_s, "belt speed, m/s (assumption)")->capture_default_str();
+  app->add_option("--stream-width", p.stream_width_m, "width of the load on the belt, m (assumption)")->capture_default_str();
+  app->add_option("--simulated-width", p.simulated_width_m, "simulate this much of the stream width, m (0 = the preset's)")
+      ->capture_default_str();
+  app->add_option("--particle-scale", p.particle_scale,
+                  "multiply particle diameters and the aperture by this (0 = the preset's: smoke 4, else 1)")
+      ->capture_default_str();
+  app->add_option("--drop-height", p.drop_height_m, "belt surface above the lip plane, m (assumption)")->capture_default_str();
+  app->add_option("--flap-angle", p.flap_angle_deg, "flap against the horizontal, deg (assumption)")->capture_default_str();
+  app->add_option("--cutter-depth", p.cutter_depth_m, "lip plane to the bottom's high end, m (assumption)")->capture_default_str();
+  app->add_option("--acceleration", p.acceleration_m_s2, "cutter acceleration and deceleration, m/s^2")->capture_default_str();
+  app->add_option("--drain-time", p.drain_time_s, "longest wait after the cut, s")->capture_default_str();
+  app->add_option("--vtk", p.vtk_directory, "write ParaView snapshots (particles.pvd, walls.pvd) here");
+  app->add_option("--vtk-interval", p.vtk_interval_s, "time between snapshots, s")->capture_default_str();
+  AddOreOptions(app, p.ore);
+  app->add_option("--format", c.format, "output format: table, csv or json")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, Format>{{"table", Format::kTable},
+                                                                        {"csv", Format::kCsv},
+                                                                        {"json", Format::kJson}},
+                                          CLI::ignore_case))
+      ->default_str("table");
+}
+
+namespace {
+
+std::string Json(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
+
+void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::CutterResult& r) {
+  std::string out = "{\n";
+  out += fmt::format(
+      "  \"scenario\": \"cutter\",\n  \"scale\": \"{}\",\n  \"seed\": {},\n  \"aperture_mm\": {},\n"
+      "  \"edge_angle_deg\": {},\n  \"cutter_angle_deg\": {},\n  \"velocity_cm_s\": {},\n  \"feed_t_h\": {},\n",
+      dem::scenario::ScaleName(p.scale), p.seed, p.aperture_mm, p.edge_angle_deg, p.cutter_angle_deg,
+      p.velocity_cm_s, p.feed_t_h);
+  out += "  \"groups\": [\n";
+  for (size_t g = 0; g < r.groups.size(); ++g) {
+    const auto& t = r.groups[g];
+    out += fmt::format(
+        "    {{\"diameter_mm\": {}, \"lot_mass_kg\": {}, \"lot_count\": {}, \"sample_mass_kg\": {}, "
+        "\"sample_count\": {}, \"lot_pct\": {}, \"sample_pct\": {}, \"extraction_pct\": {}, "
+        "\"absolute_extraction_pct\": {}, \"grade_g_t\": {}, \"inserted_count\": {}, \"reject_count\": {}, "
+        "\"left_count\": {}, \"in_flight_count\": {}, \"held_in_cutter_count\": {}, \"on_lips_count\": {}}}{}\n",
+        t.diameter_mm, Json(t.lot_mass_kg), t.lot_count, Json(t.sample_mass_kg), t.sample_count,
+        Json(t.lot_percent), Json(t.sample_percent), Json(t.extraction_pct), Json(t.absolute_extraction_pct),
+        t.grade_g_t, t.inserted_count, t.reject_count, t.left_count, t.in_flight_count, t.sample_held_count,
+        t.on_lips_count, g + 1 < r.groups.size() ? "," : "");
+  }
+  out += "  ],\n";
+  out += fmt::format(
+      "  \"lot_mass_kg\": {},\n  \"sample_mass_kg\": {},\n  \"ideal_increment_kg\": {},\n"
+      "  \"lot_grade_g_t\": {},\n  \"sample_grade_g_t\": {},\n  \"grade_bias_pct\": {},\n"
+      "  \"obstructed\": {},\n  \"overflowed\": {},\n  \"held_mass_kg\": {},\n  \"held_in_cutter_kg\": {},\n"
+      "  \"held_on_lips_kg\": {},\n  \"mass_balance_ok\": {},\n  \"mass_balance_note\": \"{}\",\n"
+      "  \"simulated_width_m\": {},\n  \"simulated_feed_kg_s\": {},\n  \"stream_x_min_m\": {},\n"
+      "  \"stream_x_max_m\": {},\n  \"stream_speed_m_s\": {},\n  \"cut_start_s\": {},\n  \"cut_end_s\": {},\n"
+      "  \"particles_inserted\": {},\n  \"peak_particles\": {},\n  \"steps\": {},\n  \"time_step_s\": {},\n"
+      "  \"simulated_time_s\": {},\n  \"wall_seconds\": {},\n  \"model\": \"{}\"\n}}\n",
+      Json(r.lot_mass_kg), Json(r.sample_mass_kg), Json(r.ideal_increment_kg), Json(r.lot_grade_g_t),
+      Json(r.sample_grade_g_t), Json(r.grade_bias_pct), r.obstructed, r.overflowed, Json(r.held_mass_kg),
+      Json(r.held_in_cutter_kg), Json(r.held_on_lips_kg), r.mass_balance_ok, r.mass_balance_note,
+      r.simulated_width_m, r.simulated_feed_kg_s, r.stream_x_min_m, r.stream_x_max_m, r.stream_speed_m_s,
+      r.cut_start_s, r.cut_end_s, r.particles_inserted, r.peak_particles, r.steps, r.time_step_s,
+      r.simulated_time_s, r.wall_seconds, r.model_spec);
+  std::cout << out;
+}
+
+}  // namespace
+
+int RunCutterCommand(CutterCommand& c) {
+  absl::StatusOr<dem::scenario::Scale> scale = dem::scenario::ParseScale(c.scale);
+  if (!scale.ok()) {
+    std::cerr << scale.status().message() << "\n";
+    return 2;
+  }
+  c.params.scale = *scale;
+  if (absl::Status s = dem::scenario::ValidateCutter(c.params); !s.ok()) {
+    std::cerr << "sim cutter: " << s.message() << "\n";
+    return 2;
+  }
+  absl::StatusOr<dem::scenario::CutterResult> result;
+  {
+    ProgressBar bar("cutter");
+    result = dem::scenario::RunCutter(c.params, [&](double f) { bar.Update(f); });
+  }
+  if (!result.ok()) {
+    std::cerr << "sim cutter: " << result.status().message() << "\n";
+    return 1;
+  }
+  const dem::scenario::CutterResult& r = *result;
+  if (c.format == Format::kJson) {
+    PrintCutterJson(c.params, r);
+    return r.mass_balance_ok ? 0 : 1;
+  }
+  Table groups;
+  groups.columns = {"size_mm",      "lot_count",  "lot_kg",     "lot_pct", "sample_count",
+                    "sample_kg",    "sample_pct", "extraction_pct", "absolute_pct"};
+  for (const auto& t : r.groups) {
+    groups.rows.push_back({t.diameter_mm, t.lot_count, t.lot_mass_kg, t.lot_percent, t.sample_count,
+                           t.sample_mass_kg, t.sample_percent, t.extraction_pct, t.absolute_extraction_pct});
+  }
+  Table summary;
+  summary.columns = {"quantity", "value", "unit"};
+  summary.rows = {
+      {std::string("lot_grade"), r.lot_grade_g_t, std::string("g/t")},
+      {std::string("sample_grade"), r.sample_grade_g_t, std::string("g/t")},
+      {std::string("grade_bias"), r.grade_bias_pct, std::string("%")},
+      {std::string("lot_mass"), r.lot_mass_kg, std::string("kg")},
+      {std::string("sample_mass"), r.sample_mass_kg, std::string("kg")},
+      {std::string("ideal_increment_QW/V"), r.ideal_increment_kg, std::string("kg")},
+      {std::string("obstructed"), std::string(r.obstructed ? "yes" : "no"), std::string("-")},
+      {std::string("overflowed"), std::string(r.overflowed ? "yes" : "no"), std::string("-")},
+      {std::string("held_in_cutter"), r.held_in_cutter_kg, std::string("kg")},
+      {std::string("held_on_lips"), r.held_on_lips_kg, std::string("kg")},
+      {std::string("mass_balance_ok"), r.mass_balance_ok, std::string("-")},
+      {std::string("particles_inserted"), r.particles_inserted, std::string("-")},
+      {std::string("peak_particles"), r.peak_particles, std::string("-")},
+      {std::string("time_step"), r.time_step_s, std::string("s")},
+      {std::string("steps"), r.steps, std::string("-")},
+      {std::string("simulated_time"), r.simulated_time_s, std::string("s")},
+      {std::string("wall_time"), r.wall_seconds, std::string("s")},
+  };
+  if (c.format == Format::kTable) {
+    std::cout << fmt::format("cutter: A {} mm, edge {} deg, cutter angle {} deg, V {} cm/s, feed {} t/h, "
+                             "scale {}, seed {}\n",
+                             c.params.aperture_mm, c.params.edge_angle_deg, c.params.cutter_angle_deg,
+                             c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed);
+    for (const std::string& change : r.preset_changes) std::cout << "preset: " << change << "\n";
+    std::cout << "\nextraction by size group (paper Eq. 1; absolute = sample / (Q_i W / V))\n";
+  }
+  groups.Print(std::cout, c.format);
+  if (c.format == Format::kTable) std::cout << "\ngrade bias (paper Table 8) and diagnostics\n";
+  summary.Print(std::cout, c.format);
+  if (!r.mass_balance_ok) std::cerr << "mass balance: " << r.mass_balance_note << "\n";
+  for (const std::string& f : r.files_written) {
+    if (c.format == Format::kTable) std::cout << "wrote " << f << "\n";
+  }
+  return r.mass_balance_ok ? 0 : 1;
+}
+
+}  // namespace crosscut

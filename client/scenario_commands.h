@@ -1,0 +1,20 @@
+#pragma once
+// `crosscut sim cutter|lifting_cylinder|shear_box|draw_down`: typed options for each
+// scenario, a progress bar, and the results as a table, CSV or JSON.
+#include "CLI/CLI.hpp"
+#include "client/table.h"
+#include "dem/scenarios/cutter.h"
+
+namespace crosscut {
+
+struct CutterCommand {
+  dem::scenario::CutterParams params;
+  std::string scale = "standard";
+  Format format = Format::kTable;
+};
+// Declares the options of `sim cutter` on `app`.
+void AddCutterOptions(CLI::App* app, CutterCommand& command);
+void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore);
+int RunCutterCommand(CutterCommand& command);
+
+}  // namespace crosscut

@@ -1,0 +1,182 @@
+#include "dem/scenarios/common.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "absl/strings/str_format.h"
+
+namespace dem::scenario {
+
+std::vector<SizeGroup> PaperSizeGroups() {
+  return {{15.0, 5.0, 1.98}, {13.3, 15.0, 2.23}, {10.0, 30.0, 2.77}, {6.3, 25.0, 2.47},
+          {2.5, 25.0, 3.54}};
+}
+
+const char* ScaleName(Scale scale) {
+  switch (scale) {
+    case Scale::kSmoke: return "smoke";
+    case Scale::kStandard: return "standard";
+    case Scale::kPaper: return "paper";
+  }
+  return "?";
+}
+
+absl::StatusOr<Scale> ParseScale(const std::string& name) {
+  if (name == "smoke") return Scale::kSmoke;
+  if (name == "standard") return Scale::kStandard;
+  if (name == "paper") return Scale::kPaper;
+  return absl::InvalidArgumentError(
+      absl::StrFormat("scale=%s must be one of smoke, standard, paper", name));
+}
+
+std::string OreModel::DefaultModelSpec() {
+  return "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.9) "
+         "rolling=rolling_epsd(mu_r=0.69) adhesion=adhesion_constant(f=0.58,distance_fraction=0.5) "
+         "body=gravity";
+}
+
+absl::Status CheckRange(const std::string& name, double value, double lo, double hi,
+                        const std::string& unit) {
+  if (std::isfinite(value) && value >= lo && value <= hi) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrFormat("%s=%g must be in [%g, %g] %s", name, value, lo, hi, unit));
+}
+
+namespace {
+
+absl::Status SetShortcut(ModelSpec& model, const char* field, const char* slot_param,
+                         double value) {
+  if (value == OreModel::kUnset) return absl::OkStatus();
+  absl::StatusOr<std::pair<EffectUse*, int>> param = FindModelParam(model, slot_param);
+  if (!param.ok()) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s=%g needs a model with the parameter '%s': %s", field, value, slot_param,
+        param.status().message()));
+  }
+  const ParamSpec& spec = param->first->info().params[param->second];
+  if (absl::Status s = CheckParamValue(spec, value, field); !s.ok()) return s;
+  param->first->given[param->second] = value;
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<BoundModel> BindOreModel(const OreModel& ore) {
+  if (ore.groups.empty() || ore.groups.size() > 32) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "groups: %d size groups given; 1 to 32 are allowed", ore.groups.size()));
+  }
+  double total = 0.0;
+  for (size_t g = 0; g < ore.groups.size(); ++g) {
+    const SizeGroup& s = ore.groups[g];
+    const std::string where = absl::StrFormat("groups[%d]", g);
+    if (absl::Status st = CheckRange(where + ".diameter_mm", s.diameter_mm, 0.1, 500.0, "mm");
+        !st.ok())
+      return st;
+    if (absl::Status st = CheckRange(where + ".mass_percent", s.mass_percent, 0.0, 100.0, "%");
+        !st.ok())
+      return st;
+    if (absl::Status st = CheckRange(where + ".grade_g_t", s.grade_g_t, 0.0, 1.0e6, "g/t");
+        !st.ok())
+      return st;
+    total += s.mass_percent;
+  }
+  if (std::abs(total - 100.0) > 0.01) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("groups: mass_percent sums to %g; it must sum to 100 %%", total));
+  }
+  for (auto [name, value, lo, hi, unit] :
+       {std::tuple{"density", ore.density, 100.0, 30000.0, "kg/m^3"},
+        std::tuple{"particle_youngs", ore.particle_youngs, 1.0e4, 1.0e12, "Pa"},
+        std::tuple{"wall_youngs", ore.wall_youngs, 1.0e4, 1.0e13, "Pa"},
+        std::tuple{"poisson_ratio", ore.poisson_ratio, 0.0, 0.49, "-"},
+        std::tuple{"belt_friction", ore.belt_friction, 0.0, 10.0, "-"},
+        std::tuple{"wall_friction", ore.wall_friction, 0.0, 10.0, "-"}}) {
+    if (absl::Status st = CheckRange(name, value, lo, hi, unit); !st.ok()) return st;
+  }
+  absl::StatusOr<ModelSpec> model = ParseModelSpec(ore.model_spec);
+  if (!model.ok()) {
+    return absl::InvalidArgumentError(absl::StrFormat("model: %s", model.status().message()));
+  }
+  if (absl::Status s = SetShortcut(*model, "rolling_friction", "mu_r", ore.rolling_friction);
+      !s.ok())
+    return s;
+  if (absl::Status s = SetShortcut(*model, "sliding_friction", "mu_s", ore.sliding_friction);
+      !s.ok())
+    return s;
+  if (absl::Status s = SetShortcut(*model, "attractive_force", "f", ore.attractive_force);
+      !s.ok())
+    return s;
+
+  BoundModel bound;
+  bound.materials = {{"ore", ore.density, ore.particle_youngs, ore.poisson_ratio},
+                     {"belt", 1200.0, ore.wall_youngs, ore.poisson_ratio},
+                     {"steel", 7800.0, ore.wall_youngs, ore.poisson_ratio}};
+  bound.model = std::move(*model);
+  // The paper's boundary frictions replace the particle-particle value for walls; a
+  // model without a Coulomb law (frictionless) has nothing to override.
+  if (FindModelParam(bound.model, "mu_s").ok()) {
+    bound.overrides.push_back({kOre, kBelt, "mu_s", ore.belt_friction});
+    bound.overrides.push_back({kOre, kSteel, "mu_s", ore.wall_friction});
+  }
+  return bound;
+}
+
+StratifiedFeed::StratifiedFeed(const std::vector<SizeGroup>& groups, double density) {
+  for (const SizeGroup& g : groups) {
+    const double d = g.diameter_mm * 1e-3;
+    fraction_.push_back(g.mass_percent / 100.0);
+    particle_mass_.push_back(density * M_PI / 6.0 * d * d * d);
+    owed_.push_back(0.0);
+  }
+}
+
+std::vector<uint8_t> StratifiedFeed::Next(double mass) {
+  std::vector<uint8_t> out;
+  for (size_t g = 0; g < owed_.size(); ++g) {
+    owed_[g] += fraction_[g] * mass;
+    while (owed_[g] > 0.5 * particle_mass_[g]) {
+      out.push_back(static_cast<uint8_t>(g));
+      owed_[g] -= particle_mass_[g];
+    }
+  }
+  return out;
+}
+
+Placement PlaceSpheres(const std::vector<double>& radii, const Vec3& box_min, const Vec3& box_max,
+                       const std::vector<std::pair<Vec3, double>>& obstacles, std::mt19937_64& rng,
+                       int attempts) {
+  std::vector<size_t> order(radii.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return radii[a] > radii[b]; });
+  std::vector<std::pair<Vec3, double>> placed = obstacles;
+  Placement out;
+  // Not std::uniform_real_distribution: its output is the library's choice, and the
+  // same seed must give the same feed everywhere.
+  const auto unit = [](std::mt19937_64& g) { return double(g() >> 11) * 0x1.0p-53; };
+  for (size_t k : order) {
+    const double r = radii[k];
+    const Vec3 lo = box_min + Vec3::Constant(r), hi = box_max - Vec3::Constant(r);
+    if ((hi.array() < lo.array()).any()) continue;
+    for (int a = 0; a < attempts; ++a) {
+      const Vec3 p(lo.x() + unit(rng) * (hi.x() - lo.x()), lo.y() + unit(rng) * (hi.y() - lo.y()),
+                   lo.z() + unit(rng) * (hi.z() - lo.z()));
+      bool free = true;
+      for (const auto& [q, rq] : placed) {
+        if ((p - q).squaredNorm() < (r + rq) * (r + rq)) {
+          free = false;
+          break;
+        }
+      }
+      if (!free) continue;
+      placed.push_back({p, r});
+      out.positions.push_back(p);
+      out.placed.push_back(k);
+      break;
+    }
+  }
+  return out;
+}
+
+}  // namespace dem::scenario

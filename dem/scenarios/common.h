@@ -1,0 +1,92 @@
+#pragma once
+// What every scenario shares: the ore (its size groups and grades), the paper's contact
+// model and wall materials, scale presets, typed-parameter checks, and the feeder that
+// turns a mass rate into particles with the size distribution by mass.
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "dem/material.h"
+#include "dem/model_spec.h"
+#include "dem/particles.h"
+
+namespace dem::scenario {
+
+struct SizeGroup {
+  double diameter_mm = 0.0;
+  double mass_percent = 0.0;  // of the lot, %
+  double grade_g_t = 0.0;     // gold grade of the group, g/t
+};
+// Paper Table 4: 15.0, 13.3, 10.0, 6.3, 2.5 mm at 5/15/30/25/25 % by mass.
+std::vector<SizeGroup> PaperSizeGroups();
+
+enum class Scale { kSmoke, kStandard, kPaper };
+const char* ScaleName(Scale scale);
+absl::StatusOr<Scale> ParseScale(const std::string& name);
+
+// The ore and the contact model. Defaults are the paper's (section 2 and Solution 2 of
+// Table 6); `model_spec` may be any spec the catalogue accepts.
+struct OreModel {
+  std::vector<SizeGroup> groups = PaperSizeGroups();
+  double density = 2830.0;           // kg/m^3 (paper Table 3: 2.83 g/cm^3)
+  double particle_youngs = 1.0e7;    // Pa
+  double wall_youngs = 1.0e11;       // Pa
+  double poisson_ratio = 0.3;
+  double belt_friction = 0.7;        // particle-belt sliding friction
+  double wall_friction = 0.5;        // particle-steel (every other boundary)
+  std::string model_spec = DefaultModelSpec();
+  // Shortcuts for the three calibrated parameters; NaN = as in model_spec.
+  double rolling_friction = kUnset;  // rolling.mu_r
+  double sliding_friction = kUnset;  // tangential.mu_s
+  double attractive_force = kUnset;  // adhesion f (weights of the lighter particle)
+
+  static constexpr double kUnset = -1.0;
+  static std::string DefaultModelSpec();
+};
+
+// Material indices used by every scenario.
+enum MaterialIndex : int { kOre = 0, kBelt = 1, kSteel = 2 };
+
+struct BoundModel {
+  std::vector<Material> materials;
+  ModelSpec model;
+  std::vector<ParamOverride> overrides;
+};
+// Checks the ore (groups, density, moduli, frictions) and parses the model spec with the
+// shortcuts applied; every error names the field, its value and the allowed range.
+absl::StatusOr<BoundModel> BindOreModel(const OreModel& ore);
+
+// "name=value must be in [lo, hi] unit" when value is outside; used by every scenario.
+absl::Status CheckRange(const std::string& name, double value, double lo, double hi,
+                        const std::string& unit);
+
+// Turns mass into particles with the lot's size distribution by mass: every group is
+// owed its share of each batch and gets a particle whenever it is owed more than half
+// of one, so the fed distribution never departs from the target by more than one
+// particle per group. Deterministic.
+class StratifiedFeed {
+ public:
+  StratifiedFeed(const std::vector<SizeGroup>& groups, double density);
+  // Size groups (indices) of the particles that carry `mass` kg more of feed.
+  std::vector<uint8_t> Next(double mass);
+  double ParticleMass(int group) const { return particle_mass_[group]; }
+
+ private:
+  std::vector<double> fraction_, particle_mass_, owed_;
+};
+
+// Random sequential placement of spheres of the given radii (largest first) in an
+// axis-aligned box, without overlap with each other or with `obstacles`; a sphere that
+// finds no place after `attempts` tries is left out. Returns positions for the placed
+// ones and their indices into `radii`.
+struct Placement {
+  std::vector<Vec3> positions;
+  std::vector<size_t> placed;
+};
+Placement PlaceSpheres(const std::vector<double>& radii, const Vec3& box_min, const Vec3& box_max,
+                       const std::vector<std::pair<Vec3, double>>& obstacles, std::mt19937_64& rng,
+                       int attempts = 200);
+
+}  // namespace dem::scenario

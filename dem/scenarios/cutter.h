@@ -1,0 +1,103 @@
+#pragma once
+// The belt-fed cross-stream cutter of the paper (section 2): a belt carries the ore to
+// its head, a flap turns the stream down, and a straight-path cutter crosses the falling
+// stream once at constant speed, collecting its increment into a receptacle. The run
+// returns per size group what crossed the cutter plane during the cut (the lot) and
+// what ended in the cutter (the sample), paper Eq. 1, the absolute extraction against
+// the ideal increment Q W / V, the grade bias of paper Table 8, obstruction and
+// overflow flags, and a mass balance over every inserted particle.
+// Geometry and every assumption the paper does not state: docs/cutter.md.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "dem/scenarios/common.h"
+
+namespace dem::scenario {
+
+struct CutterParams {
+  // The five parameters the paper sweeps (its Table 2), with its baseline.
+  double aperture_mm = 60.0;       // A, distance between the lips' inner edges
+  double edge_angle_deg = 70.0;    // the lips' outer faces against the horizontal
+  double cutter_angle_deg = 60.0;  // the inclined bottom that drains the sample
+  double velocity_cm_s = 45.0;     // Vmax, constant while the aperture is over the stream
+  double feed_t_h = 73.0;          // solids feed rate of the plant stream
+
+  // Plant assumptions (docs/cutter.md), for the full stream.
+  double belt_speed_m_s = 1.2;
+  double stream_width_m = 0.5;       // width of the load on the belt (650 mm belt)
+  double drop_height_m = 0.35;       // belt surface above the cutter's lip plane
+  double flap_distance_m = 0.10;     // head of the belt to the flap's top edge
+  double flap_angle_deg = 70.0;      // flap plate against the horizontal
+  double flap_length_m = 0.25;
+  double cutter_depth_m = 0.10;      // lip plane to the bottom's high end
+  double lip_face_length_m = 0.08;   // slant length of each lip's outer face
+  double cutter_margin_m = 0.03;     // cutter length beyond the stream at each end
+  double acceleration_m_s2 = 4.5;    // cutter start and stop
+  double drain_time_s = 1.0;         // longest wait after the cut for the sample to drain
+
+  // Simulated stream: the scale preset narrows it (keeping the mass flux per unit width);
+  // a positive value overrides the preset.
+  Scale scale = Scale::kStandard;
+  double simulated_width_m = 0.0;
+  // Every particle diameter and the aperture times this (so aperture / largest diameter
+  // is kept); 0 = the preset's (smoke 4, otherwise 1).
+  double particle_scale = 0.0;
+
+  OreModel ore;
+  uint64_t seed = 1;
+  int threads = 0;  // 0 = all cores
+  // Optional ParaView output: particle and wall .vtu files and a .pvd series.
+  std::string vtk_directory;
+  double vtk_interval_s = 0.02;
+};
+
+struct GroupTally {
+  double diameter_mm = 0.0;
+  double particle_mass_kg = 0.0;
+  double grade_g_t = 0.0;
+  int64_t inserted_count = 0;
+  int64_t lot_count = 0;     // crossed the lip plane (downwards, first time) during the cut
+  int64_t sample_count = 0;  // ended in the cutter or its receptacle
+  int64_t sample_held_count = 0;  // part of the sample still in the cutter body at the end
+  int64_t reject_count = 0;  // fell past the cutter
+  int64_t left_count = 0;    // left the domain elsewhere (spilled over the belt or flap)
+  int64_t in_flight_count = 0;  // still in the domain at the end, outside the cutter
+  int64_t on_lips_count = 0;    // part of in-flight: resting on the lips or bridging the slot
+  double lot_mass_kg = 0.0, sample_mass_kg = 0.0;
+  double lot_percent = 0.0, sample_percent = 0.0;
+  double extraction_pct = 0.0;           // paper Eq. 1
+  double absolute_extraction_pct = 0.0;  // sample mass / (Q_i W / V)
+};
+
+struct CutterResult {
+  std::vector<GroupTally> groups;
+  double lot_mass_kg = 0.0, sample_mass_kg = 0.0;
+  double ideal_increment_kg = 0.0;  // Q W / V of the simulated stream
+  double lot_grade_g_t = 0.0, sample_grade_g_t = 0.0;
+  double grade_bias_pct = 0.0;  // (sample - lot) / lot
+  bool obstructed = false, overflowed = false;
+  double held_mass_kg = 0.0;    // sample left in the cutter body plus material on the lips
+  double held_in_cutter_kg = 0.0, held_on_lips_kg = 0.0;
+  bool mass_balance_ok = false;
+  std::string mass_balance_note;
+  // What the run simulated and how.
+  std::vector<std::string> preset_changes;
+  double simulated_width_m = 0.0, simulated_feed_kg_s = 0.0;
+  double stream_x_min_m = 0.0, stream_x_max_m = 0.0;  // 0.5 % and 99.5 % of the stream
+  double cut_start_s = 0.0, cut_end_s = 0.0;
+  double stream_speed_m_s = 0.0;  // mean vertical speed at the lip plane
+  int64_t particles_inserted = 0, steps = 0, peak_particles = 0;
+  double time_step_s = 0.0, simulated_time_s = 0.0, wall_seconds = 0.0;
+  std::string model_spec;
+  std::vector<std::string> files_written;
+};
+
+// Checks every parameter (name, value and allowed range in the error).
+absl::Status ValidateCutter(const CutterParams& params);
+// Runs the scenario; `progress` (may be empty) receives the completed fraction.
+absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
+                                       const std::function<void(double)>& progress);
+
+}  // namespace dem::scenario

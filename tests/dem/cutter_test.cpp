@@ -1,0 +1,126 @@
+#include "dem/scenarios/cutter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+namespace dem::scenario {
+namespace {
+
+// A cutter run cheap enough for a unit test: only the two coarsest kinds of particle,
+// a stream two largest diameters wide.
+CutterParams CoarseRun() {
+  CutterParams p;
+  p.scale = Scale::kSmoke;
+  p.ore.groups = {{15.0, 40.0, 1.98}, {10.0, 60.0, 2.77}};
+  p.simulated_width_m = 0.03;
+  p.particle_scale = 1.0;
+  p.drain_time_s = 0.3;
+  p.threads = 1;
+  return p;
+}
+
+TEST(CutterParams, OutOfRangeValuesAreRefusedWithNameValueAndRange) {
+  CutterParams p;
+  p.aperture_mm = 0.0;
+  absl::Status s = ValidateCutter(p);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("aperture_mm=0 must be in [1, 1000] mm"), std::string::npos) << s.message();
+
+  p = CutterParams();
+  p.cutter_angle_deg = 5.0;
+  s = ValidateCutter(p);
+  EXPECT_NE(s.message().find("cutter_angle_deg=5 must be in [10, 80] deg"), std::string::npos) << s.message();
+
+  p = CutterParams();
+  p.velocity_cm_s = std::nan("");
+  EXPECT_NE(ValidateCutter(p).message().find("velocity_cm_s=nan"), std::string::npos);
+
+  p = CutterParams();
+  p.ore.groups[0].mass_percent = 10.0;  // sums to 105
+  s = ValidateCutter(p);
+  EXPECT_NE(s.message().find("mass_percent sums to 105"), std::string::npos) << s.message();
+
+  p = CutterParams();
+  p.ore.model_spec = "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_sprig";
+  s = ValidateCutter(p);
+  EXPECT_NE(s.message().find("coulomb_spring"), std::string::npos) << s.message();  // did you mean
+
+  p = CutterParams();
+  p.ore.rolling_friction = 20.0;
+  s = ValidateCutter(p);
+  EXPECT_NE(s.message().find("rolling_friction"), std::string::npos) << s.message();
+
+  p = CutterParams();
+  p.simulated_width_m = 0.8;
+  EXPECT_NE(ValidateCutter(p).message().find("simulated_width_m=0.8 must not exceed"), std::string::npos);
+  EXPECT_TRUE(ValidateCutter(CutterParams()).ok());
+}
+
+TEST(StratifiedFeed, FedMassFollowsTheDistributionToOneParticlePerGroup) {
+  const std::vector<SizeGroup> groups = PaperSizeGroups();
+  StratifiedFeed feed(groups, 2830.0);
+  std::vector<double> mass(groups.size(), 0.0);
+  double total = 0.0;
+  for (int batch = 0; batch < 500; ++batch) {
+    for (uint8_t g : feed.Next(0.037)) mass[g] += feed.ParticleMass(g);
+    total += 0.037;
+    for (size_t g = 0; g < groups.size(); ++g) {
+      EXPECT_LE(std::abs(mass[g] - total * groups[g].mass_percent / 100.0), 0.5 * feed.ParticleMass(g) + 1e-12)
+          << "group " << g << " after batch " << batch;
+    }
+  }
+}
+
+TEST(PlaceSpheres, PlacesWithoutOverlapInsideTheBox) {
+  std::mt19937_64 rng(7);
+  std::vector<double> radii(300, 0.002);
+  for (int k = 0; k < 20; ++k) radii[k] = 0.006;
+  const Vec3 lo(0, 0, 0), hi(0.05, 0.05, 0.05);
+  const std::vector<std::pair<Vec3, double>> obstacles = {{Vec3(0.025, 0.025, 0.025), 0.01}};
+  Placement placed = PlaceSpheres(radii, lo, hi, obstacles, rng);
+  ASSERT_EQ(placed.placed.size(), radii.size());
+  for (size_t a = 0; a < placed.placed.size(); ++a) {
+    const double ra = radii[placed.placed[a]];
+    const Vec3& pa = placed.positions[a];
+    EXPECT_TRUE(((pa.array() - ra) >= lo.array()).all() && ((pa.array() + ra) <= hi.array()).all());
+    EXPECT_GE((pa - obstacles[0].first).norm(), ra + obstacles[0].second);
+    for (size_t b = a + 1; b < placed.placed.size(); ++b) {
+      EXPECT_GE((pa - placed.positions[b]).norm(), ra + radii[placed.placed[b]]);
+    }
+  }
+}
+
+TEST(Cutter, MassBalanceClosesToTheLastParticleInEveryGroup) {
+  absl::StatusOr<CutterResult> r = RunCutter(CoarseRun(), {});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(r->mass_balance_ok) << r->mass_balance_note;
+  int64_t inserted = 0;
+  for (const GroupTally& g : r->groups) {
+    EXPECT_EQ(g.inserted_count, g.sample_count + g.reject_count + g.left_count + g.in_flight_count);
+    EXPECT_GT(g.lot_count, 0);
+    EXPECT_GT(g.sample_count, 0) << g.diameter_mm << " mm";
+    EXPECT_DOUBLE_EQ(g.sample_mass_kg, g.sample_count * g.particle_mass_kg);
+    inserted += g.inserted_count;
+  }
+  EXPECT_EQ(inserted, r->particles_inserted);
+  EXPECT_GT(r->ideal_increment_kg, 0.0);
+}
+
+TEST(Cutter, TalliesDoNotDependOnTheThreadCount) {
+  CutterParams one = CoarseRun(), two = CoarseRun();
+  two.threads = 2;
+  absl::StatusOr<CutterResult> a = RunCutter(one, {}), b = RunCutter(two, {});
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->groups.size(), b->groups.size());
+  for (size_t g = 0; g < a->groups.size(); ++g) {
+    EXPECT_EQ(a->groups[g].lot_count, b->groups[g].lot_count);
+    EXPECT_EQ(a->groups[g].sample_count, b->groups[g].sample_count);
+    EXPECT_EQ(a->groups[g].reject_count, b->groups[g].reject_count);
+  }
+  EXPECT_EQ(a->steps, b->steps);
+}
+
+}  // namespace
+}  // namespace dem::scenario
