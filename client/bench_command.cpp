@@ -242,9 +242,54 @@ int RunBenchChild(const BenchOptions& o) {
   return 0;
 }
 
+// The smoke cutter run (issue: at most 10 s on one core), timed as whole child
+// processes: set-up, feed, cut, drain and tallies, as CI pays for them.
+int RunCutterSmokeBench(const BenchOptions& o, const std::string& self_path) {
+  constexpr double kBudgetSeconds = 10.0;
+  Table table;
+  table.columns = {"run", "seed", "threads", "wall_s", "simulated_s", "steps", "particles_inserted",
+                   "peak_particles", "mass_balance_ok", "peak_rss_mb"};
+  std::vector<double> walls;
+  for (int run = 1; run <= o.runs; ++run) {
+    spdlog::info("bench cutter-smoke run {}/{}: {} thread(s)", run, o.runs, o.threads);
+    double rss = 0.0;
+    int code = 0;
+    const auto start = std::chrono::steady_clock::now();
+    const std::string out = RunProcess({self_path, "--log-level", "warn", "sim", "cutter", "--scale", "smoke",
+                                        "--threads", std::to_string(o.threads), "--seed", std::to_string(run),
+                                        "--format", "json"},
+                                       "", &rss, &code);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::smatch balance, simulated, steps, inserted, peak;
+    if (code != 0 || !std::regex_search(out, balance, std::regex(R"("mass_balance_ok": (true|false))")) ||
+        !std::regex_search(out, simulated, std::regex(R"("simulated_time_s": ([^,\n]+))")) ||
+        !std::regex_search(out, steps, std::regex(R"("steps": (\d+))")) ||
+        !std::regex_search(out, inserted, std::regex(R"("particles_inserted": (\d+))")) ||
+        !std::regex_search(out, peak, std::regex(R"("peak_particles": (\d+))"))) {
+      spdlog::error("cutter smoke run failed (exit {}): {}", code, out);
+      return 1;
+    }
+    walls.push_back(wall);
+    table.rows.push_back({int64_t{run}, int64_t{run}, int64_t{o.threads}, wall, std::stod(simulated[1]),
+                          std::stoll(steps[1]), std::stoll(inserted[1]), std::stoll(peak[1]),
+                          balance[1] == "true", rss});
+  }
+  table.Print(std::cout, o.format);
+  if (o.format == Format::kTable) {
+    const double best = *std::min_element(walls.begin(), walls.end());
+    const double median = Median(walls);
+    std::cout << fmt::format("cutter smoke, {} thread(s): best {:.2f} s, median {:.2f} s per run; budget {:.0f} s "
+                             "on one core: {}\n",
+                             o.threads, best, median, kBudgetSeconds,
+                             median <= kBudgetSeconds ? "met" : "NOT met");
+  }
+  return 0;
+}
+
 int RunBench(const BenchOptions& o, const std::string& self_path) {
+  if (o.problem == "cutter-smoke") return RunCutterSmokeBench(o, self_path);
   if (o.problem != "20k" && o.problem != "80k") {
-    std::cerr << "bench: --problem=" << o.problem << " must be one of 20k, 80k\n";
+    std::cerr << "bench: --problem=" << o.problem << " must be one of 20k, 80k, cutter-smoke\n";
     return 2;
   }
   if (absl::Status s = VerifyChecksum(o.problem); !s.ok()) {

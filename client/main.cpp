@@ -173,7 +173,9 @@ int main(int argc, char** argv) {
   CLI::App* bench_child = app.add_subcommand("bench-child", "one timed run (used by bench)");
   bench_child->group("");
   for (CLI::App* b : {bench, bench_child}) {
-    b->add_option("--problem", bench_options.problem, "20k or 80k")->check(CLI::IsMember({"20k", "80k"}));
+    b->add_option("--problem", bench_options.problem,
+                  "20k or 80k (against LIGGGHTS), or cutter-smoke (one smoke cutter run per --runs)")
+        ->check(CLI::IsMember({"20k", "80k", "cutter-smoke"}));
     b->add_option("--threads", bench_options.threads, "TBB threads (LIGGGHTS: MPI ranks)")->check(CLI::Range(1, 256));
     b->add_option("--model", bench_options.model, "bench (LIGGGHTS' Hooke law) or paper (hysteretic_linear)")
         ->check(CLI::IsMember({"bench", "paper"}));

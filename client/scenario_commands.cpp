@@ -44,7 +44,7 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
   app->add_option("--flap-angle", p.flap_angle_deg, "flap against the horizontal, deg (assumption)")->capture_default_str();
   app->add_option("--cutter-depth", p.cutter_depth_m, "lip plane to the bottom's high end, m (assumption)")->capture_default_str();
   app->add_option("--acceleration", p.acceleration_m_s2, "cutter acceleration and deceleration, m/s^2")->capture_default_str();
-  app->add_option("--drain-time", p.drain_time_s, "longest wait after the cut, s")->capture_default_str();
+  app->add_option("--drain-time", p.drain_time_s, "longest wait after the cut, s (0 = the preset's)")->capture_default_str();
   app->add_option("--vtk", p.vtk_directory, "write ParaView snapshots (particles.pvd, walls.pvd) here");
   app->add_option("--vtk-interval", p.vtk_interval_s, "time between snapshots, s")->capture_default_str();
   AddOreOptions(app, p.ore);
@@ -85,14 +85,14 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
       "  \"lot_mass_kg\": {},\n  \"sample_mass_kg\": {},\n  \"ideal_increment_kg\": {},\n"
       "  \"lot_grade_g_t\": {},\n  \"sample_grade_g_t\": {},\n  \"grade_bias_pct\": {},\n"
       "  \"obstructed\": {},\n  \"overflowed\": {},\n  \"held_mass_kg\": {},\n  \"held_in_cutter_kg\": {},\n"
-      "  \"held_on_lips_kg\": {},\n  \"mass_balance_ok\": {},\n  \"mass_balance_note\": \"{}\",\n"
+      "  \"held_on_lips_kg\": {},\n  \"draining_kg\": {},\n  \"peak_held_on_lips_kg\": {},\n  \"mean_held_on_lips_kg\": {},\n  \"mass_balance_ok\": {},\n  \"mass_balance_note\": \"{}\",\n"
       "  \"simulated_width_m\": {},\n  \"simulated_feed_kg_s\": {},\n  \"stream_x_min_m\": {},\n"
       "  \"stream_x_max_m\": {},\n  \"stream_speed_m_s\": {},\n  \"cut_start_s\": {},\n  \"cut_end_s\": {},\n"
       "  \"particles_inserted\": {},\n  \"peak_particles\": {},\n  \"steps\": {},\n  \"time_step_s\": {},\n"
       "  \"simulated_time_s\": {},\n  \"wall_seconds\": {},\n  \"model\": \"{}\"\n}}\n",
       Json(r.lot_mass_kg), Json(r.sample_mass_kg), Json(r.ideal_increment_kg), Json(r.lot_grade_g_t),
       Json(r.sample_grade_g_t), Json(r.grade_bias_pct), r.obstructed, r.overflowed, Json(r.held_mass_kg),
-      Json(r.held_in_cutter_kg), Json(r.held_on_lips_kg), r.mass_balance_ok, r.mass_balance_note,
+      Json(r.held_in_cutter_kg), Json(r.held_on_lips_kg), Json(r.draining_kg), Json(r.peak_held_on_lips_kg), Json(r.mean_held_on_lips_kg), r.mass_balance_ok, r.mass_balance_note,
       r.simulated_width_m, r.simulated_feed_kg_s, r.stream_x_min_m, r.stream_x_max_m, r.stream_speed_m_s,
       r.cut_start_s, r.cut_end_s, r.particles_inserted, r.peak_particles, r.steps, r.time_step_s,
       r.simulated_time_s, r.wall_seconds, r.model_spec);
@@ -145,7 +145,10 @@ int RunCutterCommand(CutterCommand& c) {
       {std::string("obstructed"), std::string(r.obstructed ? "yes" : "no"), std::string("-")},
       {std::string("overflowed"), std::string(r.overflowed ? "yes" : "no"), std::string("-")},
       {std::string("held_in_cutter"), r.held_in_cutter_kg, std::string("kg")},
+      {std::string("draining_at_end"), r.draining_kg, std::string("kg")},
       {std::string("held_on_lips"), r.held_on_lips_kg, std::string("kg")},
+      {std::string("peak_held_on_lips_during_cut"), r.peak_held_on_lips_kg, std::string("kg")},
+      {std::string("mean_held_on_lips_during_cut"), r.mean_held_on_lips_kg, std::string("kg")},
       {std::string("mass_balance_ok"), r.mass_balance_ok, std::string("-")},
       {std::string("particles_inserted"), r.particles_inserted, std::string("-")},
       {std::string("peak_particles"), r.peak_particles, std::string("-")},

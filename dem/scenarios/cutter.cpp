@@ -122,7 +122,7 @@ absl::Status ValidateCutter(const CutterParams& p) {
       {"lip_face_length_m", p.lip_face_length_m, 0.005, 0.5, "m"},
       {"cutter_margin_m", p.cutter_margin_m, 0.0, 1.0, "m"},
       {"acceleration_m_s2", p.acceleration_m_s2, 0.1, 100.0, "m/s^2"},
-      {"drain_time_s", p.drain_time_s, 0.05, 30.0, "s"},
+      {"drain_time_s", p.drain_time_s, 0.0, 30.0, "s"},
       {"simulated_width_m", p.simulated_width_m, 0.0, 3.0, "m"},
       {"particle_scale", p.particle_scale, 0.0, 10.0, "-"},
       {"vtk_interval_s", p.vtk_interval_s, 1e-4, 10.0, "s"},
@@ -159,6 +159,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       p.particle_scale > 0.0 ? p.particle_scale : (p.scale == Scale::kSmoke ? 4.0 : 1.0);
   for (SizeGroup& g : p.ore.groups) g.diameter_mm *= particle_scale;
   p.aperture_mm *= particle_scale;
+  if (p.drain_time_s == 0.0) p.drain_time_s = p.scale == Scale::kSmoke ? 0.3 : 1.0;
   const auto wall_start = std::chrono::steady_clock::now();
   absl::StatusOr<BoundModel> bound = BindOreModel(p.ore);
   if (!bound.ok()) return bound.status();
@@ -334,6 +335,9 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   std::vector<std::pair<double, double>> pilot_x;  // (x, mass)
   double pilot_vz_sum = 0.0, pilot_mass = 0.0;
   double fill_top_at_cut_end = -1e300;
+  double peak_riding = 0.0;  // kg held on the lips or over the slot during the cut
+  double riding_sum = 0.0;
+  int64_t riding_samples = 0;
   int vtk_frame = 0;
   double next_vtk = 0.0;
   std::vector<std::pair<double, std::string>> vtk_particles, vtk_walls;
@@ -395,6 +399,24 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
         }
       }
     }
+    if (t >= cut_start && t <= cut_end) {
+      // Material carried along on the lips or bridging the slot while the cutter is in the
+      // stream: what keeps the stream from falling into it.
+      const Vec3 cutter_velocity = sim.walls()[cutter_wall].linear_velocity;
+      double riding = 0.0;
+      for (size_t k = 0; k < ps.size(); ++k) {
+        if (fate[ps.id[k]] != Fate::kActive) continue;
+        const Vec3& x = ps.position[k];
+        if (std::abs(x.x() - xc) < reach + ps.radius[k] && std::abs(x.y()) < shape.half_length &&
+            x.z() > -shape.lip_dz - ps.radius[k] && x.z() < 2.0 * d_max && !in_body(x, ps.radius[k], xc) &&
+            (ps.velocity[k] - cutter_velocity).norm() < 0.1) {
+          riding += ps.mass[k];
+        }
+      }
+      peak_riding = std::max(peak_riding, riding);
+      riding_sum += riding;
+      ++riding_samples;
+    }
     if (t >= cut_end && fill_top_at_cut_end == -1e300) {
       fill_top_at_cut_end = -1e299;
       for (size_t k = 0; k < ps.size(); ++k) {
@@ -426,8 +448,8 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
 
     // The pilot: once the stream has reached the lip plane and settled into its path.
     if (first_arrival >= 0.0 && pilot_start < 0.0) {
-      pilot_start = first_arrival + 0.1;
-      pilot_end = pilot_start + 0.06;
+      pilot_start = first_arrival + 0.08;
+      pilot_end = pilot_start + 0.05;
     }
     if (!cutter_triggered && pilot_end > 0.0 && t >= pilot_end) {
       if (pilot_x.size() < 10) {
@@ -528,17 +550,22 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   int64_t active_in_store = 0;
   for (size_t k = 0; k < ps.size(); ++k) active_in_store += fate[ps.id[k]] == Fate::kActive;
   std::vector<int64_t> in_flight(groups.size(), 0), on_lips(groups.size(), 0);
-  double held_body = 0.0, held_lips = 0.0;
+  double held_body = 0.0, held_lips = 0.0, draining = 0.0;
   for (size_t k = 0; k < ps.size(); ++k) {
     const uint32_t id = ps.id[k];
     if (fate[id] != Fate::kActive) continue;  // absorbed at the last check
     const Vec3& x = ps.position[k];
     const uint8_t g = ps.size_group[k];
     if (in_body(x, ps.radius[k], xc)) {
+      // Sample either way; held only if it has come to rest (it would not drain).
       fate[id] = Fate::kSample;
       ++sample[g];
-      ++held[g];
-      held_body += particle_mass[g];
+      if (ps.velocity[k].norm() < 0.05) {
+        ++held[g];
+        held_body += particle_mass[g];
+      } else {
+        draining += particle_mass[g];
+      }
     } else {
       ++in_flight[g];
       if (std::abs(x.x() - xc) < reach + ps.radius[k] && std::abs(x.y()) < shape.half_length + ps.radius[k] &&
@@ -603,9 +630,13 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
                               ? 100.0 * (result.sample_grade_g_t - result.lot_grade_g_t) / result.lot_grade_g_t
                               : 0.0;
   result.held_in_cutter_kg = held_body;
+  result.draining_kg = draining;
   result.held_on_lips_kg = held_lips;
   result.held_mass_kg = held_body + held_lips;
-  result.obstructed = result.held_mass_kg > 0.05 * result.ideal_increment_kg;
+  result.peak_held_on_lips_kg = peak_riding;
+  result.mean_held_on_lips_kg = riding_samples > 0 ? riding_sum / riding_samples : 0.0;
+  result.obstructed = result.held_mass_kg > 0.05 * result.ideal_increment_kg ||
+                      result.mean_held_on_lips_kg > 0.02 * result.ideal_increment_kg;
   result.overflowed = fill_top_at_cut_end > -d_max;
   result.mass_balance_ok = balance;
   result.mass_balance_note = balance ? "every inserted particle accounted for" : balance_note;

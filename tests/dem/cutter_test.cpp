@@ -124,3 +124,43 @@ TEST(Cutter, TalliesDoNotDependOnTheThreadCount) {
 
 }  // namespace
 }  // namespace dem::scenario
+
+namespace dem::scenario {
+namespace {
+
+// Paper Table 2 extremes at the smoke preset (paper size distribution, coarsened x4 with
+// the aperture), two seeds each: these are the cases the paper calls failures.
+CutterParams SmokeRun(uint64_t seed) {
+  CutterParams p;
+  p.scale = Scale::kSmoke;
+  p.seed = seed;
+  p.threads = 1;
+  return p;
+}
+
+TEST(CutterSmoke, ShallowCutterAngleHoldsTheSampleInTheCutter) {
+  for (uint64_t seed : {1, 2}) {
+    CutterParams p = SmokeRun(seed);
+    p.cutter_angle_deg = 20.0;  // paper: blockage below 50 deg
+    absl::StatusOr<CutterResult> r = RunCutter(p, {});
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_TRUE(r->mass_balance_ok) << r->mass_balance_note;
+    EXPECT_TRUE(r->obstructed) << "seed " << seed;
+    EXPECT_GT(r->held_in_cutter_kg, 0.05 * r->ideal_increment_kg) << "seed " << seed;
+  }
+}
+
+TEST(CutterSmoke, ApertureOfOneLargestDiameterLosesTheCoarsestGroup) {
+  for (uint64_t seed : {1, 2}) {
+    CutterParams p = SmokeRun(seed);
+    p.aperture_mm = 15.0;  // 1 x d_max (paper: coarsest group extracted at 42.9 %)
+    absl::StatusOr<CutterResult> r = RunCutter(p, {});
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_TRUE(r->mass_balance_ok) << r->mass_balance_note;
+    ASSERT_GT(r->groups[0].lot_count, 0);
+    EXPECT_LT(r->groups[0].extraction_pct, 70.0) << "seed " << seed;
+  }
+}
+
+}  // namespace
+}  // namespace dem::scenario
