@@ -6,15 +6,26 @@
 #include <string>
 
 #include "fmt/format.h"
+#include "spdlog/spdlog.h"
 
 namespace crosscut {
 
-// A one-line progress bar on stderr for long runs (only on a terminal).
+// A one-line progress bar on stderr for long runs; off a terminal (CI, workers, logs) a
+// log line at every tenth instead.
 class ProgressBar {
  public:
   explicit ProgressBar(std::string label) : label_(std::move(label)), tty_(isatty(STDERR_FILENO)) {}
   void Update(double fraction) {
-    if (!tty_) return;
+    if (!tty_) {
+      const int tenth = static_cast<int>(fraction * 10.0);
+      if (tenth > logged_tenth_ && tenth < 10) {
+        logged_tenth_ = tenth;
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+        spdlog::info("{}: {} % after {:.0f} s, about {:.0f} s to go", label_, 10 * tenth, elapsed,
+                     elapsed * (1.0 - fraction) / fraction);
+      }
+      return;
+    }
     const int filled = static_cast<int>(fraction * 40);
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
@@ -30,6 +41,7 @@ class ProgressBar {
  private:
   std::string label_;
   bool tty_;
+  int logged_tenth_ = 0;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 

@@ -32,6 +32,10 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
       ->check(CLI::IsMember({"smoke", "standard", "paper"}))
       ->capture_default_str();
   app->add_option("--seed", p.seed, "random seed of the feed")->capture_default_str();
+  app->add_option("--replicates", c.replicates,
+                  "runs with seeds seed, seed+1, ...; prints mean and sd per group and the bias with a 95 % CI")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   app->add_option("--threads", p.threads, "TBB threads (0 = all cores)")->capture_default_str();
   app->add_option("--belt-speed", p.belt_speed_m_s, "belt speed, m/s (assumption)")->capture_default_str();
   app->add_option("--stream-width", p.stream_width_m, "width of the load on the belt, m (assumption)")->capture_default_str();
@@ -99,6 +103,91 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
   std::cout << out;
 }
 
+// Two-sided 95 % Student t quantile for n - 1 degrees of freedom.
+double StudentT95(int n) {
+  static const double table[] = {0, 12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262,
+                                 2.228, 2.201, 2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086};
+  const int dof = n - 1;
+  return dof < 1 ? 0.0 : dof <= 20 ? table[dof] : 1.96 + 2.4 / dof;
+}
+
+struct MeanSd {
+  double mean = 0.0, sd = 0.0;
+};
+MeanSd Summarise(const std::vector<double>& v) {
+  MeanSd m;
+  for (double x : v) m.mean += x / v.size();
+  if (v.size() > 1) {
+    for (double x : v) m.sd += (x - m.mean) * (x - m.mean);
+    m.sd = std::sqrt(m.sd / (v.size() - 1));
+  }
+  return m;
+}
+
+int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::CutterResult>& runs) {
+  const size_t n_groups = runs.front().groups.size();
+  Table per_run;
+  per_run.columns = {"seed", "sample_kg", "ideal_kg", "grade_bias_pct", "obstructed", "overflowed",
+                     "held_kg", "mass_balance_ok", "wall_s"};
+  for (size_t k = 0; k < runs.size(); ++k) {
+    const auto& r = runs[k];
+    per_run.rows.push_back({static_cast<int64_t>(c.params.seed + k), r.sample_mass_kg, r.ideal_increment_kg,
+                            r.grade_bias_pct, std::string(r.obstructed ? "yes" : "no"),
+                            std::string(r.overflowed ? "yes" : "no"), r.held_mass_kg, r.mass_balance_ok,
+                            r.wall_seconds});
+  }
+  Table groups;
+  groups.columns = {"size_mm", "n", "lot_pct", "sample_pct", "extraction_pct_mean", "extraction_pct_sd",
+                    "absolute_pct_mean", "absolute_pct_sd", "sample_count_mean"};
+  for (size_t g = 0; g < n_groups; ++g) {
+    std::vector<double> lot, sample, extraction, absolute, count;
+    for (const auto& r : runs) {
+      lot.push_back(r.groups[g].lot_percent);
+      sample.push_back(r.groups[g].sample_percent);
+      extraction.push_back(r.groups[g].extraction_pct);
+      absolute.push_back(r.groups[g].absolute_extraction_pct);
+      count.push_back(static_cast<double>(r.groups[g].sample_count));
+    }
+    const MeanSd e = Summarise(extraction), a = Summarise(absolute);
+    groups.rows.push_back({runs.front().groups[g].diameter_mm, static_cast<int64_t>(runs.size()),
+                           Summarise(lot).mean, Summarise(sample).mean, e.mean, e.sd, a.mean, a.sd,
+                           Summarise(count).mean});
+  }
+  std::vector<double> lot_grade, sample_grade, bias;
+  int obstructed = 0, overflowed = 0;
+  bool balance = true;
+  for (const auto& r : runs) {
+    lot_grade.push_back(r.lot_grade_g_t);
+    sample_grade.push_back(r.sample_grade_g_t);
+    bias.push_back(r.grade_bias_pct);
+    obstructed += r.obstructed;
+    overflowed += r.overflowed;
+    balance = balance && r.mass_balance_ok;
+  }
+  const MeanSd b = Summarise(bias);
+  const double half_ci = StudentT95(static_cast<int>(runs.size())) * b.sd / std::sqrt(runs.size());
+  Table summary;
+  summary.columns = {"quantity", "value", "unit"};
+  summary.rows = {
+      {std::string("lot_grade_mean"), Summarise(lot_grade).mean, std::string("g/t")},
+      {std::string("sample_grade_mean"), Summarise(sample_grade).mean, std::string("g/t")},
+      {std::string("grade_bias_mean"), b.mean, std::string("%")},
+      {std::string("grade_bias_sd"), b.sd, std::string("%")},
+      {std::string("grade_bias_ci95_low"), b.mean - half_ci, std::string("%")},
+      {std::string("grade_bias_ci95_high"), b.mean + half_ci, std::string("%")},
+      {std::string("runs_obstructed"), static_cast<int64_t>(obstructed), std::string("-")},
+      {std::string("runs_overflowed"), static_cast<int64_t>(overflowed), std::string("-")},
+      {std::string("mass_balance_ok_all_runs"), balance, std::string("-")},
+  };
+  if (c.format == Format::kTable) std::cout << "\nruns\n";
+  per_run.Print(std::cout, c.format);
+  if (c.format == Format::kTable) std::cout << "\nextraction by size group over the replicates (paper Eq. 1)\n";
+  groups.Print(std::cout, c.format);
+  if (c.format == Format::kTable) std::cout << "\ngrade bias over the replicates (paper Table 8)\n";
+  summary.Print(std::cout, c.format);
+  return balance ? 0 : 1;
+}
+
 }  // namespace
 
 int RunCutterCommand(CutterCommand& c) {
@@ -111,6 +200,30 @@ int RunCutterCommand(CutterCommand& c) {
   if (absl::Status s = dem::scenario::ValidateCutter(c.params); !s.ok()) {
     std::cerr << "sim cutter: " << s.message() << "\n";
     return 2;
+  }
+  if (c.replicates > 1) {
+    std::vector<dem::scenario::CutterResult> runs;
+    dem::scenario::CutterParams p = c.params;
+    for (int k = 0; k < c.replicates; ++k) {
+      p.seed = c.params.seed + k;
+      ProgressBar bar(fmt::format("cutter seed {} ({}/{})", p.seed, k + 1, c.replicates));
+      absl::StatusOr<dem::scenario::CutterResult> r =
+          dem::scenario::RunCutter(p, [&](double f) { bar.Update(f); });
+      if (!r.ok()) {
+        std::cerr << "sim cutter: seed " << p.seed << ": " << r.status().message() << "\n";
+        return 1;
+      }
+      runs.push_back(std::move(*r));
+    }
+    if (c.format == Format::kTable) {
+      std::cout << fmt::format("cutter: A {} mm, edge {} deg, cutter angle {} deg, V {} cm/s, feed {} t/h, "
+                               "scale {}, seeds {}..{}\n",
+                               c.params.aperture_mm, c.params.edge_angle_deg, c.params.cutter_angle_deg,
+                               c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed,
+                               c.params.seed + c.replicates - 1);
+      for (const std::string& change : runs.front().preset_changes) std::cout << "preset: " << change << "\n";
+    }
+    return PrintReplicates(c, runs);
   }
   absl::StatusOr<dem::scenario::CutterResult> result;
   {

@@ -10,6 +10,7 @@ namespace crosscut {
 struct CutterCommand {
   dem::scenario::CutterParams params;
   std::string scale = "standard";
+  int replicates = 1;  // seeds seed, seed + 1, ...: mean and spread per group
   Format format = Format::kTable;
 };
 // Declares the options of `sim cutter` on `app`.
