@@ -20,18 +20,20 @@ class ProgressBar {
       const int tenth = static_cast<int>(fraction * 10.0);
       if (tenth > logged_tenth_ && tenth < 10) {
         logged_tenth_ = tenth;
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
         spdlog::info("{}: {} % after {:.0f} s, about {:.0f} s to go", label_, 10 * tenth, elapsed,
                      elapsed * (1.0 - fraction) / fraction);
       }
       return;
     }
     const int filled = static_cast<int>(fraction * 40);
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
     std::cerr << fmt::format("\r{} [{}{}] {:5.1f} %  elapsed {:.0f} s  ETA {:.0f} s", label_,
-                             std::string(filled, '#'), std::string(40 - filled, '.'), 100 * fraction,
-                             elapsed, eta)
+                             std::string(filled, '#'), std::string(40 - filled, '.'),
+                             100 * fraction, elapsed, eta)
               << std::flush;
   }
   ~ProgressBar() {

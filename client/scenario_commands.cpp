@@ -9,54 +9,84 @@
 namespace crosscut {
 
 void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore) {
-  app->add_option("--model", ore.model_spec, "contact model spec (crosscut effects; default: the paper's)")
+  app->add_option("--model", ore.model_spec,
+                  "contact model spec (crosscut effects; default: the paper's)")
       ->default_str("paper Solution 2");
-  app->add_option("--rolling", ore.rolling_friction, "rolling friction coefficient mu_r, - (paper: 0.69)");
-  app->add_option("--sliding", ore.sliding_friction, "particle-particle sliding friction mu_s, - (paper: 0.90)");
+  app->add_option("--rolling", ore.rolling_friction,
+                  "rolling friction coefficient mu_r, - (paper: 0.69)");
+  app->add_option("--sliding", ore.sliding_friction,
+                  "particle-particle sliding friction mu_s, - (paper: 0.90)");
   app->add_option("--adhesion", ore.attractive_force,
                   "attractive force f, in weights of the lighter particle, - (paper: 0.58)");
-  app->add_option("--belt-friction", ore.belt_friction, "particle-belt friction, - (paper: 0.7)")->capture_default_str();
-  app->add_option("--wall-friction", ore.wall_friction, "particle-boundary friction, - (paper: 0.5)")->capture_default_str();
-  app->add_option("--particle-youngs", ore.particle_youngs, "particle Young's modulus, Pa (paper: 1e7)")->capture_default_str();
-  app->add_option("--density", ore.density, "particle density, kg/m^3 (paper: 2830)")->capture_default_str();
+  app->add_option("--belt-friction", ore.belt_friction, "particle-belt friction, - (paper: 0.7)")
+      ->capture_default_str();
+  app->add_option("--wall-friction", ore.wall_friction,
+                  "particle-boundary friction, - (paper: 0.5)")
+      ->capture_default_str();
+  app->add_option("--particle-youngs", ore.particle_youngs,
+                  "particle Young's modulus, Pa (paper: 1e7)")
+      ->capture_default_str();
+  app->add_option("--density", ore.density, "particle density, kg/m^3 (paper: 2830)")
+      ->capture_default_str();
 }
 
 void AddCutterOptions(CLI::App* app, CutterCommand& c) {
   dem::scenario::CutterParams& p = c.params;
   app->add_option("--aperture", p.aperture_mm, "cutter aperture A, mm")->capture_default_str();
-  app->add_option("--edge-angle", p.edge_angle_deg, "cutter edge angle (lips' outer faces), deg")->capture_default_str();
-  app->add_option("--cutter-angle", p.cutter_angle_deg, "cutter angle (inclined bottom), deg")->capture_default_str();
+  app->add_option("--edge-angle", p.edge_angle_deg, "cutter edge angle (lips' outer faces), deg")
+      ->capture_default_str();
+  app->add_option("--cutter-angle", p.cutter_angle_deg, "cutter angle (inclined bottom), deg")
+      ->capture_default_str();
   app->add_option("--velocity", p.velocity_cm_s, "cutter speed Vmax, cm/s")->capture_default_str();
-  app->add_option("--feed", p.feed_t_h, "solids feed rate of the plant stream, t/h")->capture_default_str();
-  app->add_option("--scale", c.scale, "smoke (seconds), standard (minutes) or paper (full stream width)")
+  app->add_option("--feed", p.feed_t_h, "solids feed rate of the plant stream, t/h")
+      ->capture_default_str();
+  app->add_option("--scale", c.scale,
+                  "smoke (seconds), standard (minutes) or paper (full stream width)")
       ->check(CLI::IsMember({"smoke", "standard", "paper"}))
       ->capture_default_str();
   app->add_option("--seed", p.seed, "random seed of the feed")->capture_default_str();
   app->add_option("--replicates", c.replicates,
-                  "runs with seeds seed, seed+1, ...; prints mean and sd per group and the bias with a 95 % CI")
+                  "runs with seeds seed, seed+1, ...; prints mean and sd per group and the bias "
+                  "with a 95 % CI")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   app->add_option("--threads", p.threads, "TBB threads (0 = all cores)")->capture_default_str();
-  app->add_option("--belt-speed", p.belt_speed_m_s, "belt speed, m/s (assumption)")->capture_default_str();
-  app->add_option("--stream-width", p.stream_width_m, "width of the load on the belt, m (assumption)")->capture_default_str();
-  app->add_option("--simulated-width", p.simulated_width_m, "simulate this much of the stream width, m (0 = the preset's)")
+  app->add_option("--belt-speed", p.belt_speed_m_s, "belt speed, m/s (assumption)")
       ->capture_default_str();
-  app->add_option("--particle-scale", p.particle_scale,
-                  "multiply particle diameters and the aperture by this (0 = the preset's: smoke 4, else 1)")
+  app->add_option("--stream-width", p.stream_width_m,
+                  "width of the load on the belt, m (assumption)")
       ->capture_default_str();
-  app->add_option("--drop-height", p.drop_height_m, "belt surface above the lip plane, m (assumption)")->capture_default_str();
-  app->add_option("--flap-angle", p.flap_angle_deg, "flap against the horizontal, deg (assumption)")->capture_default_str();
-  app->add_option("--cutter-depth", p.cutter_depth_m, "lip plane to the bottom's high end, m (assumption)")->capture_default_str();
-  app->add_option("--acceleration", p.acceleration_m_s2, "cutter acceleration and deceleration, m/s^2")->capture_default_str();
-  app->add_option("--drain-time", p.drain_time_s, "longest wait after the cut, s (0 = the preset's)")->capture_default_str();
-  app->add_option("--vtk", p.vtk_directory, "write ParaView snapshots (particles.pvd, walls.pvd) here");
-  app->add_option("--vtk-interval", p.vtk_interval_s, "time between snapshots, s")->capture_default_str();
+  app->add_option("--simulated-width", p.simulated_width_m,
+                  "simulate this much of the stream width, m (0 = the preset's)")
+      ->capture_default_str();
+  app->add_option(
+         "--particle-scale", p.particle_scale,
+         "multiply particle diameters and the aperture by this (0 = the preset's: smoke 4, else 1)")
+      ->capture_default_str();
+  app->add_option("--drop-height", p.drop_height_m,
+                  "belt surface above the lip plane, m (assumption)")
+      ->capture_default_str();
+  app->add_option("--flap-angle", p.flap_angle_deg, "flap against the horizontal, deg (assumption)")
+      ->capture_default_str();
+  app->add_option("--cutter-depth", p.cutter_depth_m,
+                  "lip plane to the bottom's high end, m (assumption)")
+      ->capture_default_str();
+  app->add_option("--acceleration", p.acceleration_m_s2,
+                  "cutter acceleration and deceleration, m/s^2")
+      ->capture_default_str();
+  app->add_option("--drain-time", p.drain_time_s,
+                  "longest wait after the cut, s (0 = the preset's)")
+      ->capture_default_str();
+  app->add_option("--vtk", p.vtk_directory,
+                  "write ParaView snapshots (particles.pvd, walls.pvd) here");
+  app->add_option("--vtk-interval", p.vtk_interval_s, "time between snapshots, s")
+      ->capture_default_str();
   AddOreOptions(app, p.ore);
   app->add_option("--format", c.format, "output format: table, csv or json")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, Format>{{"table", Format::kTable},
-                                                                        {"csv", Format::kCsv},
-                                                                        {"json", Format::kJson}},
-                                          CLI::ignore_case))
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, Format>{
+              {"table", Format::kTable}, {"csv", Format::kCsv}, {"json", Format::kJson}},
+          CLI::ignore_case))
       ->default_str("table");
 }
 
@@ -68,45 +98,58 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
   std::string out = "{\n";
   out += fmt::format(
       "  \"scenario\": \"cutter\",\n  \"scale\": \"{}\",\n  \"seed\": {},\n  \"aperture_mm\": {},\n"
-      "  \"edge_angle_deg\": {},\n  \"cutter_angle_deg\": {},\n  \"velocity_cm_s\": {},\n  \"feed_t_h\": {},\n",
-      dem::scenario::ScaleName(p.scale), p.seed, p.aperture_mm, p.edge_angle_deg, p.cutter_angle_deg,
-      p.velocity_cm_s, p.feed_t_h);
+      "  \"edge_angle_deg\": {},\n  \"cutter_angle_deg\": {},\n  \"velocity_cm_s\": {},\n  "
+      "\"feed_t_h\": {},\n",
+      dem::scenario::ScaleName(p.scale), p.seed, p.aperture_mm, p.edge_angle_deg,
+      p.cutter_angle_deg, p.velocity_cm_s, p.feed_t_h);
   out += "  \"groups\": [\n";
   for (size_t g = 0; g < r.groups.size(); ++g) {
     const auto& t = r.groups[g];
     out += fmt::format(
-        "    {{\"diameter_mm\": {}, \"lot_mass_kg\": {}, \"lot_count\": {}, \"sample_mass_kg\": {}, "
+        "    {{\"diameter_mm\": {}, \"lot_mass_kg\": {}, \"lot_count\": {}, \"sample_mass_kg\": "
+        "{}, "
         "\"sample_count\": {}, \"lot_pct\": {}, \"sample_pct\": {}, \"extraction_pct\": {}, "
-        "\"absolute_extraction_pct\": {}, \"grade_g_t\": {}, \"inserted_count\": {}, \"reject_count\": {}, "
-        "\"left_count\": {}, \"in_flight_count\": {}, \"held_in_cutter_count\": {}, \"on_lips_count\": {}}}{}\n",
+        "\"absolute_extraction_pct\": {}, \"grade_g_t\": {}, \"inserted_count\": {}, "
+        "\"reject_count\": {}, "
+        "\"left_count\": {}, \"in_flight_count\": {}, \"held_in_cutter_count\": {}, "
+        "\"on_lips_count\": {}}}{}\n",
         t.diameter_mm, Json(t.lot_mass_kg), t.lot_count, Json(t.sample_mass_kg), t.sample_count,
-        Json(t.lot_percent), Json(t.sample_percent), Json(t.extraction_pct), Json(t.absolute_extraction_pct),
-        t.grade_g_t, t.inserted_count, t.reject_count, t.left_count, t.in_flight_count, t.sample_held_count,
-        t.on_lips_count, g + 1 < r.groups.size() ? "," : "");
+        Json(t.lot_percent), Json(t.sample_percent), Json(t.extraction_pct),
+        Json(t.absolute_extraction_pct), t.grade_g_t, t.inserted_count, t.reject_count,
+        t.left_count, t.in_flight_count, t.sample_held_count, t.on_lips_count,
+        g + 1 < r.groups.size() ? "," : "");
   }
   out += "  ],\n";
   out += fmt::format(
       "  \"lot_mass_kg\": {},\n  \"sample_mass_kg\": {},\n  \"ideal_increment_kg\": {},\n"
       "  \"lot_grade_g_t\": {},\n  \"sample_grade_g_t\": {},\n  \"grade_bias_pct\": {},\n"
-      "  \"obstructed\": {},\n  \"overflowed\": {},\n  \"held_mass_kg\": {},\n  \"held_in_cutter_kg\": {},\n"
-      "  \"held_on_lips_kg\": {},\n  \"draining_kg\": {},\n  \"peak_held_on_lips_kg\": {},\n  \"mean_held_on_lips_kg\": {},\n  \"mass_balance_ok\": {},\n  \"mass_balance_note\": \"{}\",\n"
+      "  \"obstructed\": {},\n  \"overflowed\": {},\n  \"held_mass_kg\": {},\n  "
+      "\"held_in_cutter_kg\": {},\n"
+      "  \"held_on_lips_kg\": {},\n  \"draining_kg\": {},\n  \"peak_held_on_lips_kg\": {},\n  "
+      "\"mean_held_on_lips_kg\": {},\n  \"mass_balance_ok\": {},\n  \"mass_balance_note\": "
+      "\"{}\",\n"
       "  \"simulated_width_m\": {},\n  \"simulated_feed_kg_s\": {},\n  \"stream_x_min_m\": {},\n"
-      "  \"stream_x_max_m\": {},\n  \"stream_speed_m_s\": {},\n  \"cut_start_s\": {},\n  \"cut_end_s\": {},\n"
-      "  \"particles_inserted\": {},\n  \"peak_particles\": {},\n  \"steps\": {},\n  \"time_step_s\": {},\n"
+      "  \"stream_x_max_m\": {},\n  \"stream_speed_m_s\": {},\n  \"cut_start_s\": {},\n  "
+      "\"cut_end_s\": {},\n"
+      "  \"particles_inserted\": {},\n  \"peak_particles\": {},\n  \"steps\": {},\n  "
+      "\"time_step_s\": {},\n"
       "  \"simulated_time_s\": {},\n  \"wall_seconds\": {},\n  \"model\": \"{}\"\n}}\n",
-      Json(r.lot_mass_kg), Json(r.sample_mass_kg), Json(r.ideal_increment_kg), Json(r.lot_grade_g_t),
-      Json(r.sample_grade_g_t), Json(r.grade_bias_pct), r.obstructed, r.overflowed, Json(r.held_mass_kg),
-      Json(r.held_in_cutter_kg), Json(r.held_on_lips_kg), Json(r.draining_kg), Json(r.peak_held_on_lips_kg), Json(r.mean_held_on_lips_kg), r.mass_balance_ok, r.mass_balance_note,
-      r.simulated_width_m, r.simulated_feed_kg_s, r.stream_x_min_m, r.stream_x_max_m, r.stream_speed_m_s,
-      r.cut_start_s, r.cut_end_s, r.particles_inserted, r.peak_particles, r.steps, r.time_step_s,
-      r.simulated_time_s, r.wall_seconds, r.model_spec);
+      Json(r.lot_mass_kg), Json(r.sample_mass_kg), Json(r.ideal_increment_kg),
+      Json(r.lot_grade_g_t), Json(r.sample_grade_g_t), Json(r.grade_bias_pct), r.obstructed,
+      r.overflowed, Json(r.held_mass_kg), Json(r.held_in_cutter_kg), Json(r.held_on_lips_kg),
+      Json(r.draining_kg), Json(r.peak_held_on_lips_kg), Json(r.mean_held_on_lips_kg),
+      r.mass_balance_ok, r.mass_balance_note, r.simulated_width_m, r.simulated_feed_kg_s,
+      r.stream_x_min_m, r.stream_x_max_m, r.stream_speed_m_s, r.cut_start_s, r.cut_end_s,
+      r.particles_inserted, r.peak_particles, r.steps, r.time_step_s, r.simulated_time_s,
+      r.wall_seconds, r.model_spec);
   std::cout << out;
 }
 
 // Two-sided 95 % Student t quantile for n - 1 degrees of freedom.
 double StudentT95(int n) {
-  static const double table[] = {0, 12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262,
-                                 2.228, 2.201, 2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086};
+  static const double table[] = {0,     12.706, 4.303, 3.182, 2.776, 2.571, 2.447,
+                                 2.365, 2.306,  2.262, 2.228, 2.201, 2.179, 2.160,
+                                 2.145, 2.131,  2.120, 2.110, 2.101, 2.093, 2.086};
   const int dof = n - 1;
   return dof < 1 ? 0.0 : dof <= 20 ? table[dof] : 1.96 + 2.4 / dof;
 }
@@ -127,18 +170,26 @@ MeanSd Summarise(const std::vector<double>& v) {
 int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::CutterResult>& runs) {
   const size_t n_groups = runs.front().groups.size();
   Table per_run;
-  per_run.columns = {"seed", "sample_kg", "ideal_kg", "grade_bias_pct", "obstructed", "overflowed",
-                     "held_kg", "mass_balance_ok", "wall_s"};
+  per_run.columns = {"seed",       "sample_kg", "ideal_kg",        "grade_bias_pct", "obstructed",
+                     "overflowed", "held_kg",   "mass_balance_ok", "wall_s"};
   for (size_t k = 0; k < runs.size(); ++k) {
     const auto& r = runs[k];
-    per_run.rows.push_back({static_cast<int64_t>(c.params.seed + k), r.sample_mass_kg, r.ideal_increment_kg,
-                            r.grade_bias_pct, std::string(r.obstructed ? "yes" : "no"),
-                            std::string(r.overflowed ? "yes" : "no"), r.held_mass_kg, r.mass_balance_ok,
-                            r.wall_seconds});
+    per_run.rows.push_back({static_cast<int64_t>(c.params.seed + k), r.sample_mass_kg,
+                            r.ideal_increment_kg, r.grade_bias_pct,
+                            std::string(r.obstructed ? "yes" : "no"),
+                            std::string(r.overflowed ? "yes" : "no"), r.held_mass_kg,
+                            r.mass_balance_ok, r.wall_seconds});
   }
   Table groups;
-  groups.columns = {"size_mm", "n", "lot_pct", "sample_pct", "extraction_pct_mean", "extraction_pct_sd",
-                    "absolute_pct_mean", "absolute_pct_sd", "sample_count_mean"};
+  groups.columns = {"size_mm",
+                    "n",
+                    "lot_pct",
+                    "sample_pct",
+                    "extraction_pct_mean",
+                    "extraction_pct_sd",
+                    "absolute_pct_mean",
+                    "absolute_pct_sd",
+                    "sample_count_mean"};
   for (size_t g = 0; g < n_groups; ++g) {
     std::vector<double> lot, sample, extraction, absolute, count;
     for (const auto& r : runs) {
@@ -181,7 +232,8 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
   };
   if (c.format == Format::kTable) std::cout << "\nruns\n";
   per_run.Print(std::cout, c.format);
-  if (c.format == Format::kTable) std::cout << "\nextraction by size group over the replicates (paper Eq. 1)\n";
+  if (c.format == Format::kTable)
+    std::cout << "\nextraction by size group over the replicates (paper Eq. 1)\n";
   groups.Print(std::cout, c.format);
   if (c.format == Format::kTable) std::cout << "\ngrade bias over the replicates (paper Table 8)\n";
   summary.Print(std::cout, c.format);
@@ -216,12 +268,14 @@ int RunCutterCommand(CutterCommand& c) {
       runs.push_back(std::move(*r));
     }
     if (c.format == Format::kTable) {
-      std::cout << fmt::format("cutter: A {} mm, edge {} deg, cutter angle {} deg, V {} cm/s, feed {} t/h, "
-                               "scale {}, seeds {}..{}\n",
-                               c.params.aperture_mm, c.params.edge_angle_deg, c.params.cutter_angle_deg,
-                               c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed,
-                               c.params.seed + c.replicates - 1);
-      for (const std::string& change : runs.front().preset_changes) std::cout << "preset: " << change << "\n";
+      std::cout << fmt::format(
+          "cutter: A {} mm, edge {} deg, cutter angle {} deg, V {} cm/s, feed {} t/h, "
+          "scale {}, seeds {}..{}\n",
+          c.params.aperture_mm, c.params.edge_angle_deg, c.params.cutter_angle_deg,
+          c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed,
+          c.params.seed + c.replicates - 1);
+      for (const std::string& change : runs.front().preset_changes)
+        std::cout << "preset: " << change << "\n";
     }
     return PrintReplicates(c, runs);
   }
@@ -240,11 +294,12 @@ int RunCutterCommand(CutterCommand& c) {
     return r.mass_balance_ok ? 0 : 1;
   }
   Table groups;
-  groups.columns = {"size_mm",      "lot_count",  "lot_kg",     "lot_pct", "sample_count",
-                    "sample_kg",    "sample_pct", "extraction_pct", "absolute_pct"};
+  groups.columns = {"size_mm",   "lot_count",  "lot_kg",         "lot_pct",     "sample_count",
+                    "sample_kg", "sample_pct", "extraction_pct", "absolute_pct"};
   for (const auto& t : r.groups) {
     groups.rows.push_back({t.diameter_mm, t.lot_count, t.lot_mass_kg, t.lot_percent, t.sample_count,
-                           t.sample_mass_kg, t.sample_percent, t.extraction_pct, t.absolute_extraction_pct});
+                           t.sample_mass_kg, t.sample_percent, t.extraction_pct,
+                           t.absolute_extraction_pct});
   }
   Table summary;
   summary.columns = {"quantity", "value", "unit"};
@@ -271,10 +326,11 @@ int RunCutterCommand(CutterCommand& c) {
       {std::string("wall_time"), r.wall_seconds, std::string("s")},
   };
   if (c.format == Format::kTable) {
-    std::cout << fmt::format("cutter: A {} mm, edge {} deg, cutter angle {} deg, V {} cm/s, feed {} t/h, "
-                             "scale {}, seed {}\n",
-                             c.params.aperture_mm, c.params.edge_angle_deg, c.params.cutter_angle_deg,
-                             c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed);
+    std::cout << fmt::format(
+        "cutter: A {} mm, edge {} deg, cutter angle {} deg, V {} cm/s, feed {} t/h, "
+        "scale {}, seed {}\n",
+        c.params.aperture_mm, c.params.edge_angle_deg, c.params.cutter_angle_deg,
+        c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed);
     for (const std::string& change : r.preset_changes) std::cout << "preset: " << change << "\n";
     std::cout << "\nextraction by size group (paper Eq. 1; absolute = sample / (Q_i W / V))\n";
   }

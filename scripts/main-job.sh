@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # The README's first command: install dependencies, build, run the main job.
-# Until the sweep service exists the main job is the validation suite's fast cases and
-# a real DEM run: the 20k benchmark problem, with its figures printed.
+# Until the sweep service exists the main job is the baseline cutter of the paper at the
+# smoke preset, in triplicate: the extraction table by size group (paper Eq. 1) and the
+# grade bias (paper Table 8), then the fast validation cases. It fails on a failed run
+# or a mass balance that does not close.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-debian.sh
 bash scripts/build.sh
+./build/client/crosscut sim cutter --aperture 60 --edge-angle 70 --cutter-angle 60 --velocity 45 --feed 73 \
+  --scale smoke --seed 1 --replicates 3
 ./build/client/crosscut validate --filter restitution_hysteretic
-./build/client/crosscut bench --problem 20k --threads "$(nproc)" --runs 1 --settle-steps 5000 --timed-steps 2000 --liggghts off

@@ -9,15 +9,21 @@
 namespace dem::scenario {
 
 std::vector<SizeGroup> PaperSizeGroups() {
-  return {{15.0, 5.0, 1.98}, {13.3, 15.0, 2.23}, {10.0, 30.0, 2.77}, {6.3, 25.0, 2.47},
+  return {{15.0, 5.0, 1.98},
+          {13.3, 15.0, 2.23},
+          {10.0, 30.0, 2.77},
+          {6.3, 25.0, 2.47},
           {2.5, 25.0, 3.54}};
 }
 
 const char* ScaleName(Scale scale) {
   switch (scale) {
-    case Scale::kSmoke: return "smoke";
-    case Scale::kStandard: return "standard";
-    case Scale::kPaper: return "paper";
+    case Scale::kSmoke:
+      return "smoke";
+    case Scale::kStandard:
+      return "standard";
+    case Scale::kPaper:
+      return "paper";
   }
   return "?";
 }
@@ -50,9 +56,9 @@ absl::Status SetShortcut(ModelSpec& model, const char* field, const char* slot_p
   if (value == OreModel::kUnset) return absl::OkStatus();
   absl::StatusOr<std::pair<EffectUse*, int>> param = FindModelParam(model, slot_param);
   if (!param.ok()) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "%s=%g needs a model with the parameter '%s': %s", field, value, slot_param,
-        param.status().message()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s=%g needs a model with the parameter '%s': %s", field, value, slot_param,
+                        param.status().message()));
   }
   const ParamSpec& spec = param->first->info().params[param->second];
   if (absl::Status s = CheckParamValue(spec, value, field); !s.ok()) return s;
@@ -64,8 +70,8 @@ absl::Status SetShortcut(ModelSpec& model, const char* field, const char* slot_p
 
 absl::StatusOr<BoundModel> BindOreModel(const OreModel& ore) {
   if (ore.groups.empty() || ore.groups.size() > 32) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "groups: %d size groups given; 1 to 32 are allowed", ore.groups.size()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("groups: %d size groups given; 1 to 32 are allowed", ore.groups.size()));
   }
   double total = 0.0;
   for (size_t g = 0; g < ore.groups.size(); ++g) {
@@ -105,8 +111,7 @@ absl::StatusOr<BoundModel> BindOreModel(const OreModel& ore) {
   if (absl::Status s = SetShortcut(*model, "sliding_friction", "mu_s", ore.sliding_friction);
       !s.ok())
     return s;
-  if (absl::Status s = SetShortcut(*model, "attractive_force", "f", ore.attractive_force);
-      !s.ok())
+  if (absl::Status s = SetShortcut(*model, "attractive_force", "f", ore.attractive_force); !s.ok())
     return s;
 
   BoundModel bound;
@@ -149,7 +154,8 @@ Placement PlaceSpheres(const std::vector<double>& radii, const Vec3& box_min, co
                        int attempts) {
   std::vector<size_t> order(radii.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return radii[a] > radii[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return radii[a] > radii[b]; });
   std::vector<std::pair<Vec3, double>> placed = obstacles;
   Placement out;
   // Not std::uniform_real_distribution: its output is the library's choice, and the

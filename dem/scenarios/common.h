@@ -30,12 +30,12 @@ absl::StatusOr<Scale> ParseScale(const std::string& name);
 // Table 6); `model_spec` may be any spec the catalogue accepts.
 struct OreModel {
   std::vector<SizeGroup> groups = PaperSizeGroups();
-  double density = 2830.0;           // kg/m^3 (paper Table 3: 2.83 g/cm^3)
-  double particle_youngs = 1.0e7;    // Pa
-  double wall_youngs = 1.0e11;       // Pa
+  double density = 2830.0;         // kg/m^3 (paper Table 3: 2.83 g/cm^3)
+  double particle_youngs = 1.0e7;  // Pa
+  double wall_youngs = 1.0e11;     // Pa
   double poisson_ratio = 0.3;
-  double belt_friction = 0.7;        // particle-belt sliding friction
-  double wall_friction = 0.5;        // particle-steel (every other boundary)
+  double belt_friction = 0.7;  // particle-belt sliding friction
+  double wall_friction = 0.5;  // particle-steel (every other boundary)
   std::string model_spec = DefaultModelSpec();
   // Shortcuts for the three calibrated parameters; NaN = as in model_spec.
   double rolling_friction = kUnset;  // rolling.mu_r

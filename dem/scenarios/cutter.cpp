@@ -23,9 +23,12 @@ enum class Fate : uint8_t { kActive, kSample, kReject, kLeft };
 // be cheap, wide enough that the skirts do not decide the flow.
 double PresetWidth(Scale scale, double stream_width, double largest_diameter) {
   switch (scale) {
-    case Scale::kSmoke: return std::min(stream_width, 2.0 * largest_diameter);
-    case Scale::kStandard: return std::min(stream_width, 4.0 * largest_diameter);
-    case Scale::kPaper: return stream_width;
+    case Scale::kSmoke:
+      return std::min(stream_width, 2.0 * largest_diameter);
+    case Scale::kStandard:
+      return std::min(stream_width, 4.0 * largest_diameter);
+    case Scale::kPaper:
+      return stream_width;
   }
   return stream_width;
 }
@@ -47,13 +50,13 @@ Wall BuildCutter(const CutterShape& c, double x_park) {
     AppendMesh(cutter, MakeRectangle("", o + origin, u, v, kSteel));
   };
   const double drop = c.low_z + c.depth;  // < 0: fall of the bottom over the slot length
-  add({a, -l, 0}, {c.lip_dx, 0, -c.lip_dz}, {0, 2 * l, 0});     // leading lip, outer face
-  add({-a, -l, 0}, {-c.lip_dx, 0, -c.lip_dz}, {0, 2 * l, 0});   // trailing lip, outer face
-  add({a, -l, c.low_z}, {0, 2 * l, 0}, {0, 0, -c.low_z});       // inner walls
+  add({a, -l, 0}, {c.lip_dx, 0, -c.lip_dz}, {0, 2 * l, 0});    // leading lip, outer face
+  add({-a, -l, 0}, {-c.lip_dx, 0, -c.lip_dz}, {0, 2 * l, 0});  // trailing lip, outer face
+  add({a, -l, c.low_z}, {0, 2 * l, 0}, {0, 0, -c.low_z});      // inner walls
   add({-a, -l, c.low_z}, {0, 2 * l, 0}, {0, 0, -c.low_z});
-  add({-a, l, -c.depth}, {2 * a, 0, 0}, {0, 0, c.depth});       // high end wall
+  add({-a, l, -c.depth}, {2 * a, 0, 0}, {0, 0, c.depth});  // high end wall
   add({-a, -l, c.low_z + c.outlet_height}, {2 * a, 0, 0}, {0, 0, -c.low_z - c.outlet_height});
-  add({-a, l, -c.depth}, {2 * a, 0, 0}, {0, -2 * l, drop});     // inclined bottom
+  add({-a, l, -c.depth}, {2 * a, 0, 0}, {0, -2 * l, drop});  // inclined bottom
   // Receptacle under the outlet: floor, sides and far end.
   const double rx = a + 0.02, ry = c.receptacle_length, rz = c.receptacle_depth;
   const double top = c.low_z + c.outlet_height, floor = c.low_z - rz;
@@ -135,9 +138,9 @@ absl::Status ValidateCutter(const CutterParams& p) {
         absl::StrFormat("threads=%d must be in [0, 1024] (0 = all cores)", p.threads));
   }
   if (p.simulated_width_m > p.stream_width_m) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "simulated_width_m=%g must not exceed stream_width_m=%g", p.simulated_width_m,
-        p.stream_width_m));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("simulated_width_m=%g must not exceed stream_width_m=%g",
+                        p.simulated_width_m, p.stream_width_m));
   }
   const double flap_bottom = p.drop_height_m - p.flap_length_m * std::sin(p.flap_angle_deg * kDeg);
   if (flap_bottom < 0.05) {
@@ -174,10 +177,9 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   result.model_spec = bound->model.ToString();
 
   // What the preset simulates of the plant stream.
-  const double width = p.simulated_width_m > 0.0
-                           ? p.simulated_width_m
-                           : PresetWidth(p.scale, p.stream_width_m, d_max);
-  const double plant_feed = p.feed_t_h / 3.6;  // kg/s
+  const double width = p.simulated_width_m > 0.0 ? p.simulated_width_m
+                                                 : PresetWidth(p.scale, p.stream_width_m, d_max);
+  const double plant_feed = p.feed_t_h / 3.6;         // kg/s
   const double flux = plant_feed / p.stream_width_m;  // kg/s per m of stream width
   const double feed = flux * width;
   result.simulated_width_m = width;
@@ -214,7 +216,8 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   if (flap_bottom.z() < 0.05) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "the flap ends %g m above the lip plane with this feed's bed height %g m; raise "
-        "drop_height_m=%g", flap_bottom.z(), batch_height, p.drop_height_m));
+        "drop_height_m=%g",
+        flap_bottom.z(), batch_height, p.drop_height_m));
   }
 
   CutterShape shape;
@@ -231,9 +234,10 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   const double speed = p.velocity_cm_s / 100.0;
   const double accel_distance = speed * speed / (2.0 * p.acceleration_m_s2);
   const double clearance = 0.02;
-  // Parked upstream of the stream; the stream leaves the flap at flap_bottom.x() and only
-  // moves downstream from there, so this is outside it whatever the flow does.
-  const double x_park = flap_bottom.x() - 0.06 - reach - accel_distance - clearance;
+  // Parked upstream of the stream. The stream leaves the flap's face about one particle
+  // radius upstream of its lower edge, and the largest particles bounce back off the flap
+  // by about as much again: keep 1.5 largest diameters and 20 mm clear of the edge.
+  const double x_park = flap_bottom.x() - 0.02 - 1.5 * d_max - reach - accel_distance - clearance;
 
   SimulationConfig config;
   config.materials = bound->materials;
@@ -248,13 +252,12 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   const double skirt_top = flap_top.z() + 0.05;
   const double skirt_end = flap_bottom.x() + 0.05;
   for (double side : {-half_w, half_w}) {
-    config.walls.push_back(MakeRectangle(side < 0 ? "skirt_left" : "skirt_right",
-                                         {-belt_length, side, skirt_bottom},
-                                         {skirt_end + belt_length, 0, 0},
-                                         {0, 0, skirt_top - skirt_bottom}, kSteel));
+    config.walls.push_back(
+        MakeRectangle(side < 0 ? "skirt_left" : "skirt_right", {-belt_length, side, skirt_bottom},
+                      {skirt_end + belt_length, 0, 0}, {0, 0, skirt_top - skirt_bottom}, kSteel));
   }
-  config.walls.push_back(MakeRectangle("flap", flap_top - Vec3(0, half_w, 0), flap_u,
-                                       {0, width, 0}, kSteel));
+  config.walls.push_back(
+      MakeRectangle("flap", flap_top - Vec3(0, half_w, 0), flap_u, {0, width, 0}, kSteel));
   const size_t cutter_wall = config.walls.size();
   config.walls.push_back(BuildCutter(shape, x_park));
   const double floor_z = shape.low_z - shape.receptacle_depth - 0.05;
@@ -283,7 +286,8 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
     Placement placed = PlaceSpheres(radii, lo, hi, obstacles, rng);
     if (placed.placed.size() != batch.size()) {
       // Never silently feed less: a bed too dense to place is raised until it fits.
-      Placement taller = PlaceSpheres(radii, lo, hi + Vec3(0, 0, 2 * batch_height), obstacles, rng, 1000);
+      Placement taller =
+          PlaceSpheres(radii, lo, hi + Vec3(0, 0, 2 * batch_height), obstacles, rng, 1000);
       placed = std::move(taller);
     }
     std::vector<ParticleInit> inits;
@@ -346,9 +350,10 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
 
   auto cutter_x = [&](double t) { return x_park + (cutter_triggered ? motion.Progress(t) : 0.0); };
   auto in_body = [&](const Vec3& x, double r, double xc) {
-    if (std::abs(x.x() - xc) >= shape.half_aperture || std::abs(x.y()) >= shape.half_length) return false;
+    if (std::abs(x.x() - xc) >= shape.half_aperture || std::abs(x.y()) >= shape.half_length)
+      return false;
     const double bottom = -shape.depth + (shape.half_length - x.y()) * (shape.low_z + shape.depth) /
-                                            (2.0 * shape.half_length);
+                                             (2.0 * shape.half_length);
     return x.z() < 0.0 && x.z() > bottom - r;
   };
 
@@ -381,8 +386,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       }
       last_z[id] = static_cast<float>(x.z());
       max_speed_sq = std::max(max_speed_sq, ps.velocity[k].squaredNorm());
-      if (entered[id] && x.y() <= -shape.half_length &&
-          x.z() < shape.low_z + shape.outlet_height &&
+      if (entered[id] && x.y() <= -shape.half_length && x.z() < shape.low_z + shape.outlet_height &&
           std::abs(x.x() - xc) < shape.half_aperture + 0.02 + ps.radius[k]) {
         fate[id] = Fate::kSample;  // in the receptacle
         ++sample[g];
@@ -391,7 +395,8 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       }
       if (crossed[id] && x.z() < -d_max && !in_body(x, ps.radius[k], xc)) {
         const bool below_lips = x.z() < -shape.lip_dz - d_max;
-        const bool beside = std::abs(x.x() - xc) > reach + d_max || std::abs(x.y()) > shape.half_length + d_max;
+        const bool beside =
+            std::abs(x.x() - xc) > reach + d_max || std::abs(x.y()) > shape.half_length + d_max;
         if (below_lips || beside) {
           fate[id] = Fate::kReject;
           ++reject[g];
@@ -408,8 +413,8 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
         if (fate[ps.id[k]] != Fate::kActive) continue;
         const Vec3& x = ps.position[k];
         if (std::abs(x.x() - xc) < reach + ps.radius[k] && std::abs(x.y()) < shape.half_length &&
-            x.z() > -shape.lip_dz - ps.radius[k] && x.z() < 2.0 * d_max && !in_body(x, ps.radius[k], xc) &&
-            (ps.velocity[k] - cutter_velocity).norm() < 0.1) {
+            x.z() > -shape.lip_dz - ps.radius[k] && x.z() < 2.0 * d_max &&
+            !in_body(x, ps.radius[k], xc) && (ps.velocity[k] - cutter_velocity).norm() < 0.1) {
           riding += ps.mass[k];
         }
       }
@@ -455,7 +460,8 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       if (pilot_x.size() < 10) {
         return absl::InternalError(absl::StrFormat(
             "pilot window [%g, %g] s: only %d particles crossed the lip plane; the stream did "
-            "not establish", pilot_start, pilot_end, pilot_x.size()));
+            "not establish",
+            pilot_start, pilot_end, pilot_x.size()));
       }
       result.stream_x_min_m = Quantile(pilot_x, 0.005);
       result.stream_x_max_m = Quantile(pilot_x, 0.995);
@@ -488,7 +494,8 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       spdlog::info(
           "cutter: stream at the lip plane x = {:.3f} .. {:.3f} m, {:.2f} m/s down; cut from "
           "t = {:.3f} s to {:.3f} s",
-          result.stream_x_min_m, result.stream_x_max_m, result.stream_speed_m_s, cut_start, cut_end);
+          result.stream_x_min_m, result.stream_x_max_m, result.stream_speed_m_s, cut_start,
+          cut_end);
     }
 
     // Feed the belt.
@@ -521,8 +528,9 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
 
     if (progress) progress(std::min(0.99, t / estimated_end));
     if (sim.step_count() % (200 * check_every) == 0) {
-      spdlog::debug("cutter: t = {:.4f} s, {} particles, {} neighbour builds, cutter at x = {:.3f} m",
-                    t, ps.size(), sim.neighbour_builds(), xc);
+      spdlog::debug(
+          "cutter: t = {:.4f} s, {} particles, {} neighbour builds, cutter at x = {:.3f} m", t,
+          ps.size(), sim.neighbour_builds(), xc);
     }
     // Drain: the cutter has stopped and nothing moves any more, or the wait is over.
     if (t > cutter_stop_time && t > feed_stop + first_arrival) {
@@ -539,8 +547,9 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       ++n_entered;
       ++entered_fate[static_cast<int>(fate[id])];
     }
-    spdlog::debug("cutter: {} particles entered the aperture: active {}, sample {}, reject {}, left {}",
-                  n_entered, entered_fate[0], entered_fate[1], entered_fate[2], entered_fate[3]);
+    spdlog::debug(
+        "cutter: {} particles entered the aperture: active {}, sample {}, reject {}, left {}",
+        n_entered, entered_fate[0], entered_fate[1], entered_fate[2], entered_fate[3]);
   }
   // Final accounting of what is still in the domain. Absorbed particles may still be
   // simulated (they leave at the next list rebuild); every particle still active must be.
@@ -568,7 +577,8 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       }
     } else {
       ++in_flight[g];
-      if (std::abs(x.x() - xc) < reach + ps.radius[k] && std::abs(x.y()) < shape.half_length + ps.radius[k] &&
+      if (std::abs(x.x() - xc) < reach + ps.radius[k] &&
+          std::abs(x.y()) < shape.half_length + ps.radius[k] &&
           x.z() > -shape.lip_dz - ps.radius[k] && x.z() < 2.0 * d_max) {
         ++on_lips[g];
         held_lips += particle_mass[g];
@@ -603,9 +613,10 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
     const int64_t accounted = t.sample_count + t.reject_count + t.left_count + t.in_flight_count;
     if (accounted != t.inserted_count) {
       balance = false;
-      balance_note += fmt::format("group {} ({} mm): inserted {} but sample + reject + left + in "
-                                  "flight = {}; ",
-                                  g + 1, t.diameter_mm, t.inserted_count, accounted);
+      balance_note += fmt::format(
+          "group {} ({} mm): inserted {} but sample + reject + left + in "
+          "flight = {}; ",
+          g + 1, t.diameter_mm, t.inserted_count, accounted);
     }
     result.groups.push_back(t);
   }
@@ -616,19 +627,22 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   }
   result.lot_mass_kg = lot_total;
   result.sample_mass_kg = sample_total;
-  result.ideal_increment_kg = window > 0.0 ? lot_total / window * (2.0 * shape.half_aperture) / speed : 0.0;
+  result.ideal_increment_kg =
+      window > 0.0 ? lot_total / window * (2.0 * shape.half_aperture) / speed : 0.0;
   for (GroupTally& t : result.groups) {
     t.lot_percent = lot_total > 0 ? 100.0 * t.lot_mass_kg / lot_total : 0.0;
     t.sample_percent = sample_total > 0 ? 100.0 * t.sample_mass_kg / sample_total : 0.0;
     t.extraction_pct = t.lot_percent > 0 ? 100.0 * t.sample_percent / t.lot_percent : 0.0;
-    const double ideal = window > 0 ? t.lot_mass_kg / window * (2.0 * shape.half_aperture) / speed : 0.0;
+    const double ideal =
+        window > 0 ? t.lot_mass_kg / window * (2.0 * shape.half_aperture) / speed : 0.0;
     t.absolute_extraction_pct = ideal > 0 ? 100.0 * t.sample_mass_kg / ideal : 0.0;
   }
   result.lot_grade_g_t = lot_total > 0 ? lot_grade / lot_total : 0.0;
   result.sample_grade_g_t = sample_total > 0 ? sample_grade / sample_total : 0.0;
-  result.grade_bias_pct = result.lot_grade_g_t > 0
-                              ? 100.0 * (result.sample_grade_g_t - result.lot_grade_g_t) / result.lot_grade_g_t
-                              : 0.0;
+  result.grade_bias_pct =
+      result.lot_grade_g_t > 0
+          ? 100.0 * (result.sample_grade_g_t - result.lot_grade_g_t) / result.lot_grade_g_t
+          : 0.0;
   result.held_in_cutter_kg = held_body;
   result.draining_kg = draining;
   result.held_on_lips_kg = held_lips;
@@ -648,9 +662,11 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   if (!p.vtk_directory.empty()) {
-    for (auto [name, frames] : {std::pair{"particles.pvd", &vtk_particles},
-                                std::pair{"walls.pvd", &vtk_walls}}) {
-      std::string pvd = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+    for (auto [name, frames] :
+         {std::pair{"particles.pvd", &vtk_particles}, std::pair{"walls.pvd", &vtk_walls}}) {
+      std::string pvd =
+          "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  "
+          "<Collection>\n";
       for (const auto& [time, file] : *frames) {
         pvd += fmt::format("    <DataSet timestep=\"{}\" part=\"0\" file=\"{}\"/>\n", time, file);
       }

@@ -26,17 +26,17 @@ struct CutterParams {
 
   // Plant assumptions (docs/cutter.md), for the full stream.
   double belt_speed_m_s = 1.2;
-  double stream_width_m = 0.5;       // width of the load on the belt (650 mm belt)
-  double drop_height_m = 0.35;       // belt surface above the cutter's lip plane
-  double flap_distance_m = 0.10;     // head of the belt to the flap's top edge
-  double flap_angle_deg = 70.0;      // flap plate against the horizontal
+  double stream_width_m = 0.5;    // width of the load on the belt (650 mm belt)
+  double drop_height_m = 0.35;    // belt surface above the cutter's lip plane
+  double flap_distance_m = 0.10;  // head of the belt to the flap's top edge
+  double flap_angle_deg = 70.0;   // flap plate against the horizontal
   double flap_length_m = 0.25;
-  double cutter_depth_m = 0.10;      // lip plane to the bottom's high end
-  double lip_face_length_m = 0.08;   // slant length of each lip's outer face
-  double cutter_margin_m = 0.03;     // cutter length beyond the stream at each end
-  double acceleration_m_s2 = 4.5;    // cutter start and stop
-  double drain_time_s = 0.0;         // longest wait after the cut for the sample to drain;
-                                     // 0 = the preset's (smoke 0.3 s, otherwise 1 s)
+  double cutter_depth_m = 0.10;     // lip plane to the bottom's high end
+  double lip_face_length_m = 0.08;  // slant length of each lip's outer face
+  double cutter_margin_m = 0.03;    // cutter length beyond the stream at each end
+  double acceleration_m_s2 = 4.5;   // cutter start and stop
+  double drain_time_s = 0.0;        // longest wait after the cut for the sample to drain;
+                                    // 0 = the preset's (smoke 0.3 s, otherwise 1 s)
 
   // Simulated stream: the scale preset narrows it (keeping the mass flux per unit width);
   // a positive value overrides the preset.
@@ -59,13 +59,13 @@ struct GroupTally {
   double particle_mass_kg = 0.0;
   double grade_g_t = 0.0;
   int64_t inserted_count = 0;
-  int64_t lot_count = 0;     // crossed the lip plane (downwards, first time) during the cut
-  int64_t sample_count = 0;  // ended in the cutter or its receptacle
+  int64_t lot_count = 0;          // crossed the lip plane (downwards, first time) during the cut
+  int64_t sample_count = 0;       // ended in the cutter or its receptacle
   int64_t sample_held_count = 0;  // part of the sample at rest in the cutter body at the end
-  int64_t reject_count = 0;  // fell past the cutter
-  int64_t left_count = 0;    // left the domain elsewhere (spilled over the belt or flap)
-  int64_t in_flight_count = 0;  // still in the domain at the end, outside the cutter
-  int64_t on_lips_count = 0;    // part of in-flight: resting on the lips or bridging the slot
+  int64_t reject_count = 0;       // fell past the cutter
+  int64_t left_count = 0;         // left the domain elsewhere (spilled over the belt or flap)
+  int64_t in_flight_count = 0;    // still in the domain at the end, outside the cutter
+  int64_t on_lips_count = 0;      // part of in-flight: resting on the lips or bridging the slot
   double lot_mass_kg = 0.0, sample_mass_kg = 0.0;
   double lot_percent = 0.0, sample_percent = 0.0;
   double extraction_pct = 0.0;           // paper Eq. 1
@@ -83,9 +83,9 @@ struct CutterResult {
   // during the cut (one particle bouncing off a lip is not an obstruction; an arch is).
   // Overflowed: the settled fill reached one largest diameter below the lip plane.
   bool obstructed = false, overflowed = false;
-  double held_mass_kg = 0.0;    // sample left in the cutter body plus material on the lips
+  double held_mass_kg = 0.0;  // sample left in the cutter body plus material on the lips
   double held_in_cutter_kg = 0.0, held_on_lips_kg = 0.0;  // at rest at the end of the run
-  double draining_kg = 0.0;  // sample still sliding down the cutter when the run ended
+  double draining_kg = 0.0;           // sample still sliding down the cutter when the run ended
   double peak_held_on_lips_kg = 0.0;  // most material riding on the lips during the cut
   double mean_held_on_lips_kg = 0.0;  // its time average over the cut
   bool mass_balance_ok = false;

@@ -26,12 +26,14 @@ TEST(CutterParams, OutOfRangeValuesAreRefusedWithNameValueAndRange) {
   p.aperture_mm = 0.0;
   absl::Status s = ValidateCutter(p);
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(s.message().find("aperture_mm=0 must be in [1, 1000] mm"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("aperture_mm=0 must be in [1, 1000] mm"), std::string::npos)
+      << s.message();
 
   p = CutterParams();
   p.cutter_angle_deg = 5.0;
   s = ValidateCutter(p);
-  EXPECT_NE(s.message().find("cutter_angle_deg=5 must be in [10, 80] deg"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("cutter_angle_deg=5 must be in [10, 80] deg"), std::string::npos)
+      << s.message();
 
   p = CutterParams();
   p.velocity_cm_s = std::nan("");
@@ -54,7 +56,8 @@ TEST(CutterParams, OutOfRangeValuesAreRefusedWithNameValueAndRange) {
 
   p = CutterParams();
   p.simulated_width_m = 0.8;
-  EXPECT_NE(ValidateCutter(p).message().find("simulated_width_m=0.8 must not exceed"), std::string::npos);
+  EXPECT_NE(ValidateCutter(p).message().find("simulated_width_m=0.8 must not exceed"),
+            std::string::npos);
   EXPECT_TRUE(ValidateCutter(CutterParams()).ok());
 }
 
@@ -67,7 +70,8 @@ TEST(StratifiedFeed, FedMassFollowsTheDistributionToOneParticlePerGroup) {
     for (uint8_t g : feed.Next(0.037)) mass[g] += feed.ParticleMass(g);
     total += 0.037;
     for (size_t g = 0; g < groups.size(); ++g) {
-      EXPECT_LE(std::abs(mass[g] - total * groups[g].mass_percent / 100.0), 0.5 * feed.ParticleMass(g) + 1e-12)
+      EXPECT_LE(std::abs(mass[g] - total * groups[g].mass_percent / 100.0),
+                0.5 * feed.ParticleMass(g) + 1e-12)
           << "group " << g << " after batch " << batch;
     }
   }
