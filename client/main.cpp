@@ -16,6 +16,7 @@
 #include "dem/scene/scene.h"
 #include "dem/validation/validation.h"
 #include "fmt/format.h"
+#include "spdlog/sinks/stdout_color_sinks.h"
 #include "spdlog/spdlog.h"
 
 namespace {
@@ -188,6 +189,8 @@ int main(int argc, char** argv) {
   AddFormatOption(bench, &bench_options.format);
 
   CLI11_PARSE(app, argc, argv);
+  // Logs and progress go to stderr: stdout carries only the tables (or the CSV / JSON).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("crosscut"));
   spdlog::set_level(spdlog::level::from_str(log_level));
   spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
 
