@@ -262,7 +262,10 @@ void Simulation::StepOnce(bool drifted, bool drift_next) {
   time_ += dt_;
   ++step_;
   for (Wall& w : walls_) w.MoveTo(time_);
-  if (rebuild_requested_ || NeedsRebuild()) Rebuild();
+  // Removals wait for the next list build, but never more than 64 steps (a bed at rest
+  // would otherwise never rebuild).
+  const bool removal_due = any_removal_pending_ && step_ - removal_requested_step_ >= 64;
+  if (rebuild_requested_ || removal_due || NeedsRebuild()) Rebuild();
   integrate_ = drift_next ? Integrate::kKickAndDrift : Integrate::kKick;
   ComputeForces();
   integrate_ = Integrate::kNone;
@@ -314,6 +317,7 @@ void Simulation::RemoveParticles(const std::vector<uint32_t>& ids) {
     if (id >= next_id_) continue;
     if (removal_pending_.size() < next_id_) removal_pending_.resize(next_id_, 0);
     removal_pending_[id] = 1;
+    if (!any_removal_pending_) removal_requested_step_ = step_;
     any_removal_pending_ = true;
   }
 }

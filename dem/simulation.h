@@ -76,7 +76,8 @@ class Simulation {
   // Inserts particles now; they enter the neighbour list at the next step.
   absl::Status AddParticles(const std::vector<ParticleInit>& particles);
   // Takes these particles (persistent ids) out at the next neighbour-list rebuild, as
-  // domain removals are (they move on until then), and records them in removed().
+  // domain removals are (they move on until then; at most 64 steps), and records them in
+  // removed().
   // Unknown or already removed ids are ignored.
   void RemoveParticles(const std::vector<uint32_t>& ids);
   // Forgets the removal records (a long feed would otherwise keep them all).
@@ -146,6 +147,7 @@ class Simulation {
   std::vector<RemovedParticle> removed_;
   std::vector<uint8_t> removal_pending_;  // by persistent id
   bool any_removal_pending_ = false;
+  int64_t removal_requested_step_ = 0;
   uint32_t next_id_ = 0;
   TimeStepReport time_step_;
   double dt_ = 0.0, time_ = 0.0, skin_ = 0.0, range_ = 0.0;

@@ -239,3 +239,49 @@ TEST(Stl, BinaryFileLoads) {
 
 }  // namespace
 }  // namespace dem
+
+namespace dem {
+namespace {
+
+TEST(Removal, ParticlesTakenOutByIdLeaveWithinSixtyFourStepsEvenAtRest) {
+  // Spheres resting on a floor never trigger a list build on their own.
+  std::vector<ParticleInit> spheres;
+  for (int k = 0; k < 6; ++k) spheres.push_back(Sphere(Vec3(0.02 * k, 0, 0.005), 0.005));
+  auto sim = Simulation::Create(
+      Config(kModel, {MakePlane("floor", Vec3::Zero(), Vec3::UnitZ(), 0)}), spheres);
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  Simulation& s = **sim;
+  ASSERT_TRUE(s.Run(2000).ok());
+  s.RemoveParticles({1, 4, 99});  // 99 does not exist: ignored
+  ASSERT_TRUE(s.Run(64).ok());
+  EXPECT_EQ(s.particles().size(), 4u);
+  ASSERT_EQ(s.removed().size(), 2u);
+  EXPECT_EQ(s.removed()[0].id + s.removed()[1].id, 5u);
+  for (uint32_t id : s.particles().id) EXPECT_TRUE(id != 1 && id != 4);
+  s.ClearRemoved();
+  EXPECT_TRUE(s.removed().empty());
+}
+
+TEST(WallMotion, CanBeSetBeforeTheWallMovesAndNotAfter) {
+  Wall plate = MakeRectangle("plate", Vec3(0, 0, 0.1), Vec3(0.1, 0, 0), Vec3(0, 0.1, 0), 0);
+  auto sim = Simulation::Create(Config(kModel, {plate}), {Sphere(Vec3(0.5, 0.5, 0.5), 0.005)});
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  Simulation& s = **sim;
+  ASSERT_TRUE(s.Run(100).ok());
+  Motion lift;
+  lift.kind = Motion::Kind::kTranslation;
+  lift.direction = Vec3::UnitZ();
+  lift.speed = 0.2;
+  lift.start_time = s.time() - 1e-9;
+  EXPECT_EQ(s.SetWallMotion(0, lift).code(), absl::StatusCode::kInvalidArgument);  // in the past
+  lift.start_time = s.time();
+  ASSERT_TRUE(s.SetWallMotion(0, lift).ok());
+  const double started = s.time();
+  ASSERT_TRUE(s.Run(1000).ok());
+  EXPECT_NEAR(s.walls()[0].vertices[0].z(), 0.1 + 0.2 * (s.time() - started), 1e-9);
+  EXPECT_EQ(s.SetWallMotion(0, lift).code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(s.SetWallMotion(5, lift).code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace dem
