@@ -154,15 +154,26 @@ TEST(CutterSmoke, ShallowCutterAngleHoldsTheSampleInTheCutter) {
   }
 }
 
-TEST(CutterSmoke, ApertureOfOneLargestDiameterLosesTheCoarsestGroup) {
+TEST(Cutter, KnifeEdgedSlotOfOneLargestDiameterStillTakesTheCoarsestGroup) {
+  // Gy's rule of the centre of gravity: at sharp lips a particle is taken when its centre
+  // falls between them, whatever its size, because a lip edge it strikes with its centre
+  // inside the slot pushes it towards the middle. So even a slot exactly one largest
+  // diameter wide takes the coarsest group at about 100 % (Eq. 1), where the paper (whose
+  // blades are not knife edges) reports 42.9 %. The paper's ore puts 0.4 to 3 coarse
+  // particles in an affordable increment; a coarse-rich ore (60 % at 15 mm, 40 % at 10 mm)
+  // in a 60 mm slice of the stream gives the claim enough of them.
   for (uint64_t seed : {1, 2}) {
-    CutterParams p = SmokeRun(seed);
-    p.aperture_mm = 15.0;  // 1 x d_max (paper: coarsest group extracted at 42.9 %)
+    CutterParams p = CoarseRun();
+    p.ore.groups = {{15.0, 60.0, 1.98}, {10.0, 40.0, 2.77}};
+    p.simulated_width_m = 0.06;
+    p.seed = seed;
+    p.aperture_mm = 15.0;
     absl::StatusOr<CutterResult> r = RunCutter(p, {});
     ASSERT_TRUE(r.ok()) << r.status();
     EXPECT_TRUE(r->mass_balance_ok) << r->mass_balance_note;
-    ASSERT_GT(r->groups[0].lot_count, 0);
-    EXPECT_LT(r->groups[0].extraction_pct, 70.0) << "seed " << seed;
+    ASSERT_GE(r->groups[0].lot_count, 10) << "seed " << seed;
+    EXPECT_GT(r->groups[0].sample_count, 0) << "seed " << seed;
+    EXPECT_GT(r->groups[0].extraction_pct, 50.0) << "seed " << seed;
   }
 }
 
