@@ -124,6 +124,7 @@ absl::Status ValidateCutter(const CutterParams& p) {
       {"cutter_depth_m", p.cutter_depth_m, 0.02, 2.0, "m"},
       {"lip_face_length_m", p.lip_face_length_m, 0.005, 0.5, "m"},
       {"cutter_margin_m", p.cutter_margin_m, 0.0, 1.0, "m"},
+      {"outlet_height_m", p.outlet_height_m, 0.0, 1.0, "m"},
       {"acceleration_m_s2", p.acceleration_m_s2, 0.1, 100.0, "m/s^2"},
       {"drain_time_s", p.drain_time_s, 0.0, 30.0, "s"},
       {"simulated_width_m", p.simulated_width_m, 0.0, 3.0, "m"},
@@ -225,7 +226,12 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   shape.half_length = half_w + p.cutter_margin_m;
   shape.depth = p.cutter_depth_m;
   shape.low_z = -p.cutter_depth_m - 2.0 * shape.half_length * std::tan(p.cutter_angle_deg * kDeg);
-  shape.outlet_height = std::max(4.0 * d_max, 0.04);
+  shape.outlet_height = p.outlet_height_m > 0.0 ? p.outlet_height_m : std::max(4.0 * d_max, 0.04);
+  if (shape.outlet_height >= -shape.low_z) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "outlet_height_m=%g must be below the cutter's depth at its low end, %g m", shape.outlet_height,
+        -shape.low_z));
+  }
   shape.lip_dx = p.lip_face_length_m * std::cos(p.edge_angle_deg * kDeg);
   shape.lip_dz = p.lip_face_length_m * std::sin(p.edge_angle_deg * kDeg);
   shape.receptacle_length = std::max(0.1, 6.0 * d_max);
