@@ -71,7 +71,7 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
   app->add_option("--cutter-depth", p.cutter_depth_m,
                   "lip plane to the bottom's high end, m (assumption)")
       ->capture_default_str();
-  app->add_option("--outlet-height", p.outlet_height_m, "opening under the low end wall into the receptacle, m (0 = max(4 d_max, 40 mm))")
+  app->add_option("--outlet-height", p.outlet_height_m, "opening under the low end wall into the receptacle, m (0 = max(4 d_max, 40 mm), at most 80 % of the depth there)")
       ->capture_default_str();
   app->add_option("--acceleration", p.acceleration_m_s2,
                   "cutter acceleration and deceleration, m/s^2")

@@ -226,7 +226,10 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   shape.half_length = half_w + p.cutter_margin_m;
   shape.depth = p.cutter_depth_m;
   shape.low_z = -p.cutter_depth_m - 2.0 * shape.half_length * std::tan(p.cutter_angle_deg * kDeg);
-  shape.outlet_height = p.outlet_height_m > 0.0 ? p.outlet_height_m : std::max(4.0 * d_max, 0.04);
+  // By default 4 d_max (an arch-free opening), but never more than 80 % of the end's depth.
+  shape.outlet_height = p.outlet_height_m > 0.0
+                            ? p.outlet_height_m
+                            : std::min(std::max(4.0 * d_max, 0.04), -0.8 * shape.low_z);
   if (shape.outlet_height >= -shape.low_z) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "outlet_height_m=%g must be below the cutter's depth at its low end, %g m", shape.outlet_height,

@@ -34,7 +34,8 @@ struct CutterParams {
   double cutter_depth_m = 0.10;     // lip plane to the bottom's high end
   double lip_face_length_m = 0.08;  // slant length of each lip's outer face
   double cutter_margin_m = 0.03;    // cutter length beyond the stream at each end
-  double outlet_height_m = 0.0;     // opening under the low end wall; 0 = max(4 d_max, 40 mm)
+  double outlet_height_m = 0.0;     // opening under the low end wall; 0 = max(4 d_max, 40 mm),
+                                     // at most 80 % of the depth there
   double acceleration_m_s2 = 4.5;   // cutter start and stop
   double drain_time_s = 0.0;        // longest wait after the cut for the sample to drain;
                                     // 0 = the preset's (smoke 0.3 s, otherwise 1 s)
