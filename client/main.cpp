@@ -8,6 +8,7 @@
 
 #include "CLI/CLI.hpp"
 #include "client/bench_command.h"
+#include "client/format_option.h"
 #include "client/progress_bar.h"
 #include "client/scenario_commands.h"
 #include "client/table.h"
@@ -22,17 +23,9 @@
 namespace {
 
 using crosscut::Format;
+using crosscut::AddFormatOption;
 using crosscut::ProgressBar;
 using crosscut::Table;
-
-const std::map<std::string, Format> kFormats = {
-    {"table", Format::kTable}, {"csv", Format::kCsv}, {"json", Format::kJson}};
-
-void AddFormatOption(CLI::App* app, Format* format) {
-  app->add_option("--format", *format, "output format: table, csv or json")
-      ->transform(CLI::CheckedTransformer(kFormats, CLI::ignore_case))
-      ->default_str("table");
-}
 
 std::string SelfPath(const char* argv0) {
   std::error_code ec;

@@ -2,6 +2,7 @@
 
 #include <iostream>
 
+#include "client/format_option.h"
 #include "client/progress_bar.h"
 #include "fmt/format.h"
 #include "spdlog/spdlog.h"
@@ -84,12 +85,7 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
   app->add_option("--vtk-interval", p.vtk_interval_s, "time between snapshots, s")
       ->capture_default_str();
   AddOreOptions(app, p.ore);
-  app->add_option("--format", c.format, "output format: table, csv or json")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, Format>{
-              {"table", Format::kTable}, {"csv", Format::kCsv}, {"json", Format::kJson}},
-          CLI::ignore_case))
-      ->default_str("table");
+  AddFormatOption(app, &c.format);
 }
 
 namespace {
