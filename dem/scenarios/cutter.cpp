@@ -156,8 +156,8 @@ absl::Status ValidateCutter(const CutterParams& p) {
 absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
                                        const std::function<void(double)>& progress) {
   if (absl::Status s = ValidateCutter(params); !s.ok()) return s;
-  // The smoke preset coarsens every particle (and the aperture with them): the cost of a
-  // run falls as the cube of the factor at a kept mass flux (fewer particles, longer steps).
+  // The smoke preset coarsens every particle (and the aperture with them): at a kept mass
+  // flux the particle count falls as the cube of the factor and the time step grows with it.
   CutterParams p = params;
   const double particle_scale =
       p.particle_scale > 0.0 ? p.particle_scale : (p.scale == Scale::kSmoke ? 4.0 : 1.0);
