@@ -274,17 +274,15 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
                             Vec3(x_park + 5.0, half_w + 0.5, skirt_top + 0.5)};
 
   // Size of one particle per group.
+  StratifiedFeed feeder(groups, p.ore.density);
   std::vector<double> radius(groups.size()), particle_mass(groups.size());
   for (size_t g = 0; g < groups.size(); ++g) {
     radius[g] = groups[g].diameter_mm * 1e-3 / 2.0;
-    particle_mass[g] = p.ore.density * 4.0 / 3.0 * M_PI * std::pow(radius[g], 3);
+    particle_mass[g] = feeder.ParticleMass(static_cast<int>(g));
   }
-  // The simulation needs the particle sizes to bind the model (adhesive distance) and to
-  // choose the time step: start it with one particle of each size parked out of the way
-  // is not allowed (it would be tallied), so seed it with the first batch instead.
-  StratifiedFeed feeder(groups, p.ore.density);
+  // The simulation is created with the first batch: it needs particles to bind the model
+  // (adhesive distance) and to choose the time step.
   std::mt19937_64 rng(p.seed);
-  std::vector<uint8_t> group_of_id;
   std::vector<int64_t> inserted(groups.size(), 0);
   auto make_batch = [&](const std::vector<std::pair<Vec3, double>>& obstacles) {
     std::vector<uint8_t> batch = feeder.Next(feed * batch_dt);
@@ -318,7 +316,6 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
         unplaced0, batch_height));
   }
   for (const ParticleInit& init : first) {
-    group_of_id.push_back(init.size_group);
     ++inserted[init.size_group];
   }
   absl::StatusOr<std::unique_ptr<Simulation>> created = Simulation::Create(config, first);
@@ -523,8 +520,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
               t, unplaced, p.feed_t_h, p.belt_speed_m_s, batch_height));
         }
         for (const ParticleInit& init : batch) {
-          group_of_id.push_back(init.size_group);
-          ++inserted[init.size_group];
+                ++inserted[init.size_group];
           fate.push_back(Fate::kActive);
           crossed.push_back(0);
           entered.push_back(0);
@@ -549,17 +545,6 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
     if (t > 120.0) return absl::InternalError("cutter run passed 120 s of simulated time");
   }
 
-  {
-    int64_t n_entered = 0, entered_fate[4] = {0, 0, 0, 0};
-    for (size_t id = 0; id < fate.size(); ++id) {
-      if (!entered[id]) continue;
-      ++n_entered;
-      ++entered_fate[static_cast<int>(fate[id])];
-    }
-    spdlog::debug(
-        "cutter: {} particles entered the aperture: active {}, sample {}, reject {}, left {}",
-        n_entered, entered_fate[0], entered_fate[1], entered_fate[2], entered_fate[3]);
-  }
   // Final accounting of what is still in the domain. Absorbed particles may still be
   // simulated (they leave at the next list rebuild); every particle still active must be.
   const ParticleStore& ps = sim.particles();
