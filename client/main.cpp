@@ -161,6 +161,22 @@ int main(int argc, char** argv) {
   CLI::App* sim_cutter = sim->add_subcommand(
       "cutter", "belt-fed cross-stream cutter: extraction by size group and grade bias (docs/cutter.md)");
   crosscut::AddCutterOptions(sim_cutter, cutter_command);
+  // One command object per lab test: each declares its own apparatus options.
+  crosscut::LabTestCommand lab_commands[3];
+  std::vector<CLI::App*> sim_lab;
+  const std::pair<dem::scenario::LabTest, const char*> lab_tests[] = {
+      {dem::scenario::LabTest::kLiftingCylinder,
+       "lifting cylinder: the repose angle of the heap (docs/lab-tests.md)"},
+      {dem::scenario::LabTest::kShearBox,
+       "shear box: the slope left when its flap opens, as internal friction angle"},
+      {dem::scenario::LabTest::kDrawDown,
+       "draw-down: the upper box's slopes and the lower box's heap"}};
+  for (int k = 0; k < 3; ++k) {
+    lab_commands[k].params.test = lab_tests[k].first;
+    sim_lab.push_back(
+        sim->add_subcommand(dem::scenario::LabTestName(lab_tests[k].first), lab_tests[k].second));
+    crosscut::AddLabTestOptions(sim_lab.back(), lab_commands[k]);
+  }
 
   crosscut::BenchOptions bench_options;
   CLI::App* bench = app.add_subcommand("bench", "time the benchmark problem against LIGGGHTS (interleaved runs)");
@@ -200,6 +216,9 @@ int main(int argc, char** argv) {
   }
   if (sim_scene->parsed()) return Sim(scene_path, sim_format);
   if (sim_cutter->parsed()) return crosscut::RunCutterCommand(cutter_command);
+  for (int k = 0; k < 3; ++k) {
+    if (sim_lab[k]->parsed()) return crosscut::RunLabTestCommand(lab_commands[k]);
+  }
   if (bench->parsed()) return crosscut::RunBench(bench_options, SelfPath(argv[0]));
   if (bench_child->parsed()) return crosscut::RunBenchChild(bench_options);
   return 0;

@@ -4,6 +4,7 @@
 
 #include "client/format_option.h"
 #include "client/progress_bar.h"
+#include "client/summary_stats.h"
 #include "fmt/format.h"
 #include "spdlog/spdlog.h"
 
@@ -90,8 +91,6 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
 
 namespace {
 
-std::string Json(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
-
 void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::CutterResult& r) {
   std::string out = "{\n";
   out += fmt::format(
@@ -111,9 +110,9 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
         "\"reject_count\": {}, "
         "\"left_count\": {}, \"in_flight_count\": {}, \"held_in_cutter_count\": {}, "
         "\"on_lips_count\": {}}}{}\n",
-        t.diameter_mm, Json(t.lot_mass_kg), t.lot_count, Json(t.sample_mass_kg), t.sample_count,
-        Json(t.lot_percent), Json(t.sample_percent), Json(t.extraction_pct),
-        Json(t.absolute_extraction_pct), t.grade_g_t, t.inserted_count, t.reject_count,
+        t.diameter_mm, JsonNumber(t.lot_mass_kg), t.lot_count, JsonNumber(t.sample_mass_kg), t.sample_count,
+        JsonNumber(t.lot_percent), JsonNumber(t.sample_percent), JsonNumber(t.extraction_pct),
+        JsonNumber(t.absolute_extraction_pct), t.grade_g_t, t.inserted_count, t.reject_count,
         t.left_count, t.in_flight_count, t.sample_held_count, t.on_lips_count,
         g + 1 < r.groups.size() ? "," : "");
   }
@@ -132,37 +131,15 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
       "  \"particles_inserted\": {},\n  \"peak_particles\": {},\n  \"steps\": {},\n  "
       "\"time_step_s\": {},\n"
       "  \"simulated_time_s\": {},\n  \"wall_seconds\": {},\n  \"model\": \"{}\"\n}}\n",
-      Json(r.lot_mass_kg), Json(r.sample_mass_kg), Json(r.ideal_increment_kg),
-      Json(r.lot_grade_g_t), Json(r.sample_grade_g_t), Json(r.grade_bias_pct), r.obstructed,
-      r.overflowed, Json(r.held_mass_kg), Json(r.held_in_cutter_kg), Json(r.held_on_lips_kg),
-      Json(r.draining_kg), Json(r.peak_held_on_lips_kg), Json(r.mean_held_on_lips_kg),
+      JsonNumber(r.lot_mass_kg), JsonNumber(r.sample_mass_kg), JsonNumber(r.ideal_increment_kg),
+      JsonNumber(r.lot_grade_g_t), JsonNumber(r.sample_grade_g_t), JsonNumber(r.grade_bias_pct), r.obstructed,
+      r.overflowed, JsonNumber(r.held_mass_kg), JsonNumber(r.held_in_cutter_kg), JsonNumber(r.held_on_lips_kg),
+      JsonNumber(r.draining_kg), JsonNumber(r.peak_held_on_lips_kg), JsonNumber(r.mean_held_on_lips_kg),
       r.mass_balance_ok, r.mass_balance_note, r.simulated_width_m, r.simulated_feed_kg_s,
       r.stream_x_min_m, r.stream_x_max_m, r.stream_speed_m_s, r.cut_start_s, r.cut_end_s,
       r.particles_inserted, r.peak_particles, r.steps, r.time_step_s, r.simulated_time_s,
       r.wall_seconds, r.model_spec);
   std::cout << out;
-}
-
-// Two-sided 95 % Student t quantile for n - 1 degrees of freedom.
-double StudentT95(int n) {
-  static const double table[] = {0,     12.706, 4.303, 3.182, 2.776, 2.571, 2.447,
-                                 2.365, 2.306,  2.262, 2.228, 2.201, 2.179, 2.160,
-                                 2.145, 2.131,  2.120, 2.110, 2.101, 2.093, 2.086};
-  const int dof = n - 1;
-  return dof < 1 ? 0.0 : dof <= 20 ? table[dof] : 1.96 + 2.4 / dof;
-}
-
-struct MeanSd {
-  double mean = 0.0, sd = 0.0;
-};
-MeanSd Summarise(const std::vector<double>& v) {
-  MeanSd m;
-  for (double x : v) m.mean += x / v.size();
-  if (v.size() > 1) {
-    for (double x : v) m.sd += (x - m.mean) * (x - m.mean);
-    m.sd = std::sqrt(m.sd / (v.size() - 1));
-  }
-  return m;
 }
 
 int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::CutterResult>& runs) {

@@ -4,6 +4,7 @@
 #include "CLI/CLI.hpp"
 #include "client/table.h"
 #include "dem/scenarios/cutter.h"
+#include "dem/scenarios/lab_tests.h"
 
 namespace crosscut {
 
@@ -17,5 +18,15 @@ struct CutterCommand {
 void AddCutterOptions(CLI::App* app, CutterCommand& command);
 void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore);
 int RunCutterCommand(CutterCommand& command);
+
+struct LabTestCommand {
+  dem::scenario::LabTestParams params;
+  std::string scale = "standard";
+  int replicates = 1;  // seeds seed, seed + 1, ...: mean and spread of each angle
+  Format format = Format::kTable;
+};
+// Declares the options of `sim lifting_cylinder|shear_box|draw_down` (lab_test_command.cpp).
+void AddLabTestOptions(CLI::App* app, LabTestCommand& command);
+int RunLabTestCommand(LabTestCommand& command);
 
 }  // namespace crosscut

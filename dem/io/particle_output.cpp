@@ -226,4 +226,45 @@ absl::Status WriteWallsVtu(const Simulation& sim, const std::string& path) {
   return WriteFileAtomically(path, fmt::to_string(out));
 }
 
+std::string PvdCollection(const std::vector<std::pair<double, std::string>>& frames) {
+  std::string pvd =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
+  for (const auto& [time, file] : frames) {
+    pvd += fmt::format("    <DataSet timestep=\"{}\" part=\"0\" file=\"{}\"/>\n", time, file);
+  }
+  pvd += "  </Collection>\n</VTKFile>\n";
+  return pvd;
+}
+
+VtkSeries::VtkSeries(std::string directory, double interval)
+    : directory_(std::move(directory)), interval_(interval) {
+  if (enabled()) std::filesystem::create_directories(directory_);
+}
+
+absl::Status VtkSeries::Maybe(const Simulation& sim, bool force) {
+  if (!enabled() || (!force && sim.time() < next_)) return absl::OkStatus();
+  const std::string particles = fmt::format("particles_{:04d}.vtu", frame_);
+  const std::string walls = fmt::format("walls_{:04d}.vtu", frame_);
+  const std::filesystem::path dir(directory_);
+  if (absl::Status s = WriteParticlesVtu(sim, (dir / particles).string()); !s.ok()) return s;
+  if (absl::Status s = WriteWallsVtu(sim, (dir / walls).string()); !s.ok()) return s;
+  particle_frames_.push_back({sim.time(), particles});
+  wall_frames_.push_back({sim.time(), walls});
+  ++frame_;
+  next_ = sim.time() + interval_;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<std::string>> VtkSeries::Finish() {
+  std::vector<std::string> written;
+  if (!enabled()) return written;
+  for (auto [name, frames] :
+       {std::pair{"particles.pvd", &particle_frames_}, std::pair{"walls.pvd", &wall_frames_}}) {
+    const std::string path = (std::filesystem::path(directory_) / name).string();
+    if (absl::Status s = WriteFileAtomically(path, PvdCollection(*frames)); !s.ok()) return s;
+    written.push_back(path);
+  }
+  return written;
+}
+
 }  // namespace dem

@@ -2,6 +2,10 @@
 // Particle and wall state files. Every writer writes a temporary file next to the
 // target and renames it into place, so a reader never sees a half-written file.
 #include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/status/statusor.h"
 
 #include "absl/status/status.h"
 #include "dem/simulation.h"
@@ -25,5 +29,26 @@ absl::Status WriteWallsVtu(const Simulation& sim, const std::string& path);
 
 // Writes `contents` to `path` through a temporary file and a rename.
 absl::Status WriteFileAtomically(const std::string& path, const std::string& contents);
+
+// ParaView collection (.pvd) of (time, file name) frames.
+std::string PvdCollection(const std::vector<std::pair<double, std::string>>& frames);
+
+// Particle and wall snapshots every `interval` seconds of simulated time into one
+// directory (particles_NNNN.vtu, walls_NNNN.vtu), and their particles.pvd and walls.pvd.
+class VtkSeries {
+ public:
+  VtkSeries(std::string directory, double interval);  // empty directory = writes nothing
+  bool enabled() const { return !directory_.empty(); }
+  // Writes a frame when the simulation has reached the next frame time (or `force`).
+  absl::Status Maybe(const Simulation& sim, bool force = false);
+  // Writes the two .pvd files; returns every file path written as a collection.
+  absl::StatusOr<std::vector<std::string>> Finish();
+
+ private:
+  std::string directory_;
+  double interval_ = 0.0, next_ = 0.0;
+  int frame_ = 0;
+  std::vector<std::pair<double, std::string>> particle_frames_, wall_frames_;
+};
 
 }  // namespace dem

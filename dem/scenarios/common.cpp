@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <unordered_map>
 
 #include "absl/strings/str_format.h"
 
@@ -151,13 +152,43 @@ std::vector<uint8_t> StratifiedFeed::Next(double mass) {
 
 Placement PlaceSpheres(const std::vector<double>& radii, const Vec3& box_min, const Vec3& box_max,
                        const std::vector<std::pair<Vec3, double>>& obstacles, std::mt19937_64& rng,
-                       int attempts) {
+                       int attempts, const std::function<bool(const Vec3&, double)>& inside) {
   std::vector<size_t> order(radii.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
                    [&](size_t a, size_t b) { return radii[a] > radii[b]; });
-  std::vector<std::pair<Vec3, double>> placed = obstacles;
   Placement out;
+  // Overlap checks go through a hash grid of cells one largest diameter wide, so a
+  // candidate meets only the spheres of its 27 neighbouring cells: the accept/reject
+  // decisions are those of the all-pairs test, at a cost linear in the count.
+  double largest = 0.0;
+  for (double r : radii) largest = std::max(largest, r);
+  for (const auto& [q, rq] : obstacles) largest = std::max(largest, rq);
+  const double cell = std::max(2.0 * largest, 1e-9);
+  std::unordered_map<int64_t, std::vector<std::pair<Vec3, double>>> grid;
+  const auto key = [&](int64_t i, int64_t j, int64_t k) {
+    return ((i & 0x1FFFFF) << 42) | ((j & 0x1FFFFF) << 21) | (k & 0x1FFFFF);
+  };
+  const auto cell_of = [&](double v) { return static_cast<int64_t>(std::floor(v / cell)); };
+  const auto insert = [&](const Vec3& p, double r) {
+    grid[key(cell_of(p.x()), cell_of(p.y()), cell_of(p.z()))].push_back({p, r});
+  };
+  for (const auto& [q, rq] : obstacles) insert(q, rq);
+  const auto free_at = [&](const Vec3& p, double r) {
+    const int64_t ci = cell_of(p.x()), cj = cell_of(p.y()), ck = cell_of(p.z());
+    for (int64_t i = ci - 1; i <= ci + 1; ++i) {
+      for (int64_t j = cj - 1; j <= cj + 1; ++j) {
+        for (int64_t k = ck - 1; k <= ck + 1; ++k) {
+          const auto it = grid.find(key(i, j, k));
+          if (it == grid.end()) continue;
+          for (const auto& [q, rq] : it->second) {
+            if ((p - q).squaredNorm() < (r + rq) * (r + rq)) return false;
+          }
+        }
+      }
+    }
+    return true;
+  };
   // Not std::uniform_real_distribution: its output is the library's choice, and the
   // same seed must give the same feed everywhere.
   const auto unit = [](std::mt19937_64& g) { return double(g() >> 11) * 0x1.0p-53; };
@@ -168,15 +199,9 @@ Placement PlaceSpheres(const std::vector<double>& radii, const Vec3& box_min, co
     for (int a = 0; a < attempts; ++a) {
       const Vec3 p(lo.x() + unit(rng) * (hi.x() - lo.x()), lo.y() + unit(rng) * (hi.y() - lo.y()),
                    lo.z() + unit(rng) * (hi.z() - lo.z()));
-      bool free = true;
-      for (const auto& [q, rq] : placed) {
-        if ((p - q).squaredNorm() < (r + rq) * (r + rq)) {
-          free = false;
-          break;
-        }
-      }
-      if (!free) continue;
-      placed.push_back({p, r});
+      if (inside && !inside(p, r)) continue;
+      if (!free_at(p, r)) continue;
+      insert(p, r);
       out.positions.push_back(p);
       out.placed.push_back(k);
       break;

@@ -3,6 +3,7 @@
 // model and wall materials, scale presets, typed-parameter checks, and the feeder that
 // turns a mass rate into particles with the size distribution by mass.
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -80,13 +81,15 @@ class StratifiedFeed {
 // Random sequential placement of spheres of the given radii (largest first) in an
 // axis-aligned box, without overlap with each other or with `obstacles`; a sphere that
 // finds no place after `attempts` tries is left out. Returns positions for the placed
-// ones and their indices into `radii`.
+// ones and their indices into `radii`. `inside` (optional) narrows the box to a region: a
+// candidate centre p for radius r is tried only where inside(p, r) holds.
 struct Placement {
   std::vector<Vec3> positions;
   std::vector<size_t> placed;
 };
 Placement PlaceSpheres(const std::vector<double>& radii, const Vec3& box_min, const Vec3& box_max,
                        const std::vector<std::pair<Vec3, double>>& obstacles, std::mt19937_64& rng,
-                       int attempts = 200);
+                       int attempts = 200,
+                       const std::function<bool(const Vec3&, double)>& inside = {});
 
 }  // namespace dem::scenario

@@ -97,10 +97,6 @@ double Quantile(std::vector<std::pair<double, double>> value_weight, double q) {
   return value_weight.empty() ? 0.0 : value_weight.back().first;
 }
 
-std::string VtkFrame(const std::string& dir, const std::string& stem, int frame) {
-  return (std::filesystem::path(dir) / fmt::format("{}_{:04d}.vtu", stem, frame)).string();
-}
-
 }  // namespace
 
 absl::Status ValidateCutter(const CutterParams& p) {
@@ -348,10 +344,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   double peak_riding = 0.0;  // kg held on the lips or over the slot during the cut
   double riding_sum = 0.0;
   int64_t riding_samples = 0;
-  int vtk_frame = 0;
-  double next_vtk = 0.0;
-  std::vector<std::pair<double, std::string>> vtk_particles, vtk_walls;
-  if (!p.vtk_directory.empty()) std::filesystem::create_directories(p.vtk_directory);
+  VtkSeries vtk(p.vtk_directory, p.vtk_interval_s);
   const double estimated_end = 1.2 + (2.0 * reach + 0.15) / speed + p.drain_time_s * 0.3;
 
   auto cutter_x = [&](double t) { return x_park + (cutter_triggered ? motion.Progress(t) : 0.0); };
@@ -446,16 +439,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
     }
     sim.ClearRemoved();
 
-    if (!p.vtk_directory.empty() && t >= next_vtk) {
-      const std::string pf = VtkFrame(p.vtk_directory, "particles", vtk_frame);
-      const std::string wf = VtkFrame(p.vtk_directory, "walls", vtk_frame);
-      if (absl::Status s = WriteParticlesVtu(sim, pf); !s.ok()) return s;
-      if (absl::Status s = WriteWallsVtu(sim, wf); !s.ok()) return s;
-      vtk_particles.push_back({t, std::filesystem::path(pf).filename().string()});
-      vtk_walls.push_back({t, std::filesystem::path(wf).filename().string()});
-      ++vtk_frame;
-      next_vtk += p.vtk_interval_s;
-    }
+    if (absl::Status s = vtk.Maybe(sim); !s.ok()) return s;
 
     // The pilot: once the stream has reached the lip plane and settled into its path.
     if (first_arrival >= 0.0 && pilot_start < 0.0) {
@@ -655,21 +639,9 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
-  if (!p.vtk_directory.empty()) {
-    for (auto [name, frames] :
-         {std::pair{"particles.pvd", &vtk_particles}, std::pair{"walls.pvd", &vtk_walls}}) {
-      std::string pvd =
-          "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  "
-          "<Collection>\n";
-      for (const auto& [time, file] : *frames) {
-        pvd += fmt::format("    <DataSet timestep=\"{}\" part=\"0\" file=\"{}\"/>\n", time, file);
-      }
-      pvd += "  </Collection>\n</VTKFile>\n";
-      const std::string path = (std::filesystem::path(p.vtk_directory) / name).string();
-      if (absl::Status s = WriteFileAtomically(path, pvd); !s.ok()) return s;
-      result.files_written.push_back(path);
-    }
-  }
+  absl::StatusOr<std::vector<std::string>> pvd_files = vtk.Finish();
+  if (!pvd_files.ok()) return pvd_files.status();
+  result.files_written = std::move(*pvd_files);
   if (progress) progress(1.0);
   return result;
 }

@@ -1236,13 +1236,7 @@ absl::StatusOr<SceneSummary> RunScene(Scene& scene,
     for (auto [name, frames] : {std::pair{"particles.pvd", &particle_frames},
                                 std::pair{"walls.pvd", &wall_frames}}) {
       if (frames->empty()) continue;
-      std::string pvd =
-          "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n";
-      for (const auto& [t, file] : *frames) {
-        pvd += fmt::format("    <DataSet timestep=\"{}\" part=\"0\" file=\"{}\"/>\n", t, file);
-      }
-      pvd += "  </Collection>\n</VTKFile>\n";
-      if (absl::Status s = write(name, pvd); !s.ok()) return s;
+      if (absl::Status s = write(name, PvdCollection(*frames)); !s.ok()) return s;
     }
     if (!sim.removed().empty()) {
       std::string rows = "id,size_group,time_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,mass_kg\n";
