@@ -34,14 +34,14 @@ void AddLabTestOptions(CLI::App* app, LabTestCommand& c) {
                   "cylinder 0.5, else 1)")
       ->capture_default_str();
   app->add_option("--static-speed", p.static_speed_m_s,
-                  "static when the fastest particle is below this, m/s")
+                  "static when 99 % of the particles are below this, m/s")
       ->capture_default_str();
   app->add_option("--static-hold", p.static_hold_s,
                   "... for this long, s (0 = the preset's: smoke 0.1, else 0.5)")
       ->capture_default_str();
   app->add_option("--max-settle", p.max_settle_s,
                   "give up settling after this long, flagged, s (0 = the preset's: cylinder smoke "
-                  "0.6, else 2; boxes smoke 1.5, else 3)")
+                  "0.6, else 2; boxes smoke 2.5, else 3)")
       ->capture_default_str();
   switch (p.test) {
     case dem::scenario::LabTest::kLiftingCylinder:
@@ -112,10 +112,10 @@ void PrintJson(const LabTestCommand& c, const dem::scenario::LabTestResult& r) {
   out += fmt::format(
       "  \"flowed\": {},\n  \"fill_mass_kg\": {},\n  \"fill_count\": {},\n  \"moved_mass_kg\": "
       "{},\n  \"bulk_density_kg_m3\": {},\n  \"static_reached\": {},\n  \"settle_time_s\": {},\n"
-      "  \"max_speed_m_s\": {},\n  \"particles\": {},\n  \"steps\": {},\n  \"time_step_s\": {},\n"
+      "  \"max_speed_m_s\": {},\n  \"p99_speed_m_s\": {},\n  \"particles\": {},\n  \"steps\": {},\n  \"time_step_s\": {},\n"
       "  \"simulated_time_s\": {},\n  \"wall_seconds\": {},\n  \"model\": \"{}\"\n}}\n",
       r.flowed, r.fill_mass_kg, r.fill_count, r.moved_mass_kg, r.bulk_density_kg_m3,
-      r.static_reached, r.settle_time_s, r.max_speed_m_s, r.particles, r.steps, r.time_step_s,
+      r.static_reached, r.settle_time_s, r.max_speed_m_s, r.p99_speed_m_s, r.particles, r.steps, r.time_step_s,
       r.simulated_time_s, r.wall_seconds, r.model_spec);
   std::cout << out;
 }
@@ -155,6 +155,7 @@ int PrintOne(const LabTestCommand& c, const dem::scenario::LabTestResult& r) {
        std::string("-")},
       {std::string("settle_time"), r.settle_time_s, std::string("s")},
       {std::string("max_speed_at_end"), r.max_speed_m_s, std::string("m/s")},
+      {std::string("p99_speed_at_end"), r.p99_speed_m_s, std::string("m/s")},
       {std::string("time_step"), r.time_step_s, std::string("s")},
       {std::string("steps"), r.steps, std::string("-")},
       {std::string("simulated_time"), r.simulated_time_s, std::string("s")},

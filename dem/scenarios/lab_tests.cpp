@@ -36,6 +36,9 @@ struct Apparatus {
   double floor_z = 0.0, fill_top_z = 0.0;           // fill from floor_z to fill_top_z
   double fill_volume = 0.0;                         // m^3
   std::pair<Vec3, Vec3> domain;
+  // Whether a particle at x is still in the apparatus (what runs off the shear box's floor
+  // falls on to a tray and takes no part in settling).
+  std::function<bool(const Vec3&)> in_apparatus = [](const Vec3&) { return true; };
 };
 
 // The attractive force f the ore's model uses: the shortcut, the spec's value or the
@@ -110,6 +113,7 @@ Apparatus ShearBox(const LabTestParams& p, double width, double d_max, double wa
   a.fill_min = Vec3(0, -hw, 0);
   a.fill_max = Vec3(l, hw, a.fill_top_z);
   a.inside = [](const Vec3&, double) { return true; };
+  a.in_apparatus = [l](const Vec3& x) { return x.x() <= l; };
   a.fill_volume = l * width * a.fill_top_z;
   a.domain = {Vec3(-0.1, -hw - 0.1, -0.1), Vec3(l + 1.0, hw + 0.1, wall_top + 1.0)};
   return a;
@@ -184,11 +188,15 @@ AngleMeasurement Pool(const std::vector<AngleMeasurement>& parts) {
   return pooled;
 }
 
+// The particles of a surface: those `keep` selects, less any still flying or rolling
+// down (faster than `moving`), which would stand above the bed they are crossing.
 std::vector<SurfaceParticle> Surface(const ParticleStore& ps,
-                                     const std::function<bool(const Vec3&)>& keep) {
+                                     const std::function<bool(const Vec3&)>& keep, double moving) {
   std::vector<SurfaceParticle> out;
   for (size_t k = 0; k < ps.size(); ++k) {
-    if (keep(ps.position[k])) out.push_back({ps.position[k], ps.radius[k]});
+    if (keep(ps.position[k]) && ps.velocity[k].norm() <= moving) {
+      out.push_back({ps.position[k], ps.radius[k]});
+    }
   }
   return out;
 }
@@ -368,7 +376,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   if (p.max_settle_s == 0.0) {
     // The cylinder's heap forms while it is lifted; a box keeps flowing after it opens.
     const bool cylinder = p.test == LabTest::kLiftingCylinder;
-    p.max_settle_s = p.scale == Scale::kSmoke ? (cylinder ? 0.6 : 1.5) : (cylinder ? 2.0 : 3.0);
+    p.max_settle_s = p.scale == Scale::kSmoke ? (cylinder ? 0.6 : 2.5) : (cylinder ? 2.0 : 3.0);
   }
   if (p.static_hold_s != 0.5) {
     result.preset_changes.push_back(
@@ -507,11 +515,26 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   const auto report = [&] {
     if (progress) progress(std::min(0.99, sim.time() / estimate));
   };
-  const auto max_speed = [&] {
-    double v2 = 0.0;
-    for (const Vec3& v : sim.particles().velocity) v2 = std::max(v2, v.squaredNorm());
-    return std::sqrt(v2);
+  // Speed that `quantile` of the particles in the apparatus do not exceed (1 = the fastest).
+  std::vector<double> speeds;
+  const auto speed_quantile = [&](double quantile) {
+    const ParticleStore& ps = sim.particles();
+    speeds.clear();
+    for (size_t k = 0; k < ps.size(); ++k) {
+      if (a.in_apparatus(ps.position[k])) speeds.push_back(ps.velocity[k].squaredNorm());
+    }
+    if (speeds.empty()) return 0.0;
+    const size_t rank = std::min(speeds.size() - 1,
+                                 static_cast<size_t>(std::floor(quantile * (speeds.size() - 1))));
+    std::nth_element(speeds.begin(), speeds.begin() + rank, speeds.end());
+    return std::sqrt(speeds[rank]);
   };
+  const auto max_speed = [&] { return speed_quantile(1.0); };
+  // Static (docs/lab-tests.md): 99 % of the particles below the static speed. A few
+  // particles of a frictional, cohesive bed keep oscillating in their contact springs
+  // (the tangential and rolling springs have no dashpot, as in the paper's Rocky) at a
+  // millimetre per second while the surface no longer changes.
+  const auto static_speed = [&] { return speed_quantile(0.99); };
   // Runs until the fastest particle has stayed below `speed` for `hold` seconds, or for
   // `limit` seconds; returns whether it got there.
   const auto rms_speed = [&] {
@@ -585,11 +608,12 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
     report();
   }
   const double settle_start = sim.time();
-  absl::StatusOr<bool> settled = settle(max_speed, p.static_speed_m_s, p.static_hold_s, p.max_settle_s);
+  absl::StatusOr<bool> settled = settle(static_speed, p.static_speed_m_s, p.static_hold_s, p.max_settle_s);
   if (!settled.ok()) return settled.status();
   result.static_reached = *settled;
   result.settle_time_s = sim.time() - settle_start;
   result.max_speed_m_s = max_speed();
+  result.p99_speed_m_s = static_speed();
   if (absl::Status s = vtk.Maybe(sim, true); !s.ok()) return s;
 
   // What moved, and the angles.
@@ -615,6 +639,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   result.flowed = moved >= kFlowedFraction * result.fill_mass_kg;
 
   const double hw = width / 2.0;
+  const double moving = 50.0 * p.static_speed_m_s;  // 5 cm/s by default
   switch (p.test) {
     case LabTest::kLiftingCylinder: {
       // The heap on the base plate; particles still hanging in the lifted cylinder are not
@@ -624,14 +649,14 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
       o.axis_point = Vec3::Zero();
       o.floor_z = 0.0;
       absl::StatusOr<AngleMeasurement> heap =
-          MeasureHeapAngle(Surface(ps, [&](const Vec3& x) { return x.z() < rim; }), o);
+          MeasureHeapAngle(Surface(ps, [&](const Vec3& x) { return x.z() < rim; }, moving), o);
       if (!heap.ok()) return heap.status();
       result.angles.push_back({"repose_angle", "heap on the base plate", *heap});
       break;
     }
     case LabTest::kShearBox: {
       const std::vector<SurfaceParticle> surface =
-          Surface(ps, [&](const Vec3& x) { return x.x() < p.shear_box_length_m; });
+          Surface(ps, [&](const Vec3& x) { return x.x() < p.shear_box_length_m; }, moving);
       absl::StatusOr<AngleMeasurement> slope =
           Slope(surface, Vec3::UnitX(), 0.0, p.shear_box_length_m, hw, 0.0, d_max);
       if (!slope.ok()) return slope.status();
@@ -642,9 +667,9 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
       const double zu = a.floor_z, l = p.upper_box_length_m;
       const double slot = p.opening_fraction * l / 2.0;
       const std::vector<SurfaceParticle> upper =
-          Surface(ps, [&](const Vec3& x) { return x.z() > zu; });
+          Surface(ps, [&](const Vec3& x) { return x.z() > zu; }, moving);
       const std::vector<SurfaceParticle> lower =
-          Surface(ps, [&](const Vec3& x) { return x.z() < zu; });
+          Surface(ps, [&](const Vec3& x) { return x.z() < zu; }, moving);
       std::vector<AngleMeasurement> upper_parts, lower_parts;
       for (double side : {-1.0, 1.0}) {
         // Each slope descends towards the opening; along coordinates grow towards it.

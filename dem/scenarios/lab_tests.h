@@ -44,12 +44,13 @@ struct LabTestParams {
   double fill_fraction = 0.0;  // of the apparatus height that is filled, [0.05, 1]; 0 = the
                                // preset's (smoke lifting cylinder 0.5, otherwise 1)
 
-  // Settling (PHYSICS.md): static when the fastest particle is below static_speed for
-  // static_hold; a settle that has not got there after max_settle ends the run, flagged.
+  // Settling: static when 99 % of the particles in the apparatus are below static_speed
+  // for static_hold (PHYSICS.md asks it of the fastest; docs/lab-tests.md says why not);
+  // a settle that has not got there after max_settle ends the run, flagged.
   double static_speed_m_s = 1e-3;
   double static_hold_s = 0.0;  // 0 = the preset's (smoke 0.1 s, otherwise 0.5 s)
   double max_settle_s = 0.0;   // 0 = the preset's (cylinder: smoke 0.6 s, otherwise 2 s;
-                               // boxes: smoke 1.5 s, otherwise 3 s)
+                               // boxes: smoke 2.5 s, otherwise 3 s)
 
   // Scale presets: `finest_diameter_mm` coarsens every finer size group to it, keeping
   // its mass share (and divides the attractive force by the coarsening of the finest
@@ -86,7 +87,8 @@ struct LabTestResult {
   double bulk_density_kg_m3 = 0.0;  // of the settled fill
   bool static_reached = false;      // the final settle ended static, not at max_settle
   double settle_time_s = 0.0;       // from the end of the action to static
-  double max_speed_m_s = 0.0;       // fastest particle at the end
+  double max_speed_m_s = 0.0;       // fastest particle in the apparatus at the end
+  double p99_speed_m_s = 0.0;       // the speed 99 % of them do not exceed
   std::vector<std::string> preset_changes;
   int64_t particles = 0, steps = 0;
   double time_step_s = 0.0, simulated_time_s = 0.0, wall_seconds = 0.0;
