@@ -70,14 +70,15 @@ Motion Translation(double start, const Vec3& direction, double speed, double dis
   return m;
 }
 
-// Walls rise to `wall_top` so that the loose fill placed above the apparatus height cannot
-// spill over before it settles; the strike-off then levels it at the apparatus height.
-Apparatus LiftingCylinder(const LabTestParams& p, double d_max, double wall_top) {
+// Walls rise `wall_height` above the floor of the fill region, so that the loose fill
+// placed above the apparatus height cannot spill over before it settles; the strike-off
+// then levels it at the apparatus height. (Cylinder and shear box stand on z = 0.)
+Apparatus LiftingCylinder(const LabTestParams& p, double d_max, double wall_height) {
   Apparatus a;
   const double r = p.cylinder_diameter_m / 2.0;
   a.walls.push_back(MakePlane("base_plate", Vec3::Zero(), Vec3::UnitZ(), kSteel));
   // 64 facets: the flats lie within 0.12 % of the radius of the circle.
-  a.walls.push_back(MakeCylinder("cylinder", Vec3::Zero(), r, wall_top, 64, kSteel));
+  a.walls.push_back(MakeCylinder("cylinder", Vec3::Zero(), r, wall_height, 64, kSteel));
   a.moving_wall = 1;
   a.fill_top_z = p.fill_fraction * p.cylinder_height_m;
   const double lift = a.fill_top_z + d_max;  // the cylinder's lower rim clears the fill
@@ -91,20 +92,20 @@ Apparatus LiftingCylinder(const LabTestParams& p, double d_max, double wall_top)
   };
   a.fill_volume = M_PI * r * r * a.fill_top_z;
   const double reach = std::max(0.6, 8.0 * r);
-  a.domain = {Vec3(-reach, -reach, -0.05), Vec3(reach, reach, wall_top + 1.0)};
+  a.domain = {Vec3(-reach, -reach, -0.05), Vec3(reach, reach, wall_height + 1.0)};
   return a;
 }
 
 // Box x in [0, L], y in [-W/2, W/2]; the flap is its wall at x = L and the floor ends
 // there, so what flows out falls off the edge (into a tray below the domain).
-Apparatus ShearBox(const LabTestParams& p, double width, double d_max, double wall_top) {
+Apparatus ShearBox(const LabTestParams& p, double width, double d_max, double wall_height) {
   Apparatus a;
   const double l = p.shear_box_length_m, hw = width / 2.0;
   a.walls.push_back(MakeRectangle("floor", {0, -hw, 0}, {l, 0, 0}, {0, width, 0}, kSteel));
-  a.walls.push_back(MakeRectangle("back_wall", {0, -hw, 0}, {0, width, 0}, {0, 0, wall_top}, kSteel));
-  a.walls.push_back(MakeRectangle("side_left", {0, -hw, 0}, {l, 0, 0}, {0, 0, wall_top}, kSteel));
-  a.walls.push_back(MakeRectangle("side_right", {0, hw, 0}, {l, 0, 0}, {0, 0, wall_top}, kSteel));
-  a.walls.push_back(MakeRectangle("flap", {l, -hw, 0}, {0, width, 0}, {0, 0, wall_top}, kSteel));
+  a.walls.push_back(MakeRectangle("back_wall", {0, -hw, 0}, {0, width, 0}, {0, 0, wall_height}, kSteel));
+  a.walls.push_back(MakeRectangle("side_left", {0, -hw, 0}, {l, 0, 0}, {0, 0, wall_height}, kSteel));
+  a.walls.push_back(MakeRectangle("side_right", {0, hw, 0}, {l, 0, 0}, {0, 0, wall_height}, kSteel));
+  a.walls.push_back(MakeRectangle("flap", {l, -hw, 0}, {0, width, 0}, {0, 0, wall_height}, kSteel));
   a.moving_wall = 4;
   a.fill_top_z = p.fill_fraction * p.shear_box_height_m;
   const double lift = a.fill_top_z + d_max;
@@ -115,19 +116,19 @@ Apparatus ShearBox(const LabTestParams& p, double width, double d_max, double wa
   a.inside = [](const Vec3&, double) { return true; };
   a.in_apparatus = [l](const Vec3& x) { return x.x() <= l; };
   a.fill_volume = l * width * a.fill_top_z;
-  a.domain = {Vec3(-0.1, -hw - 0.1, -0.1), Vec3(l + 1.0, hw + 0.1, wall_top + 1.0)};
+  a.domain = {Vec3(-0.1, -hw - 0.1, -0.1), Vec3(l + 1.0, hw + 0.1, wall_height + 1.0)};
   return a;
 }
 
 // Lower box x in [-L2/2, L2/2], y in [-W2/2, W2/2], z in [0, H2]; the upper box stands on
 // it, its floor at z = H2 with a slot |x| < opening/2 across its width, closed by a
 // trapdoor that drops away through the lower box.
-Apparatus DrawDown(const LabTestParams& p, double width, double lower_width, double wall_top_above) {
+Apparatus DrawDown(const LabTestParams& p, double width, double lower_width, double wall_height) {
   Apparatus a;
   const double l = p.upper_box_length_m, hw = width / 2.0, zu = p.lower_box_height_m;
   const double slot = p.opening_fraction * l / 2.0;  // half width of the opening
   const double l2 = p.lower_box_length_m, hw2 = lower_width / 2.0;
-  const double top = zu + wall_top_above;
+  const double top = zu + wall_height;
   a.walls.push_back(MakeBox("lower_box", {-l2 / 2, -hw2, 0}, {l2 / 2, hw2, zu}, kSteel, true));
   Wall upper = MakeRectangle("upper_box", {-l / 2, -hw, zu}, {l / 2 - slot, 0, 0}, {0, width, 0},
                              kSteel);
@@ -411,31 +412,29 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   StratifiedFeed feeder(p.ore.groups, p.ore.density);
   std::vector<double> radii;
   std::vector<uint8_t> group_of;
-  double placeholder_height = 0.0;
-  Apparatus a;
+  // The apparatus with walls `wall_height` above the floor of its fill region.
+  const auto build = [&](double wall_height) {
+    switch (p.test) {
+      case LabTest::kLiftingCylinder:
+        return LiftingCylinder(p, d_max, wall_height);
+      case LabTest::kShearBox:
+        return ShearBox(p, width, d_max, wall_height);
+      case LabTest::kDrawDown:
+        return DrawDown(p, width, width * p.lower_box_width_m / p.upper_box_width_m, wall_height);
+    }
+    return Apparatus{};
+  };
+  Apparatus a = build(1.0);
   {
-    const auto build = [&](double wall_top) {
-      switch (p.test) {
-        case LabTest::kLiftingCylinder:
-          return LiftingCylinder(p, d_max, wall_top);
-        case LabTest::kShearBox:
-          return ShearBox(p, width, d_max, wall_top);
-        case LabTest::kDrawDown:
-          return DrawDown(p, width, width * p.lower_box_width_m / p.upper_box_width_m, wall_top);
-      }
-      return Apparatus{};
-    };
-    const Apparatus sizing = build(1.0);
-    const double mass = sizing.fill_volume * kFillSolidFraction * p.ore.density;
+    const double mass = a.fill_volume * kFillSolidFraction * p.ore.density;
     for (uint8_t g : feeder.Next(mass)) {
       group_of.push_back(g);
       radii.push_back(p.ore.groups[g].diameter_mm * 1e-3 / 2.0);
     }
-    const double fill_height = sizing.fill_top_z - sizing.floor_z;
-    placeholder_height = fill_height * kFillSolidFraction / kPlacementSolidFraction;
-    const double above = placeholder_height + 2.0 * d_max;
-    a = build(p.test == LabTest::kDrawDown ? above : sizing.floor_z + above);
   }
+  const double placement_height =
+      (a.fill_top_z - a.floor_z) * kFillSolidFraction / kPlacementSolidFraction;
+  a = build(placement_height + 2.0 * d_max);
   std::mt19937_64 rng(p.seed);
   std::vector<ParticleInit> inits;
   {
@@ -443,7 +442,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
     std::vector<size_t> todo(radii.size());
     std::iota(todo.begin(), todo.end(), 0);
     double z0 = a.floor_z;
-    const double layer = std::max(placeholder_height / 4.0, 4.0 * d_max);
+    const double layer = std::max(placement_height / 4.0, 4.0 * d_max);
     std::vector<std::pair<Vec3, double>> below;
     while (!todo.empty()) {
       std::vector<double> r;
@@ -452,6 +451,11 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
       lo.z() = z0;
       hi.z() = z0 + layer;
       Placement placed = PlaceSpheres(r, lo, hi, below, rng, 60, a.inside);
+      if (placed.placed.empty()) {
+        return absl::InternalError(absl::StrFormat(
+            "fill: %d particles found no place in a %g m layer of the apparatus", todo.size(),
+            layer));
+      }
       std::vector<bool> done(todo.size(), false);
       below.clear();
       for (size_t k = 0; k < placed.placed.size(); ++k) {
@@ -476,22 +480,8 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   // The walls must contain the placed fill.
   double placed_top = a.floor_z;
   for (const ParticleInit& init : inits) placed_top = std::max(placed_top, init.position.z() + init.radius);
-  {
-    const double needed_above = placed_top - a.floor_z + d_max;
-    const double built_above = placeholder_height + 2.0 * d_max;
-    if (needed_above > built_above) {
-      switch (p.test) {
-        case LabTest::kLiftingCylinder:
-          a = LiftingCylinder(p, d_max, a.floor_z + needed_above);
-          break;
-        case LabTest::kShearBox:
-          a = ShearBox(p, width, d_max, a.floor_z + needed_above);
-          break;
-        case LabTest::kDrawDown:
-          a = DrawDown(p, width, width * p.lower_box_width_m / p.upper_box_width_m, needed_above);
-          break;
-      }
-    }
+  if (placed_top - a.floor_z + d_max > placement_height + 2.0 * d_max) {
+    a = build(placed_top - a.floor_z + d_max);
   }
 
   SimulationConfig config;
@@ -510,7 +500,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   VtkSeries vtk(p.vtk_directory, p.vtk_interval_s);
 
   // Estimated simulated time for the progress bar: fill, action, settle.
-  const double fill_estimate = std::sqrt(2.0 * placeholder_height / 9.81) + 0.3;
+  const double fill_estimate = std::sqrt(2.0 * placement_height / 9.81) + 0.3;
   const double estimate = fill_estimate + a.action_duration + 1.0;
   const auto report = [&] {
     if (progress) progress(std::min(0.99, sim.time() / estimate));
