@@ -198,6 +198,7 @@ int PrintReplicates(const LabTestCommand& c,
                      "ci95_high_deg"};
   for (size_t a = 0; a < runs.front().angles.size(); ++a) {
     std::vector<double> values;
+    values.reserve(runs.size());
     for (const auto& r : runs) values.push_back(r.angles[a].result.angle_deg);
     int n = 0;
     for (double v : values) n += std::isfinite(v);

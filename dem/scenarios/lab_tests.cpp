@@ -446,6 +446,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
     std::vector<std::pair<Vec3, double>> below;
     while (!todo.empty()) {
       std::vector<double> r;
+      r.reserve(todo.size());
       for (size_t k : todo) r.push_back(radii[k]);
       Vec3 lo = a.fill_min, hi = a.fill_max;
       lo.z() = z0;
