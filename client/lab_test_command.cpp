@@ -68,12 +68,7 @@ void AddLabTestOptions(CLI::App* app, LabTestCommand& c) {
           ->capture_default_str();
       break;
   }
-  app->add_option("--vtk", p.vtk_directory,
-                  "write ParaView snapshots (particles.pvd, walls.pvd) here");
-  app->add_option("--vtk-interval", p.vtk_interval_s, "time between snapshots, s")
-      ->capture_default_str();
-  AddOreOptions(app, p.ore);
-  AddFormatOption(app, &c.format);
+  AddScenarioOutputOptions(app, p.vtk_directory, p.vtk_interval_s, p.ore, &c.format);
 }
 
 namespace {

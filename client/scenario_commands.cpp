@@ -32,6 +32,16 @@ void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore) {
       ->capture_default_str();
 }
 
+void AddScenarioOutputOptions(CLI::App* app, std::string& vtk_directory, double& vtk_interval_s,
+                              dem::scenario::OreModel& ore, Format* format) {
+  app->add_option("--vtk", vtk_directory,
+                  "write ParaView snapshots (particles.pvd, walls.pvd) here");
+  app->add_option("--vtk-interval", vtk_interval_s, "time between snapshots, s")
+      ->capture_default_str();
+  AddOreOptions(app, ore);
+  AddFormatOption(app, format);
+}
+
 void AddCutterOptions(CLI::App* app, CutterCommand& c) {
   dem::scenario::CutterParams& p = c.params;
   app->add_option("--aperture", p.aperture_mm, "cutter aperture A, mm")->capture_default_str();
@@ -81,12 +91,7 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
   app->add_option("--drain-time", p.drain_time_s,
                   "longest wait after the cut, s (0 = the preset's)")
       ->capture_default_str();
-  app->add_option("--vtk", p.vtk_directory,
-                  "write ParaView snapshots (particles.pvd, walls.pvd) here");
-  app->add_option("--vtk-interval", p.vtk_interval_s, "time between snapshots, s")
-      ->capture_default_str();
-  AddOreOptions(app, p.ore);
-  AddFormatOption(app, &c.format);
+  AddScenarioOutputOptions(app, p.vtk_directory, p.vtk_interval_s, p.ore, &c.format);
 }
 
 namespace {

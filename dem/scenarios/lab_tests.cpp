@@ -439,28 +439,28 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   std::vector<ParticleInit> inits;
   {
     // Layer by layer upwards until every particle has its place: RSA alone jams.
-    std::vector<size_t> todo(radii.size());
-    std::iota(todo.begin(), todo.end(), 0);
+    std::vector<size_t> unplaced(radii.size());
+    std::iota(unplaced.begin(), unplaced.end(), 0);
     double z0 = a.floor_z;
     const double layer = std::max(placement_height / 4.0, 4.0 * d_max);
     std::vector<std::pair<Vec3, double>> below;
-    while (!todo.empty()) {
+    while (!unplaced.empty()) {
       std::vector<double> r;
-      r.reserve(todo.size());
-      for (size_t k : todo) r.push_back(radii[k]);
+      r.reserve(unplaced.size());
+      for (size_t k : unplaced) r.push_back(radii[k]);
       Vec3 lo = a.fill_min, hi = a.fill_max;
       lo.z() = z0;
       hi.z() = z0 + layer;
       Placement placed = PlaceSpheres(r, lo, hi, below, rng, 60, a.inside);
       if (placed.placed.empty()) {
         return absl::InternalError(absl::StrFormat(
-            "fill: %d particles found no place in a %g m layer of the apparatus", todo.size(),
+            "fill: %d particles found no place in a %g m layer of the apparatus", unplaced.size(),
             layer));
       }
-      std::vector<bool> done(todo.size(), false);
+      std::vector<bool> done(unplaced.size(), false);
       below.clear();
       for (size_t k = 0; k < placed.placed.size(); ++k) {
-        const size_t idx = todo[placed.placed[k]];
+        const size_t idx = unplaced[placed.placed[k]];
         done[placed.placed[k]] = true;
         ParticleInit init;
         init.position = placed.positions[k];
@@ -471,10 +471,10 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
         if (init.position.z() > hi.z() - d_max) below.push_back({init.position, init.radius});
       }
       std::vector<size_t> rest;
-      for (size_t k = 0; k < todo.size(); ++k) {
-        if (!done[k]) rest.push_back(todo[k]);
+      for (size_t k = 0; k < unplaced.size(); ++k) {
+        if (!done[k]) rest.push_back(unplaced[k]);
       }
-      todo.swap(rest);
+      unplaced.swap(rest);
       z0 = hi.z();
     }
   }
