@@ -39,6 +39,7 @@ struct Apparatus {
   // Whether a particle at x is still in the apparatus (what runs off the shear box's floor
   // falls on to a tray and takes no part in settling).
   std::function<bool(const Vec3&)> in_apparatus = [](const Vec3&) { return true; };
+  double lower_half_width = 0.0;  // draw-down lower box, m
 };
 
 // The attractive force f the ore's model uses: the shortcut, the spec's value or the
@@ -123,11 +124,13 @@ Apparatus ShearBox(const LabTestParams& p, double width, double d_max, double wa
 // Lower box x in [-L2/2, L2/2], y in [-W2/2, W2/2], z in [0, H2]; the upper box stands on
 // it, its floor at z = H2 with a slot |x| < opening/2 across its width, closed by a
 // trapdoor that drops away through the lower box.
-Apparatus DrawDown(const LabTestParams& p, double width, double lower_width, double wall_height) {
+Apparatus DrawDown(const LabTestParams& p, double width, double wall_height) {
   Apparatus a;
   const double l = p.upper_box_length_m, hw = width / 2.0, zu = p.lower_box_height_m;
   const double slot = p.opening_fraction * l / 2.0;  // half width of the opening
-  const double l2 = p.lower_box_length_m, hw2 = lower_width / 2.0;
+  // A narrowed upper box stands on a lower box narrowed in proportion.
+  const double l2 = p.lower_box_length_m, hw2 = width * p.lower_box_width_m / p.upper_box_width_m / 2.0;
+  a.lower_half_width = hw2;
   const double top = zu + wall_height;
   a.walls.push_back(MakeBox("lower_box", {-l2 / 2, -hw2, 0}, {l2 / 2, hw2, zu}, kSteel, true));
   Wall upper = MakeRectangle("upper_box", {-l / 2, -hw, zu}, {l / 2 - slot, 0, 0}, {0, width, 0},
@@ -420,7 +423,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
       case LabTest::kShearBox:
         return ShearBox(p, width, d_max, wall_height);
       case LabTest::kDrawDown:
-        return DrawDown(p, width, width * p.lower_box_width_m / p.upper_box_width_m, wall_height);
+        return DrawDown(p, width, wall_height);
     }
     return Apparatus{};
   };
@@ -673,9 +676,9 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
         upper_parts.push_back(*u);
         if (lower.empty()) continue;
         // The heap under the opening descends away from it.
-        const double hw2 = hw * p.lower_box_width_m / p.upper_box_width_m;
-        absl::StatusOr<AngleMeasurement> b =
-            Slope(lower, side * Vec3::UnitX(), 0.0, p.lower_box_length_m / 2.0, hw2, 0.0, d_max);
+        absl::StatusOr<AngleMeasurement> b = Slope(lower, side * Vec3::UnitX(), 0.0,
+                                                   p.lower_box_length_m / 2.0, a.lower_half_width,
+                                                   0.0, d_max);
         if (b.ok()) lower_parts.push_back(*b);
       }
       result.angles.push_back(

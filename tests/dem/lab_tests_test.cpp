@@ -4,19 +4,13 @@
 
 #include <cmath>
 
+#include "client/summary_stats.h"
+
 namespace dem::scenario {
 namespace {
 
-struct MeanSd {
-  double mean = 0.0, sd = 0.0;
-};
-MeanSd Summarise(const std::vector<double>& v) {
-  MeanSd m;
-  for (double x : v) m.mean += x / v.size();
-  for (double x : v) m.sd += (x - m.mean) * (x - m.mean) / (v.size() - 1);
-  m.sd = std::sqrt(m.sd);
-  return m;
-}
+using crosscut::MeanSd;
+using crosscut::Summarise;
 
 TEST(LabTestParams, OutOfRangeValuesAreRefusedWithNameValueAndRange) {
   LabTestParams p;
