@@ -20,11 +20,28 @@ find_package(spdlog REQUIRED CONFIG)
 find_package(fmt REQUIRED CONFIG)
 find_package(yaml-cpp REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
+find_package(SQLite3 REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GRPCPP REQUIRED IMPORTED_TARGET grpc++)
+find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
+
+# The kernel version stored with every result: project version and commit.
+execute_process(COMMAND git rev-parse --short=10 HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+  OUTPUT_VARIABLE CROSSCUT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT CROSSCUT_COMMIT)
+  set(CROSSCUT_COMMIT "nogit")
+endif()
+set(CROSSCUT_KERNEL_VERSION "${PROJECT_VERSION}+${CROSSCUT_COMMIT}")
 
 # Data shipped with the repository (benchmark initial states), found at run time.
 set(CROSSCUT_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_subdirectory(dem)
+add_subdirectory(proto)
+add_subdirectory(db)
+add_subdirectory(server)
+add_subdirectory(worker)
 add_subdirectory(client)
 
 enable_testing()

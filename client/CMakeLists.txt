@@ -1,5 +1,6 @@
-add_executable(crosscut main.cpp table.cpp bench_command.cpp scenario_commands.cpp lab_test_command.cpp)
+add_executable(crosscut main.cpp table.cpp bench_command.cpp scenario_commands.cpp lab_test_command.cpp
+  sweep_commands.cpp)
 target_include_directories(crosscut PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(crosscut PRIVATE crosscut_dem CLI11::CLI11)
+target_link_libraries(crosscut PRIVATE crosscut_dem crosscut_server crosscut_worker CLI11::CLI11)
 target_compile_definitions(crosscut PRIVATE CROSSCUT_DATA_DIR="${CROSSCUT_DATA_DIR}"
   CROSSCUT_BENCH_DIR="${PROJECT_SOURCE_DIR}/bench")

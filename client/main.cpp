@@ -11,6 +11,7 @@
 #include "client/format_option.h"
 #include "client/progress_bar.h"
 #include "client/scenario_commands.h"
+#include "client/sweep_commands.h"
 #include "client/table.h"
 #include "dem/effects/effect.h"
 #include "dem/model_spec.h"
@@ -197,6 +198,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "off"}));
   AddFormatOption(bench, &bench_options.format);
 
+  crosscut::SweepCommands sweep_commands;
+  crosscut::AddSweepCommands(app, sweep_commands);
+
   CLI11_PARSE(app, argc, argv);
   // Logs and progress go to stderr: stdout carries only the tables (or the CSV / JSON).
   spdlog::set_default_logger(spdlog::stderr_color_mt("crosscut"));
@@ -221,5 +225,6 @@ int main(int argc, char** argv) {
   }
   if (bench->parsed()) return crosscut::RunBench(bench_options, SelfPath(argv[0]));
   if (bench_child->parsed()) return crosscut::RunBenchChild(bench_options);
+  if (int rc = crosscut::RunSweepCommand(sweep_commands); rc >= 0) return rc;
   return 0;
 }

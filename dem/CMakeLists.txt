@@ -13,4 +13,5 @@ add_library(crosscut_dem
 target_include_directories(crosscut_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(crosscut_dem PUBLIC Eigen3::Eigen TBB::tbb absl::status absl::statusor
   absl::str_format spdlog::spdlog fmt::fmt yaml-cpp)
-target_compile_definitions(crosscut_dem PRIVATE CROSSCUT_DATA_DIR="${CROSSCUT_DATA_DIR}")
+target_compile_definitions(crosscut_dem PRIVATE CROSSCUT_DATA_DIR="${CROSSCUT_DATA_DIR}"
+  CROSSCUT_KERNEL_VERSION="${CROSSCUT_KERNEL_VERSION}")

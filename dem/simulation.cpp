@@ -88,6 +88,11 @@ Simulation::~Simulation() = default;
 absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig config,
                                                                std::vector<ParticleInit> inits) {
   std::unique_ptr<Simulation> sim(new Simulation());
+  if (config.max_particles > 0 && static_cast<int64_t>(inits.size()) > config.max_particles) {
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "particles: %d initial particles exceed the cap max_particles=%d", inits.size(),
+        config.max_particles));
+  }
   if (config.materials.empty()) {
     return absl::InvalidArgumentError("materials: at least one material is required");
   }
@@ -217,6 +222,13 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
 
 absl::Status Simulation::AddParticles(const std::vector<ParticleInit>& inits) {
   const int material_count = static_cast<int>(config_.materials.size());
+  if (config_.max_particles > 0 &&
+      static_cast<int64_t>(particles_.size() + inits.size()) > config_.max_particles) {
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "particles: inserting %d more at t=%.4f s would exceed the cap max_particles=%d "
+        "(%d alive)",
+        inits.size(), time_, config_.max_particles, particles_.size()));
+  }
   for (size_t k = 0; k < inits.size(); ++k) {
     if (!(inits[k].radius > 0.0) || inits[k].material >= material_count) {
       return absl::InvalidArgumentError(absl::StrFormat(

@@ -32,6 +32,9 @@ struct SimulationConfig {
   int threads = 0;                  // 0 = all cores
   // Particles leaving this box are removed (and reported) at the next list rebuild.
   std::optional<std::pair<Vec3, Vec3>> domain;
+  // Most particles alive at once (0 = no cap): a service's guard against a job that
+  // would exhaust its worker's memory. Exceeding it fails Create or AddParticles.
+  int64_t max_particles = 0;
 };
 
 struct TimeStepReport {

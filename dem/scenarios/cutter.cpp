@@ -249,6 +249,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   config.model = bound->model;
   config.overrides = bound->overrides;
   config.threads = p.threads;
+  config.max_particles = p.max_particles;
   Wall belt = MakeRectangle("belt", {-belt_length, -half_w, belt_z}, {belt_length, 0, 0},
                             {0, width, 0}, kBelt);
   belt.surface_velocity = Vec3(p.belt_speed_m_s, 0, 0);

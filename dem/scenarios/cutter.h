@@ -51,6 +51,7 @@ struct CutterParams {
   OreModel ore;
   uint64_t seed = 1;
   int threads = 0;  // 0 = all cores
+  int64_t max_particles = 0;  // most particles alive at once; 0 = no cap
   // Optional ParaView output: particle and wall .vtu files and a .pvd series.
   std::string vtk_directory;
   double vtk_interval_s = 0.02;

@@ -493,6 +493,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   config.model = bound->model;
   config.overrides = bound->overrides;
   config.threads = p.threads;
+  config.max_particles = p.max_particles;
   config.walls = a.walls;
   config.domain = a.domain;
   absl::StatusOr<std::unique_ptr<Simulation>> created = Simulation::Create(config, inits);

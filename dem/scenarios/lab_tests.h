@@ -64,6 +64,7 @@ struct LabTestParams {
   OreModel ore;
   uint64_t seed = 1;
   int threads = 0;  // 0 = all cores
+  int64_t max_particles = 0;  // most particles alive at once; 0 = no cap
   std::string vtk_directory;
   double vtk_interval_s = 0.05;
 };

@@ -1,0 +1,491 @@
+#include "client/sweep_commands.h"
+
+#include <grpcpp/grpcpp.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "client/format_option.h"
+#include "client/summary_stats.h"
+#include "crosscut.grpc.pb.h"
+#include "dem/scenarios/catalog.h"
+#include "fmt/format.h"
+#include "server/sweep_server.h"
+#include "server/sweep_spec.h"
+#include "spdlog/spdlog.h"
+#include "worker/worker.h"
+
+namespace crosscut {
+namespace {
+
+absl::StatusOr<std::string> ReadText(const std::string& path, const std::string& option) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(fmt::format("{}={}: cannot read the file", option, path));
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// One connection to a server; every call gets the deadline and the bearer token.
+class Client {
+ public:
+  static absl::StatusOr<Client> Connect(const SweepCommands& c) {
+    Client client;
+    client.deadline_s_ = c.deadline_s;
+    if (!c.token_file.empty()) {
+      absl::StatusOr<std::string> token = ReadText(c.token_file, "--token-file");
+      if (!token.ok()) return token.status();
+      std::string line = *token;
+      line.erase(line.find_last_not_of(" \n\r\t") + 1);
+      client.token_ = line;
+    }
+    std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+    if (!c.tls_ca.empty()) {
+      absl::StatusOr<std::string> pem = ReadText(c.tls_ca, "--tls-ca");
+      if (!pem.ok()) return pem.status();
+      grpc::SslCredentialsOptions ssl;
+      ssl.pem_root_certs = *pem;
+      credentials = grpc::SslCredentials(ssl);
+    }
+    client.stub_ = v1::Sweeps::NewStub(grpc::CreateChannel(c.server, credentials));
+    return client;
+  }
+  std::unique_ptr<grpc::ClientContext> Context(double deadline_s = 0.0) const {
+    auto context = std::make_unique<grpc::ClientContext>();
+    if (deadline_s >= 0.0) {
+      context->set_deadline(std::chrono::system_clock::now() +
+                            std::chrono::milliseconds(int64_t(1000 * (deadline_s > 0 ? deadline_s : deadline_s_))));
+    }
+    if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
+    return context;
+  }
+  v1::Sweeps::Stub& stub() { return *stub_; }
+
+ private:
+  std::unique_ptr<v1::Sweeps::Stub> stub_;
+  std::string token_;
+  double deadline_s_ = 30.0;
+};
+
+int Fail(const std::string& what, const grpc::Status& s) {
+  std::cerr << what << ": " << s.error_message() << " (gRPC status "
+            << static_cast<int>(s.error_code()) << ")\n";
+  return s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? 2 : 1;
+}
+
+absl::StatusOr<std::string> SpecText(const SweepCommands& c) {
+  if (!c.spec_path.empty() && !c.preset.empty()) {
+    return absl::InvalidArgumentError("give a SPEC.yaml or --preset, not both");
+  }
+  if (!c.spec_path.empty()) return ReadText(c.spec_path, "SPEC");
+  if (c.preset.empty()) return absl::InvalidArgumentError("give a SPEC.yaml or --preset paper");
+  return PresetYaml(c.preset, c.scale, c.replicates);
+}
+
+int Submit(const SweepCommands& c, Client& client, int64_t* sweep_id) {
+  absl::StatusOr<std::string> spec = SpecText(c);
+  if (!spec.ok()) {
+    std::cerr << "submit: " << spec.status().message() << "\n";
+    return 2;
+  }
+  v1::SubmitSweepRequest request;
+  request.set_spec_yaml(*spec);
+  v1::SubmitSweepResponse response;
+  grpc::Status s = client.stub().SubmitSweep(client.Context().get(), request, &response);
+  if (!s.ok()) return Fail("submit", s);
+  *sweep_id = response.sweep_id();
+  std::cerr << fmt::format("submit: sweep {} queued, {} jobs (spec {})\n", response.sweep_id(),
+                           response.jobs(), response.spec_hash());
+  return 0;
+}
+
+std::string StatusLine(const v1::SweepStatus& s, double elapsed) {
+  const double fraction = s.jobs() > 0 ? (s.done() + s.failed() + s.cancelled() + s.running_progress()) / s.jobs() : 1.0;
+  const double eta = fraction > 0.01 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+  const int filled = static_cast<int>(fraction * 30);
+  return fmt::format("sweep {} [{}{}] {}/{} done, {} failed, {} running, {} queued  {:.0f} s  ETA {}",
+                     s.sweep_id(), std::string(filled, '#'), std::string(30 - filled, '.'), s.done(),
+                     s.jobs(), s.failed(), s.leased(), s.queued(), elapsed,
+                     fraction > 0.01 && !s.finished() ? fmt::format("{:.0f} s", eta) : std::string("-"));
+}
+
+// Follows the sweep until it has finished; rides out a server restart.
+int Watch(const SweepCommands& c, Client& client, int64_t sweep_id, v1::SweepStatus* last) {
+  const bool tty = isatty(STDERR_FILENO) && !c.quiet;
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  double away_since = -1.0;
+  int64_t logged_done = -1;
+  while (true) {
+    v1::SweepRef ref;
+    ref.set_sweep_id(sweep_id);
+    auto context = client.Context(-1.0);  // a watch lasts as long as the sweep
+    std::unique_ptr<grpc::ClientReader<v1::SweepStatus>> reader = client.stub().WatchSweep(context.get(), ref);
+    v1::SweepStatus status;
+    bool got_any = false;
+    while (reader->Read(&status)) {
+      got_any = true;
+      away_since = -1.0;
+      *last = status;
+      if (tty) {
+        std::cerr << "\r" << StatusLine(status, elapsed()) << "   " << std::flush;
+      } else if (!c.quiet && (status.done() + status.failed()) / std::max<int64_t>(1, status.jobs() / 10) != logged_done) {
+        logged_done = (status.done() + status.failed()) / std::max<int64_t>(1, status.jobs() / 10);
+        std::cerr << StatusLine(status, elapsed()) << "\n";
+      }
+    }
+    grpc::Status s = reader->Finish();
+    if (s.ok() && got_any && last->finished()) break;
+    const bool transient = s.error_code() == grpc::StatusCode::UNAVAILABLE || s.ok();
+    if (!transient) {
+      if (tty) std::cerr << "\n";
+      return Fail("watch", s);
+    }
+    if (away_since < 0) {
+      away_since = elapsed();
+      if (!c.quiet) std::cerr << (tty ? "\n" : "") << "watch: server away; reconnecting\n";
+    }
+    if (elapsed() - away_since > c.reconnect_s) {
+      return Fail("watch", grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                        fmt::format("server away for {:.0f} s", c.reconnect_s)));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  if (tty) std::cerr << "\r" << StatusLine(*last, elapsed()) << "\n";
+  for (const std::string& f : last->failures()) std::cerr << "failed: " << f << "\n";
+  if (last->failed() > 0) return 1;
+  if (last->cancelled() > 0) return 3;
+  return 0;
+}
+
+std::string MeanSdText(double mean, double sd, int64_t n) {
+  if (n < 2 || !std::isfinite(sd)) return fmt::format("{:.1f}", mean);
+  return fmt::format("{:.1f} +/- {:.1f}", mean, sd);
+}
+
+int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostream& out) {
+  v1::SweepRef ref;
+  ref.set_sweep_id(sweep_id);
+  v1::ExtractionTable table;
+  grpc::Status s = client.stub().GetExtraction(client.Context().get(), ref, &table);
+  if (!s.ok()) return Fail("table extraction", s);
+  Table t;
+  if (format != Format::kTable) {
+    t.columns = {"parameter", "level", "diameter_mm", "extraction_mean_pct", "extraction_sd_pct", "n"};
+    for (const v1::ExtractionCell& c : table.cells()) {
+      t.rows.push_back({c.parameter(), c.level(), c.diameter_mm(), c.mean_pct(),
+                        std::isfinite(c.sd_pct()) ? Cell(c.sd_pct()) : Cell(std::nan("")), c.n()});
+    }
+    t.Print(out, format);
+    return 0;
+  }
+  // Rows parameter and level, columns size groups: the paper's Figures 6 to 14 as numbers.
+  std::vector<double> diameters;
+  std::vector<std::pair<std::string, std::string>> rows;
+  std::map<std::pair<std::string, std::string>, std::map<double, std::string>> cells;
+  std::map<std::pair<std::string, std::string>, int64_t> counts;
+  for (const v1::ExtractionCell& c : table.cells()) {
+    if (std::find(diameters.begin(), diameters.end(), c.diameter_mm()) == diameters.end()) diameters.push_back(c.diameter_mm());
+    const auto key = std::pair(c.parameter(), c.level());
+    if (!cells.count(key)) rows.push_back(key);
+    cells[key][c.diameter_mm()] = MeanSdText(c.mean_pct(), c.sd_pct(), c.n());
+    counts[key] = std::max(counts[key], c.n());
+  }
+  t.columns = {"parameter", "level"};
+  for (double d : diameters) t.columns.push_back(fmt::format("{:g} mm", d));
+  t.columns.push_back("n");
+  for (const auto& key : rows) {
+    std::vector<Cell> row = {key.first, key.second};
+    for (double d : diameters) row.push_back(cells[key].count(d) ? cells[key][d] : std::string("-"));
+    row.push_back(counts[key]);
+    t.rows.push_back(row);
+  }
+  out << "Extraction (paper Eq. 1), % per size group, mean +/- sd over the replicates\n";
+  t.Print(out, format);
+  return 0;
+}
+
+int PrintBias(Client& client, int64_t sweep_id, Format format, std::ostream& out) {
+  v1::SweepRef ref;
+  ref.set_sweep_id(sweep_id);
+  v1::BiasTable table;
+  grpc::Status s = client.stub().GetBias(client.Context().get(), ref, &table);
+  if (!s.ok()) return Fail("table bias", s);
+  Table t;
+  t.columns = {"parameter", "level", "lot_grade_g_t", "sample_grade_g_t", "bias_mean_pct",
+               "bias_sd_pct", "ci95_low_pct", "ci95_high_pct", "n"};
+  for (const v1::BiasRow& r : table.rows()) {
+    const double half = r.n() > 1 && std::isfinite(r.bias_sd_pct())
+                            ? StudentT95(static_cast<int>(r.n())) * r.bias_sd_pct() / std::sqrt(double(r.n()))
+                            : std::nan("");
+    t.rows.push_back({r.parameter(), r.level(), r.lot_grade_g_t(), r.sample_grade_g_t(),
+                      r.bias_mean_pct(), r.bias_sd_pct(), r.bias_mean_pct() - half,
+                      r.bias_mean_pct() + half, r.n()});
+  }
+  if (format == Format::kTable) {
+    out << "Gold grade bias (paper Table 8): (sample - lot) / lot, mean over the replicates with a 95 % CI\n";
+  }
+  t.Print(out, format);
+  return 0;
+}
+
+absl::StatusOr<v1::JobList> FetchJobs(Client& client, int64_t sweep_id, grpc::Status* s) {
+  v1::SweepRef ref;
+  ref.set_sweep_id(sweep_id);
+  v1::JobList jobs;
+  *s = client.stub().ListJobs(client.Context().get(), ref, &jobs);
+  if (!s->ok()) return absl::UnavailableError(s->error_message());
+  return jobs;
+}
+
+// Every file is written whole beside its final name and renamed into place.
+absl::Status WriteFile(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out) return absl::UnavailableError(fmt::format("--csv: cannot write {}", tmp.string()));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return absl::UnavailableError(fmt::format("--csv: cannot rename {}: {}", tmp.string(), ec.message()));
+  return absl::OkStatus();
+}
+
+int Export(Client& client, int64_t sweep_id, const std::string& directory) {
+  grpc::Status s;
+  absl::StatusOr<v1::JobList> jobs = FetchJobs(client, sweep_id, &s);
+  if (!jobs.ok()) return Fail("export", s);
+  std::error_code ec;
+  std::filesystem::create_directories(directory, ec);
+  if (ec) {
+    std::cerr << "export: --csv=" << directory << ": " << ec.message() << "\n";
+    return 1;
+  }
+  Table job_table, tallies, observables;
+  job_table.columns = {"job_id", "parameter", "level", "replicate", "seed", "state", "attempts",
+                       "particles", "steps", "time_step_s", "simulated_time_s", "wall_seconds",
+                       "obstructed", "overflowed", "held_mass_kg", "mass_balance_ok", "kernel_version", "failure"};
+  tallies.columns = {"job_id", "parameter", "level", "replicate", "diameter_mm", "grade_g_t",
+                     "lot_mass_kg", "lot_count", "sample_mass_kg", "sample_count"};
+  observables.columns = {"job_id", "parameter", "level", "replicate", "name", "value"};
+  for (const v1::JobRecord& j : jobs->jobs()) {
+    const v1::Diagnostics& d = j.result().diagnostics();
+    job_table.rows.push_back({j.job_id(), j.parameter(), j.level(), int64_t(j.replicate()),
+                              int64_t(j.spec().seed()), std::string(v1::JobState_Name(j.state())),
+                              int64_t(j.attempts()), d.particles(), d.steps(), d.time_step_s(),
+                              d.simulated_time_s(), d.wall_seconds(), d.obstructed(), d.overflowed(),
+                              d.held_mass_kg(), d.mass_balance_ok(), j.result().kernel_version(), j.failure()});
+    for (const v1::GroupTally& g : j.result().groups()) {
+      tallies.rows.push_back({j.job_id(), j.parameter(), j.level(), int64_t(j.replicate()), g.diameter_mm(),
+                              g.grade_g_t(), g.lot_mass_kg(), g.lot_count(), g.sample_mass_kg(), g.sample_count()});
+    }
+    std::map<std::string, double> sorted(j.result().observables().begin(), j.result().observables().end());
+    for (const auto& [name, value] : sorted) {
+      observables.rows.push_back({j.job_id(), j.parameter(), j.level(), int64_t(j.replicate()), name, value});
+    }
+  }
+  std::ostringstream extraction, bias;
+  if (int rc = PrintExtraction(client, sweep_id, Format::kCsv, extraction); rc != 0) return rc;
+  if (int rc = PrintBias(client, sweep_id, Format::kCsv, bias); rc != 0) return rc;
+  std::vector<std::pair<std::string, std::string>> files;
+  for (auto& [name, table] : std::vector<std::pair<std::string, Table*>>{
+           {"jobs.csv", &job_table}, {"tallies.csv", &tallies}, {"observables.csv", &observables}}) {
+    std::ostringstream text;
+    table->Print(text, Format::kCsv);
+    files.emplace_back(name, text.str());
+  }
+  files.emplace_back("extraction.csv", extraction.str());
+  files.emplace_back("bias.csv", bias.str());
+  for (const auto& [name, text] : files) {
+    if (absl::Status w = WriteFile(std::filesystem::path(directory) / name, text); !w.ok()) {
+      std::cerr << "export: " << w.message() << "\n";
+      return 1;
+    }
+  }
+  std::cerr << fmt::format("export: sweep {}: {} jobs to {}/ (jobs, tallies, observables, extraction, bias .csv)\n",
+                           sweep_id, jobs->jobs_size(), directory);
+  return 0;
+}
+
+int Status(Client& client, Format format) {
+  v1::ListSweepsResponse response;
+  grpc::Status s = client.stub().ListSweeps(client.Context().get(), v1::ListSweepsRequest(), &response);
+  if (!s.ok()) return Fail("status", s);
+  Table t;
+  t.columns = {"sweep", "name", "scenario", "scale", "jobs", "done", "failed", "running", "queued",
+               "cancelled", "mean_job_s", "created"};
+  for (const v1::SweepStatus& w : response.sweeps()) {
+    t.rows.push_back({w.sweep_id(), w.name(), w.scenario(), w.scale(), w.jobs(), w.done(), w.failed(),
+                      w.leased(), w.queued(), w.cancelled(), w.mean_job_seconds(), w.created_at()});
+  }
+  t.Print(std::cout, format);
+  return 0;
+}
+
+int PrintTables(Client& client, int64_t sweep_id, Format format) {
+  if (int rc = PrintExtraction(client, sweep_id, format, std::cout); rc != 0) return rc;
+  if (format == Format::kTable) std::cout << "\n";
+  return PrintBias(client, sweep_id, format, std::cout);
+}
+
+int Scenarios(Format format) {
+  Table t;
+  t.columns = {"scenario", "parameter", "unit", "default", "help"};
+  for (const std::string& name : dem::scenario::ScenarioNames()) {
+    const absl::StatusOr<std::vector<dem::scenario::ScenarioParameter>> parameters =
+        dem::scenario::ScenarioParameters(name);
+    if (!parameters.ok()) continue;
+    for (const dem::scenario::ScenarioParameter& p : *parameters) {
+      t.rows.push_back({name, p.name, p.unit, p.default_value, p.help});
+    }
+  }
+  t.Print(std::cout, format);
+  return 0;
+}
+
+// One sweep on an embedded server and in-process workers on loopback.
+int RunEmbedded(SweepCommands& c) {
+  ServerOptions server_options;
+  server_options.listen = "127.0.0.1:0";
+  server_options.db_path = c.db_path;
+  absl::StatusOr<std::unique_ptr<SweepServer>> server = SweepServer::Start(server_options);
+  if (!server.ok()) {
+    std::cerr << "run: " << server.status().message() << "\n";
+    return 1;
+  }
+  SweepCommands local = c;
+  local.server = (*server)->address();
+  absl::StatusOr<Client> client = Client::Connect(local);
+  if (!client.ok()) {
+    std::cerr << "run: " << client.status().message() << "\n";
+    return 2;
+  }
+  int64_t sweep_id = 0;
+  if (int rc = Submit(local, *client, &sweep_id); rc != 0) return rc;
+  WorkerOptions worker_options;
+  worker_options.server = local.server;
+  worker_options.jobs = c.jobs > 0 ? c.jobs : std::max(1u, std::thread::hardware_concurrency());
+  worker_options.threads = c.threads;
+  worker_options.name = "embedded";
+  worker_options.idle_poll_s = 0.05;
+  if (absl::Status v = Worker::Validate(worker_options); !v.ok()) {
+    std::cerr << "run: " << v.message() << "\n";
+    return 2;
+  }
+  std::atomic<bool> stop{false};
+  Worker worker(worker_options);
+  std::thread workers([&] { worker.Run(stop).IgnoreError(); });
+  v1::SweepStatus last;
+  const int watched = Watch(local, *client, sweep_id, &last);
+  stop = true;
+  workers.join();
+  const int printed = PrintTables(*client, sweep_id, c.format);
+  std::cerr << fmt::format("run: sweep {} in {}: {} done, {} failed; query it with sqlite3 {} "
+                           "\"SELECT * FROM v_extraction WHERE sweep_id = {}\"\n",
+                           sweep_id, c.db_path, last.done(), last.failed(), c.db_path, sweep_id);
+  (*server)->Shutdown();
+  std::cout << "sweep " << sweep_id << "\n";
+  return watched != 0 ? watched : printed;
+}
+
+}  // namespace
+
+void AddSweepCommands(CLI::App& app, SweepCommands& c) {
+  auto connection = [&c](CLI::App* sub) {
+    sub->add_option("--server", c.server, "server address host:port")->capture_default_str();
+    sub->add_option("--token-file", c.token_file, "file holding the server's bearer token");
+    sub->add_option("--tls-ca", c.tls_ca, "PEM of the CA of the server's certificate (TLS on)");
+    sub->add_option("--deadline", c.deadline_s, "deadline of each call, s")->capture_default_str();
+  };
+  auto spec_options = [&c](CLI::App* sub) {
+    sub->add_option("spec", c.spec_path, "sweep spec YAML (docs/sweeps.md)")->check(CLI::ExistingFile);
+    sub->add_option("--preset", c.preset, "a built-in sweep: paper (its Table 2, 5 x 5 levels)");
+    sub->add_option("--scale", c.scale, "preset scale: smoke, standard, paper")->capture_default_str();
+    sub->add_option("--replicates", c.replicates, "preset replicates")->capture_default_str();
+  };
+  auto id_option = [&c](CLI::App* sub) {
+    sub->add_option("sweep", c.sweep_id, "sweep id")->required()->check(CLI::PositiveNumber);
+  };
+
+  c.submit = app.add_subcommand("submit", "submit a sweep to a server; prints its id last");
+  spec_options(c.submit);
+  connection(c.submit);
+  c.watch = app.add_subcommand("watch", "follow a sweep until it ends (non-zero if a job failed)");
+  id_option(c.watch);
+  connection(c.watch);
+  c.watch->add_option("--reconnect", c.reconnect_s, "how long to wait for a server that went away, s")
+      ->capture_default_str();
+  c.status = app.add_subcommand("status", "every sweep on the server with its job counts");
+  connection(c.status);
+  AddFormatOption(c.status, &c.format);
+  c.cancel = app.add_subcommand("cancel", "cancel a sweep's queued and running jobs");
+  id_option(c.cancel);
+  connection(c.cancel);
+  c.table = app.add_subcommand("table", "the extraction (paper Eq. 1) or bias (paper Table 8) table of a sweep");
+  c.table->add_option("kind", c.table_kind, "extraction or bias")->required()->check(CLI::IsMember({"extraction", "bias"}));
+  id_option(c.table);
+  connection(c.table);
+  AddFormatOption(c.table, &c.format);
+  c.exporter = app.add_subcommand("export", "write a sweep's jobs, tallies and tables as CSV files");
+  id_option(c.exporter);
+  c.exporter->add_option("--csv", c.csv_directory, "directory for the CSV files")->required();
+  connection(c.exporter);
+  c.run = app.add_subcommand("run", "run a sweep here: embedded server, workers and SQLite file, then both tables");
+  spec_options(c.run);
+  c.run->add_option("--db", c.db_path, "results database file")->capture_default_str();
+  c.run->add_option("--jobs", c.jobs, "jobs at once (0 = one per core)")->check(CLI::Range(0, 256));
+  c.run->add_option("--threads", c.threads, "TBB threads per job")->check(CLI::Range(1, 1024));
+  c.run->add_flag("--quiet", c.quiet, "no progress lines");
+  AddFormatOption(c.run, &c.format);
+  c.scenarios = app.add_subcommand("scenarios", "every scenario a sweep can run, with its parameters");
+  AddFormatOption(c.scenarios, &c.format);
+}
+
+int RunSweepCommand(SweepCommands& c) {
+  if (c.scenarios->parsed()) return Scenarios(c.format);
+  if (c.run->parsed()) return RunEmbedded(c);
+  const bool any = c.submit->parsed() || c.watch->parsed() || c.status->parsed() ||
+                   c.cancel->parsed() || c.table->parsed() || c.exporter->parsed();
+  if (!any) return -1;
+  absl::StatusOr<Client> client = Client::Connect(c);
+  if (!client.ok()) {
+    std::cerr << client.status().message() << "\n";
+    return 2;
+  }
+  if (c.submit->parsed()) {
+    int64_t id = 0;
+    if (int rc = Submit(c, *client, &id); rc != 0) return rc;
+    std::cout << id << "\n";
+    return 0;
+  }
+  if (c.watch->parsed()) {
+    v1::SweepStatus last;
+    return Watch(c, *client, c.sweep_id, &last);
+  }
+  if (c.status->parsed()) return Status(*client, c.format);
+  if (c.cancel->parsed()) {
+    v1::SweepRef ref;
+    ref.set_sweep_id(c.sweep_id);
+    v1::SweepStatus status;
+    grpc::Status s = client->stub().CancelSweep(client->Context().get(), ref, &status);
+    if (!s.ok()) return Fail("cancel", s);
+    std::cerr << fmt::format("cancel: sweep {}: {} done, {} cancelled, {} failed\n", c.sweep_id,
+                             status.done(), status.cancelled(), status.failed());
+    return 0;
+  }
+  if (c.table->parsed()) {
+    return c.table_kind == "extraction" ? PrintExtraction(*client, c.sweep_id, c.format, std::cout)
+                                        : PrintBias(*client, c.sweep_id, c.format, std::cout);
+  }
+  return Export(*client, c.sweep_id, c.csv_directory);
+}
+
+}  // namespace crosscut

@@ -1,0 +1,153 @@
+#include "db/migrations.h"
+
+namespace crosscut::db {
+
+const std::vector<Migration>& Migrations() {
+  static const std::vector<Migration> migrations = {
+      {1, "sweeps, jobs, results, tallies, observables; v_extraction and v_bias", R"sql(
+CREATE TABLE sweeps (
+  id          INTEGER PRIMARY KEY,
+  name        TEXT NOT NULL,
+  scenario    TEXT NOT NULL,
+  scale       TEXT NOT NULL,
+  spec_yaml   TEXT NOT NULL,          -- the spec as submitted
+  spec_hash   TEXT NOT NULL,          -- FNV-1a 64 of spec_yaml, hex
+  created_at  TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
+  cancelled   INTEGER NOT NULL DEFAULT 0
+);
+
+CREATE TABLE jobs (
+  id             INTEGER PRIMARY KEY,
+  sweep_id       INTEGER NOT NULL REFERENCES sweeps(id),
+  ordinal        INTEGER NOT NULL,     -- position in the sweep's design
+  parameter      TEXT NOT NULL,        -- the factor varied (one-factor designs) or 'design'
+  level          TEXT NOT NULL,        -- its level, or 'name=value ...' for a design point
+  level_value    REAL,                 -- numeric level of a one-factor design, for sorting
+  replicate      INTEGER NOT NULL,     -- 1-based
+  seed           INTEGER NOT NULL,
+  job_key        TEXT NOT NULL,        -- hash of scenario, parameters, scale, model, seed
+  spec           BLOB NOT NULL,        -- crosscut.v1.JobSpec, serialized
+  state          TEXT NOT NULL DEFAULT 'queued'
+                 CHECK (state IN ('queued', 'leased', 'done', 'failed', 'cancelled')),
+  attempts       INTEGER NOT NULL DEFAULT 0,
+  lease_token    TEXT,
+  lease_deadline REAL,                 -- unix seconds
+  worker         TEXT,
+  progress       REAL NOT NULL DEFAULT 0,
+  failure        TEXT,
+  updated_at     REAL NOT NULL,
+  UNIQUE (sweep_id, ordinal)
+);
+CREATE INDEX jobs_by_state ON jobs(state, id);
+CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
+
+-- One row per done job: written once, by the report of the attempt that held the lease.
+CREATE TABLE results (
+  job_id            INTEGER PRIMARY KEY REFERENCES jobs(id),
+  attempt           INTEGER NOT NULL,
+  worker            TEXT,
+  kernel_version    TEXT NOT NULL,
+  spec_hash         TEXT NOT NULL,     -- the sweep's
+  job_key           TEXT NOT NULL,
+  seed              INTEGER NOT NULL,
+  particles         INTEGER NOT NULL,
+  steps             INTEGER NOT NULL,
+  time_step_s       REAL NOT NULL,
+  simulated_time_s  REAL NOT NULL,
+  wall_seconds      REAL NOT NULL,
+  obstructed        INTEGER NOT NULL,
+  overflowed        INTEGER NOT NULL,
+  held_mass_kg      REAL NOT NULL,
+  mass_balance_ok   INTEGER NOT NULL,
+  flowed            INTEGER NOT NULL,
+  static_reached    INTEGER NOT NULL,
+  reported_at       TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+);
+
+CREATE TABLE tallies (
+  job_id          INTEGER NOT NULL REFERENCES results(job_id),
+  group_index     INTEGER NOT NULL,
+  diameter_mm     REAL NOT NULL,
+  grade_g_t       REAL NOT NULL,
+  lot_mass_kg     REAL NOT NULL,
+  lot_count       INTEGER NOT NULL,
+  sample_mass_kg  REAL NOT NULL,
+  sample_count    INTEGER NOT NULL,
+  PRIMARY KEY (job_id, group_index)
+);
+
+CREATE TABLE observables (
+  job_id  INTEGER NOT NULL REFERENCES results(job_id),
+  name    TEXT NOT NULL,
+  value   REAL,                        -- NULL where the measurement gave no value
+  PRIMARY KEY (job_id, name)
+);
+
+-- Paper Eq. 1 per job and size group: the group's share of the sample over its share
+-- of the lot, in %.
+CREATE VIEW v_job_extraction AS
+SELECT j.sweep_id, j.parameter, j.level, j.level_value, j.ordinal, j.replicate, j.id AS job_id,
+       t.group_index, t.diameter_mm,
+       t.lot_mass_kg, t.sample_mass_kg, t.lot_count, t.sample_count,
+       100.0 * (t.sample_mass_kg / s.sample_total) / (t.lot_mass_kg / s.lot_total)
+         AS extraction_pct
+FROM tallies t
+JOIN jobs j ON j.id = t.job_id
+JOIN (SELECT job_id, SUM(lot_mass_kg) AS lot_total, SUM(sample_mass_kg) AS sample_total
+      FROM tallies GROUP BY job_id) s ON s.job_id = t.job_id
+WHERE j.state = 'done' AND t.lot_mass_kg > 0 AND s.sample_total > 0;
+
+-- Mean, sample standard deviation and count of Eq. 1 over the replicates of a level.
+CREATE VIEW v_extraction AS
+SELECT sweep_id, parameter, level, diameter_mm,
+       AVG(extraction_pct) AS mean_pct,
+       CASE WHEN COUNT(*) > 1 THEN
+         sqrt(MAX(0.0, (SUM(extraction_pct * extraction_pct)
+                        - COUNT(*) * AVG(extraction_pct) * AVG(extraction_pct)) / (COUNT(*) - 1)))
+       END AS sd_pct,
+       COUNT(*) AS n,
+       MIN(ordinal) AS first_ordinal, level_value, group_index
+FROM v_job_extraction
+GROUP BY sweep_id, parameter, level, group_index;
+
+-- Gold grade of lot and sample per job (mass-weighted over the groups) and the bias of
+-- paper Table 8, (sample - lot) / lot in %.
+CREATE VIEW v_job_bias AS
+SELECT j.sweep_id, j.parameter, j.level, j.level_value, j.ordinal, j.replicate, j.id AS job_id,
+       SUM(t.lot_mass_kg * t.grade_g_t) / SUM(t.lot_mass_kg) AS lot_grade_g_t,
+       SUM(t.sample_mass_kg * t.grade_g_t) / SUM(t.sample_mass_kg) AS sample_grade_g_t,
+       100.0 * (SUM(t.sample_mass_kg * t.grade_g_t) / SUM(t.sample_mass_kg))
+             / (SUM(t.lot_mass_kg * t.grade_g_t) / SUM(t.lot_mass_kg)) - 100.0 AS bias_pct
+FROM tallies t JOIN jobs j ON j.id = t.job_id
+WHERE j.state = 'done'
+GROUP BY t.job_id
+HAVING SUM(t.lot_mass_kg) > 0 AND SUM(t.sample_mass_kg) > 0;
+
+CREATE VIEW v_bias AS
+SELECT sweep_id, parameter, level,
+       AVG(lot_grade_g_t) AS lot_grade_g_t, AVG(sample_grade_g_t) AS sample_grade_g_t,
+       AVG(bias_pct) AS bias_mean_pct,
+       CASE WHEN COUNT(*) > 1 THEN
+         sqrt(MAX(0.0, (SUM(bias_pct * bias_pct) - COUNT(*) * AVG(bias_pct) * AVG(bias_pct))
+                       / (COUNT(*) - 1)))
+       END AS bias_sd_pct,
+       COUNT(*) AS n,
+       MIN(ordinal) AS first_ordinal, level_value
+FROM v_job_bias
+GROUP BY sweep_id, parameter, level;
+
+-- Job counts per sweep and state, for dashboards that show progress.
+CREATE VIEW v_sweep_progress AS
+SELECT s.id AS sweep_id, s.name, s.scenario, s.scale, s.created_at,
+       COUNT(j.id) AS jobs,
+       SUM(j.state = 'queued') AS queued, SUM(j.state = 'leased') AS leased,
+       SUM(j.state = 'done') AS done, SUM(j.state = 'failed') AS failed,
+       SUM(j.state = 'cancelled') AS cancelled
+FROM sweeps s LEFT JOIN jobs j ON j.sweep_id = s.id
+GROUP BY s.id;
+)sql"},
+  };
+  return migrations;
+}
+
+}  // namespace crosscut::db

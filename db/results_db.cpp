@@ -1,0 +1,561 @@
+#include "db/results_db.h"
+
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include "absl/strings/str_format.h"
+#include "db/migrations.h"
+
+namespace crosscut::db {
+namespace {
+
+absl::Status SqlError(sqlite3* db, const std::string& what) {
+  return absl::InternalError(absl::StrFormat("results db: %s: %s", what, sqlite3_errmsg(db)));
+}
+
+// A prepared statement with positional binds; finalized on scope exit.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK) {
+      status_ = SqlError(db, std::string("prepare ") + sql);
+    }
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  const absl::Status& status() const { return status_; }
+  Statement& Bind(int64_t v) { return Check(sqlite3_bind_int64(stmt_, ++next_, v)); }
+  Statement& Bind(int v) { return Bind(static_cast<int64_t>(v)); }
+  Statement& Bind(bool v) { return Bind(static_cast<int64_t>(v)); }
+  Statement& Bind(uint64_t v) { return Bind(static_cast<int64_t>(v)); }
+  Statement& Bind(double v) { return Check(sqlite3_bind_double(stmt_, ++next_, v)); }
+  Statement& Bind(const std::string& v) {
+    return Check(sqlite3_bind_text(stmt_, ++next_, v.data(), static_cast<int>(v.size()),
+                                   SQLITE_TRANSIENT));
+  }
+  Statement& BindBlob(const std::string& v) {
+    return Check(sqlite3_bind_blob(stmt_, ++next_, v.data(), static_cast<int>(v.size()),
+                                   SQLITE_TRANSIENT));
+  }
+  Statement& BindNull() { return Check(sqlite3_bind_null(stmt_, ++next_)); }
+  Statement& Bind(const std::optional<double>& v) { return v ? Bind(*v) : BindNull(); }
+
+  // True while there is a row; false at the end (or on error: see status()).
+  bool Step() {
+    if (!status_.ok()) return false;
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc != SQLITE_DONE) status_ = SqlError(db_, "step");
+    return false;
+  }
+  absl::Status Run() {
+    while (Step()) {
+    }
+    return status_;
+  }
+  int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
+  double Real(int col) const { return sqlite3_column_double(stmt_, col); }
+  bool IsNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
+  std::string Text(int col) const {
+    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, col));
+    return p ? std::string(p, sqlite3_column_bytes(stmt_, col)) : std::string();
+  }
+  std::string Blob(int col) const {
+    const auto* p = static_cast<const char*>(sqlite3_column_blob(stmt_, col));
+    return p ? std::string(p, sqlite3_column_bytes(stmt_, col)) : std::string();
+  }
+
+ private:
+  Statement& Check(int rc) {
+    if (rc != SQLITE_OK && status_.ok()) status_ = SqlError(db_, "bind");
+    return *this;
+  }
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+  int next_ = 0;
+  absl::Status status_;
+};
+
+absl::Status Exec(sqlite3* db, const char* sql) {
+  char* message = nullptr;
+  if (sqlite3_exec(db, sql, nullptr, nullptr, &message) != SQLITE_OK) {
+    const std::string text = message ? message : "unknown error";
+    sqlite3_free(message);
+    return absl::InternalError(absl::StrFormat("results db: %s: %s", sql, text));
+  }
+  return absl::OkStatus();
+}
+
+// BEGIN IMMEDIATE (the write lock at once, so two writers never deadlock on upgrade);
+// rolls back unless committed.
+class Transaction {
+ public:
+  explicit Transaction(sqlite3* db) : db_(db) { status_ = Exec(db, "BEGIN IMMEDIATE"); }
+  ~Transaction() {
+    if (status_.ok() && !committed_) Exec(db_, "ROLLBACK").IgnoreError();
+  }
+  const absl::Status& status() const { return status_; }
+  absl::Status Commit() {
+    committed_ = true;
+    return Exec(db_, "COMMIT");
+  }
+
+ private:
+  sqlite3* db_;
+  absl::Status status_;
+  bool committed_ = false;
+};
+
+std::string NewToken(int attempt) {
+  static thread_local std::mt19937_64 rng(std::random_device{}());
+  return absl::StrFormat("%d-%016x%016x", attempt, rng(), rng());
+}
+
+}  // namespace
+
+Clock SystemClock() {
+  return [] {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  };
+}
+
+const char* OutcomeName(Outcome outcome) {
+  switch (outcome) {
+    case Outcome::kAccepted: return "accepted";
+    case Outcome::kStaleAttempt: return "stale attempt: the lease belongs to another attempt or expired";
+    case Outcome::kAlreadyReported: return "already reported: the job is done";
+    case Outcome::kCancelled: return "cancelled: the job is no longer wanted";
+    case Outcome::kUnknownJob: return "unknown job";
+  }
+  return "?";
+}
+
+absl::StatusOr<std::unique_ptr<ResultsDb>> ResultsDb::Open(const std::string& path, Clock clock) {
+  sqlite3* handle = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &handle, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE,
+                      nullptr) != SQLITE_OK) {
+    const std::string message = handle ? sqlite3_errmsg(handle) : "out of memory";
+    sqlite3_close(handle);
+    return absl::UnavailableError(absl::StrFormat("results db: cannot open %s: %s", path, message));
+  }
+  std::unique_ptr<ResultsDb> db(new ResultsDb(handle, std::move(clock)));
+  sqlite3_busy_timeout(handle, 5000);
+  // WAL lets dashboards read while the server writes; NORMAL sync keeps every committed
+  // transaction across a process crash (only a power cut can lose the last ones).
+  for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL",
+                             "PRAGMA foreign_keys=ON"}) {
+    if (absl::Status s = Exec(handle, pragma); !s.ok()) return s;
+  }
+  if (absl::Status s = db->Migrate(); !s.ok()) return s;
+  return db;
+}
+
+ResultsDb::~ResultsDb() { sqlite3_close(db_); }
+
+int ResultsDb::schema_version() {
+  std::lock_guard lock(mutex_);
+  Statement q(db_, "PRAGMA user_version");
+  return q.Step() ? static_cast<int>(q.Int(0)) : -1;
+}
+
+absl::Status ResultsDb::Migrate() {
+  Statement q(db_, "PRAGMA user_version");
+  const int current = q.Step() ? static_cast<int>(q.Int(0)) : 0;
+  const int latest = static_cast<int>(Migrations().size());
+  if (current > latest) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "results db: schema version %d is newer than this build knows (%d); use a newer crosscut",
+        current, latest));
+  }
+  for (const Migration& m : Migrations()) {
+    if (m.version <= current) continue;
+    Transaction tx(db_);
+    if (!tx.status().ok()) return tx.status();
+    if (absl::Status s = Exec(db_, m.sql); !s.ok()) return s;
+    if (absl::Status s = Exec(db_, absl::StrFormat("PRAGMA user_version=%d", m.version).c_str());
+        !s.ok()) {
+      return s;
+    }
+    if (absl::Status s = tx.Commit(); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<int64_t> ResultsDb::CreateSweep(const NewSweep& sweep) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  if (!tx.status().ok()) return tx.status();
+  Statement insert(db_,
+                   "INSERT INTO sweeps(name, scenario, scale, spec_yaml, spec_hash) "
+                   "VALUES (?, ?, ?, ?, ?)");
+  insert.Bind(sweep.name).Bind(sweep.scenario).Bind(sweep.scale).Bind(sweep.spec_yaml).Bind(
+      sweep.spec_hash);
+  if (absl::Status s = insert.Run(); !s.ok()) return s;
+  const int64_t id = sqlite3_last_insert_rowid(db_);
+  const double now = clock_();
+  int ordinal = 0;
+  for (const NewJob& job : sweep.jobs) {
+    Statement j(db_,
+                "INSERT INTO jobs(sweep_id, ordinal, parameter, level, level_value, replicate, "
+                "seed, job_key, spec, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    j.Bind(id).Bind(ordinal++).Bind(job.parameter).Bind(job.level).Bind(job.level_value)
+        .Bind(job.replicate).Bind(job.seed).Bind(job.job_key).BindBlob(job.spec).Bind(now);
+    if (absl::Status s = j.Run(); !s.ok()) return s;
+  }
+  if (absl::Status s = tx.Commit(); !s.ok()) return s;
+  return id;
+}
+
+absl::StatusOr<int> ResultsDb::ExpireLocked(const LeasePolicy& policy) {
+  const double now = clock_();
+  Statement fail(db_,
+                 "UPDATE jobs SET state = 'failed', lease_token = NULL, lease_deadline = NULL, "
+                 "failure = printf('lease expired %d times (last worker %s); attempts capped at %d', "
+                 "attempts, worker, ?), updated_at = ? "
+                 "WHERE state = 'leased' AND lease_deadline < ? AND attempts >= ?");
+  fail.Bind(policy.max_attempts).Bind(now).Bind(now).Bind(policy.max_attempts);
+  if (absl::Status s = fail.Run(); !s.ok()) return s;
+  int changed = sqlite3_changes(db_);
+  Statement requeue(db_,
+                    "UPDATE jobs SET state = 'queued', lease_token = NULL, lease_deadline = NULL, "
+                    "progress = 0, updated_at = ? WHERE state = 'leased' AND lease_deadline < ?");
+  requeue.Bind(now).Bind(now);
+  if (absl::Status s = requeue.Run(); !s.ok()) return s;
+  return changed + sqlite3_changes(db_);
+}
+
+absl::StatusOr<int> ResultsDb::ExpireLeases(const LeasePolicy& policy) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  if (!tx.status().ok()) return tx.status();
+  absl::StatusOr<int> n = ExpireLocked(policy);
+  if (!n.ok()) return n.status();
+  if (absl::Status s = tx.Commit(); !s.ok()) return s;
+  return *n;
+}
+
+absl::StatusOr<std::optional<Lease>> ResultsDb::LeaseNext(const std::string& worker,
+                                                          const LeasePolicy& policy) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  if (!tx.status().ok()) return tx.status();
+  if (absl::StatusOr<int> n = ExpireLocked(policy); !n.ok()) return n.status();
+  Statement next(db_,
+                 "SELECT id, attempts, spec FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1");
+  if (!next.Step()) {
+    if (!next.status().ok()) return next.status();
+    if (absl::Status s = tx.Commit(); !s.ok()) return s;
+    return std::optional<Lease>();
+  }
+  Lease lease;
+  lease.job_id = next.Int(0);
+  lease.attempt = static_cast<int>(next.Int(1)) + 1;
+  lease.spec = next.Blob(2);
+  lease.token = NewToken(lease.attempt);
+  const double now = clock_();
+  lease.deadline = now + policy.lease_seconds;
+  Statement take(db_,
+                 "UPDATE jobs SET state = 'leased', attempts = ?, lease_token = ?, "
+                 "lease_deadline = ?, worker = ?, progress = 0, updated_at = ? WHERE id = ?");
+  take.Bind(lease.attempt).Bind(lease.token).Bind(lease.deadline).Bind(worker).Bind(now).Bind(
+      lease.job_id);
+  if (absl::Status s = take.Run(); !s.ok()) return s;
+  if (absl::Status s = tx.Commit(); !s.ok()) return s;
+  return std::optional<Lease>(lease);
+}
+
+absl::StatusOr<Outcome> ResultsDb::CheckLease(int64_t job_id, const std::string& token) {
+  Statement q(db_, "SELECT state, lease_token FROM jobs WHERE id = ?");
+  q.Bind(job_id);
+  if (!q.Step()) {
+    if (!q.status().ok()) return q.status();
+    return Outcome::kUnknownJob;
+  }
+  const std::string state = q.Text(0);
+  if (state == "done") return Outcome::kAlreadyReported;
+  if (state == "cancelled") return Outcome::kCancelled;
+  if (state != "leased" || q.Text(1) != token) return Outcome::kStaleAttempt;
+  return Outcome::kAccepted;
+}
+
+absl::StatusOr<Outcome> ResultsDb::Heartbeat(int64_t job_id, const std::string& token,
+                                             double progress, const LeasePolicy& policy) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  if (!tx.status().ok()) return tx.status();
+  absl::StatusOr<Outcome> outcome = CheckLease(job_id, token);
+  if (!outcome.ok() || *outcome != Outcome::kAccepted) return outcome;
+  const double now = clock_();
+  Statement renew(db_,
+                  "UPDATE jobs SET lease_deadline = ?, progress = ?, updated_at = ? WHERE id = ?");
+  renew.Bind(now + policy.lease_seconds).Bind(std::clamp(progress, 0.0, 1.0)).Bind(now).Bind(job_id);
+  if (absl::Status s = renew.Run(); !s.ok()) return s;
+  if (absl::Status s = tx.Commit(); !s.ok()) return s;
+  return Outcome::kAccepted;
+}
+
+absl::StatusOr<Outcome> ResultsDb::ReportDone(int64_t job_id, const std::string& token,
+                                              const ResultRow& r) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  if (!tx.status().ok()) return tx.status();
+  absl::StatusOr<Outcome> outcome = CheckLease(job_id, token);
+  if (!outcome.ok() || *outcome != Outcome::kAccepted) return outcome;
+  const double now = clock_();
+  Statement mark(db_,
+                 "UPDATE jobs SET state = 'done', progress = 1, lease_token = NULL, "
+                 "lease_deadline = NULL, updated_at = ? WHERE id = ?");
+  mark.Bind(now).Bind(job_id);
+  if (absl::Status s = mark.Run(); !s.ok()) return s;
+  Statement insert(db_,
+                   "INSERT INTO results(job_id, attempt, worker, kernel_version, spec_hash, "
+                   "job_key, seed, particles, steps, time_step_s, simulated_time_s, wall_seconds, "
+                   "obstructed, overflowed, held_mass_kg, mass_balance_ok, flowed, static_reached) "
+                   "SELECT j.id, j.attempts, j.worker, ?, s.spec_hash, j.job_key, j.seed, ?, ?, ?, "
+                   "?, ?, ?, ?, ?, ?, ?, ? FROM jobs j JOIN sweeps s ON s.id = j.sweep_id "
+                   "WHERE j.id = ?");
+  insert.Bind(r.kernel_version).Bind(r.particles).Bind(r.steps).Bind(r.time_step_s)
+      .Bind(r.simulated_time_s).Bind(r.wall_seconds).Bind(r.obstructed).Bind(r.overflowed)
+      .Bind(r.held_mass_kg).Bind(r.mass_balance_ok).Bind(r.flowed).Bind(r.static_reached)
+      .Bind(job_id);
+  if (absl::Status s = insert.Run(); !s.ok()) return s;
+  int index = 0;
+  for (const GroupRow& g : r.groups) {
+    Statement t(db_,
+                "INSERT INTO tallies(job_id, group_index, diameter_mm, grade_g_t, lot_mass_kg, "
+                "lot_count, sample_mass_kg, sample_count) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+    t.Bind(job_id).Bind(index++).Bind(g.diameter_mm).Bind(g.grade_g_t).Bind(g.lot_mass_kg)
+        .Bind(g.lot_count).Bind(g.sample_mass_kg).Bind(g.sample_count);
+    if (absl::Status s = t.Run(); !s.ok()) return s;
+  }
+  for (const auto& [name, value] : r.observables) {
+    Statement o(db_, "INSERT INTO observables(job_id, name, value) VALUES (?, ?, ?)");
+    o.Bind(job_id).Bind(name);
+    if (std::isnan(value)) o.BindNull(); else o.Bind(value);
+    if (absl::Status s = o.Run(); !s.ok()) return s;
+  }
+  if (absl::Status s = tx.Commit(); !s.ok()) return s;
+  return Outcome::kAccepted;
+}
+
+absl::StatusOr<Outcome> ResultsDb::ReportFailed(int64_t job_id, const std::string& token,
+                                                const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  if (!tx.status().ok()) return tx.status();
+  absl::StatusOr<Outcome> outcome = CheckLease(job_id, token);
+  if (!outcome.ok() || *outcome != Outcome::kAccepted) return outcome;
+  Statement mark(db_,
+                 "UPDATE jobs SET state = 'failed', failure = ?, lease_token = NULL, "
+                 "lease_deadline = NULL, updated_at = ? WHERE id = ?");
+  mark.Bind(reason).Bind(clock_()).Bind(job_id);
+  if (absl::Status s = mark.Run(); !s.ok()) return s;
+  if (absl::Status s = tx.Commit(); !s.ok()) return s;
+  return Outcome::kAccepted;
+}
+
+absl::StatusOr<Outcome> ResultsDb::ReturnLease(int64_t job_id, const std::string& token) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  if (!tx.status().ok()) return tx.status();
+  absl::StatusOr<Outcome> outcome = CheckLease(job_id, token);
+  if (!outcome.ok() || *outcome != Outcome::kAccepted) return outcome;
+  // A returned lease does not count as an attempt: the worker left, the job did not fail.
+  Statement back(db_,
+                 "UPDATE jobs SET state = 'queued', attempts = attempts - 1, lease_token = NULL, "
+                 "lease_deadline = NULL, progress = 0, updated_at = ? WHERE id = ?");
+  back.Bind(clock_()).Bind(job_id);
+  if (absl::Status s = back.Run(); !s.ok()) return s;
+  if (absl::Status s = tx.Commit(); !s.ok()) return s;
+  return Outcome::kAccepted;
+}
+
+absl::Status ResultsDb::SweepExists(int64_t sweep_id) {
+  Statement q(db_, "SELECT 1 FROM sweeps WHERE id = ?");
+  q.Bind(sweep_id);
+  if (q.Step()) return absl::OkStatus();
+  if (!q.status().ok()) return q.status();
+  return absl::NotFoundError(absl::StrFormat("sweep_id=%d: no such sweep", sweep_id));
+}
+
+absl::Status ResultsDb::CancelSweep(int64_t sweep_id) {
+  std::lock_guard lock(mutex_);
+  Transaction tx(db_);
+  if (!tx.status().ok()) return tx.status();
+  if (absl::Status s = SweepExists(sweep_id); !s.ok()) return s;
+  Statement mark(db_, "UPDATE sweeps SET cancelled = 1 WHERE id = ?");
+  mark.Bind(sweep_id);
+  if (absl::Status s = mark.Run(); !s.ok()) return s;
+  Statement jobs(db_,
+                 "UPDATE jobs SET state = 'cancelled', lease_token = NULL, lease_deadline = NULL, "
+                 "updated_at = ? WHERE sweep_id = ? AND state IN ('queued', 'leased')");
+  jobs.Bind(clock_()).Bind(sweep_id);
+  if (absl::Status s = jobs.Run(); !s.ok()) return s;
+  return tx.Commit();
+}
+
+absl::StatusOr<SweepSummary> ResultsDb::SummaryLocked(int64_t sweep_id) {
+  Statement q(db_,
+              "SELECT s.id, s.name, s.scenario, s.scale, s.created_at, s.spec_hash, s.cancelled, "
+              "COUNT(j.id), TOTAL(j.state = 'queued'), TOTAL(j.state = 'leased'), "
+              "TOTAL(j.state = 'done'), TOTAL(j.state = 'failed'), TOTAL(j.state = 'cancelled'), "
+              "TOTAL(CASE WHEN j.state = 'leased' THEN j.progress END) "
+              "FROM sweeps s LEFT JOIN jobs j ON j.sweep_id = s.id WHERE s.id = ? GROUP BY s.id");
+  q.Bind(sweep_id);
+  if (!q.Step()) {
+    if (!q.status().ok()) return q.status();
+    return absl::NotFoundError(absl::StrFormat("sweep_id=%d: no such sweep", sweep_id));
+  }
+  SweepSummary s;
+  s.id = q.Int(0);
+  s.name = q.Text(1);
+  s.scenario = q.Text(2);
+  s.scale = q.Text(3);
+  s.created_at = q.Text(4);
+  s.spec_hash = q.Text(5);
+  s.cancelled = q.Int(6) != 0;
+  s.jobs = q.Int(7);
+  s.queued = static_cast<int64_t>(q.Real(8));
+  s.leased = static_cast<int64_t>(q.Real(9));
+  s.done = static_cast<int64_t>(q.Real(10));
+  s.failed = static_cast<int64_t>(q.Real(11));
+  s.cancelled_jobs = static_cast<int64_t>(q.Real(12));
+  s.running_progress = q.Real(13);
+  Statement mean(db_,
+                 "SELECT AVG(r.wall_seconds) FROM results r JOIN jobs j ON j.id = r.job_id "
+                 "WHERE j.sweep_id = ?");
+  mean.Bind(sweep_id);
+  if (mean.Step()) s.mean_job_seconds = mean.Real(0);
+  Statement failures(db_,
+                     "SELECT id, parameter, level, replicate, failure FROM jobs "
+                     "WHERE sweep_id = ? AND state = 'failed' ORDER BY id LIMIT 20");
+  failures.Bind(sweep_id);
+  while (failures.Step()) {
+    s.failures.push_back(absl::StrFormat("job %d (%s=%s, replicate %d): %s", failures.Int(0),
+                                         failures.Text(1), failures.Text(2), failures.Int(3),
+                                         failures.Text(4)));
+  }
+  return s;
+}
+
+absl::StatusOr<SweepSummary> ResultsDb::GetSweep(int64_t sweep_id) {
+  std::lock_guard lock(mutex_);
+  return SummaryLocked(sweep_id);
+}
+
+absl::StatusOr<std::vector<SweepSummary>> ResultsDb::ListSweeps() {
+  std::lock_guard lock(mutex_);
+  std::vector<int64_t> ids;
+  Statement q(db_, "SELECT id FROM sweeps ORDER BY id");
+  while (q.Step()) ids.push_back(q.Int(0));
+  if (!q.status().ok()) return q.status();
+  std::vector<SweepSummary> out;
+  for (int64_t id : ids) {
+    absl::StatusOr<SweepSummary> s = SummaryLocked(id);
+    if (!s.ok()) return s.status();
+    out.push_back(*std::move(s));
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<ExtractionRow>> ResultsDb::Extraction(int64_t sweep_id) {
+  std::lock_guard lock(mutex_);
+  if (absl::Status s = SweepExists(sweep_id); !s.ok()) return s;
+  Statement q(db_,
+              "SELECT parameter, level, diameter_mm, mean_pct, sd_pct, n FROM v_extraction "
+              "WHERE sweep_id = ? ORDER BY first_ordinal, group_index");
+  q.Bind(sweep_id);
+  std::vector<ExtractionRow> rows;
+  while (q.Step()) {
+    rows.push_back({q.Text(0), q.Text(1), q.Real(2), q.Real(3), q.IsNull(4) ? NAN : q.Real(4),
+                    q.Int(5)});
+  }
+  if (!q.status().ok()) return q.status();
+  return rows;
+}
+
+absl::StatusOr<std::vector<BiasRow>> ResultsDb::Bias(int64_t sweep_id) {
+  std::lock_guard lock(mutex_);
+  if (absl::Status s = SweepExists(sweep_id); !s.ok()) return s;
+  Statement q(db_,
+              "SELECT parameter, level, lot_grade_g_t, sample_grade_g_t, bias_mean_pct, "
+              "bias_sd_pct, n FROM v_bias WHERE sweep_id = ? ORDER BY first_ordinal");
+  q.Bind(sweep_id);
+  std::vector<BiasRow> rows;
+  while (q.Step()) {
+    rows.push_back({q.Text(0), q.Text(1), q.Real(2), q.Real(3), q.Real(4),
+                    q.IsNull(5) ? NAN : q.Real(5), q.Int(6)});
+  }
+  if (!q.status().ok()) return q.status();
+  return rows;
+}
+
+absl::StatusOr<std::vector<JobRow>> ResultsDb::Jobs(int64_t sweep_id) {
+  std::lock_guard lock(mutex_);
+  if (absl::Status s = SweepExists(sweep_id); !s.ok()) return s;
+  Statement q(db_,
+              "SELECT j.id, j.sweep_id, j.ordinal, j.replicate, j.attempts, j.parameter, j.level, "
+              "j.state, COALESCE(j.failure, ''), j.spec, j.seed, r.job_id IS NOT NULL, "
+              "r.kernel_version, r.particles, r.steps, r.time_step_s, r.simulated_time_s, "
+              "r.wall_seconds, r.obstructed, r.overflowed, r.held_mass_kg, r.mass_balance_ok, "
+              "r.flowed, r.static_reached "
+              "FROM jobs j LEFT JOIN results r ON r.job_id = j.id WHERE j.sweep_id = ? "
+              "ORDER BY j.ordinal");
+  q.Bind(sweep_id);
+  std::vector<JobRow> rows;
+  while (q.Step()) {
+    JobRow row;
+    row.id = q.Int(0);
+    row.sweep_id = q.Int(1);
+    row.ordinal = static_cast<int>(q.Int(2));
+    row.replicate = static_cast<int>(q.Int(3));
+    row.attempts = static_cast<int>(q.Int(4));
+    row.parameter = q.Text(5);
+    row.level = q.Text(6);
+    row.state = q.Text(7);
+    row.failure = q.Text(8);
+    row.spec = q.Blob(9);
+    row.seed = static_cast<uint64_t>(q.Int(10));
+    if (q.Int(11) != 0) {
+      ResultRow r;
+      r.kernel_version = q.Text(12);
+      r.particles = q.Int(13);
+      r.steps = q.Int(14);
+      r.time_step_s = q.Real(15);
+      r.simulated_time_s = q.Real(16);
+      r.wall_seconds = q.Real(17);
+      r.obstructed = q.Int(18) != 0;
+      r.overflowed = q.Int(19) != 0;
+      r.held_mass_kg = q.Real(20);
+      r.mass_balance_ok = q.Int(21) != 0;
+      r.flowed = q.Int(22) != 0;
+      r.static_reached = q.Int(23) != 0;
+      row.result = std::move(r);
+    }
+    rows.push_back(std::move(row));
+  }
+  if (!q.status().ok()) return q.status();
+  for (JobRow& row : rows) {
+    if (!row.result) continue;
+    Statement t(db_,
+                "SELECT diameter_mm, grade_g_t, lot_mass_kg, sample_mass_kg, lot_count, "
+                "sample_count FROM tallies WHERE job_id = ? ORDER BY group_index");
+    t.Bind(row.id);
+    while (t.Step()) {
+      row.result->groups.push_back({t.Real(0), t.Real(1), t.Real(2), t.Real(3), t.Int(4), t.Int(5)});
+    }
+    Statement o(db_, "SELECT name, value FROM observables WHERE job_id = ? ORDER BY name");
+    o.Bind(row.id);
+    while (o.Step()) row.result->observables.emplace_back(o.Text(0), o.IsNull(1) ? NAN : o.Real(1));
+  }
+  return rows;
+}
+
+}  // namespace crosscut::db

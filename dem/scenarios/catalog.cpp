@@ -1,0 +1,373 @@
+#include "dem/scenarios/catalog.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "absl/strings/str_format.h"
+#include "dem/model_spec.h"
+#include "dem/scenarios/cutter.h"
+#include "dem/scenarios/lab_tests.h"
+#include "dem/simulation.h"
+
+#ifndef CROSSCUT_KERNEL_VERSION
+#define CROSSCUT_KERNEL_VERSION "unknown"
+#endif
+
+namespace dem::scenario {
+namespace {
+
+// A named parameter bound to a field of the scenario's parameter struct.
+template <typename Params>
+struct Field {
+  const char* name;
+  const char* unit;
+  const char* help;
+  double Params::*member;
+};
+
+struct OreField {
+  const char* name;
+  const char* unit;
+  const char* help;
+  double OreModel::*member;
+};
+
+// The ore and model parameters every particle scenario takes. The three calibrated
+// parameters default to "as in the model spec" (the paper's Solution 2).
+const std::vector<OreField>& OreFields() {
+  static const std::vector<OreField> fields = {
+      {"rolling_friction", "-", "rolling.mu_r (Solution 2: 0.69)", &OreModel::rolling_friction},
+      {"sliding_friction", "-", "tangential.mu_s (Solution 2: 0.90)", &OreModel::sliding_friction},
+      {"attractive_force", "-", "adhesion f, weights of the lighter particle (Solution 2: 0.58)",
+       &OreModel::attractive_force},
+      {"density_kg_m3", "kg/m^3", "particle density", &OreModel::density},
+      {"particle_youngs_pa", "Pa", "particle Young's modulus", &OreModel::particle_youngs},
+      {"wall_youngs_pa", "Pa", "wall Young's modulus", &OreModel::wall_youngs},
+      {"belt_friction", "-", "particle-belt sliding friction", &OreModel::belt_friction},
+      {"wall_friction", "-", "particle-steel sliding friction", &OreModel::wall_friction},
+  };
+  return fields;
+}
+
+const std::vector<Field<CutterParams>>& CutterFields() {
+  using P = CutterParams;
+  static const std::vector<Field<P>> fields = {
+      {"aperture_mm", "mm", "cutter aperture A", &P::aperture_mm},
+      {"edge_angle_deg", "deg", "lips' outer faces against the horizontal", &P::edge_angle_deg},
+      {"cutter_angle_deg", "deg", "inclined bottom against the horizontal", &P::cutter_angle_deg},
+      {"velocity_cm_s", "cm/s", "cutter speed Vmax", &P::velocity_cm_s},
+      {"feed_t_h", "t/h", "solids feed rate of the plant stream", &P::feed_t_h},
+      {"belt_speed_m_s", "m/s", "belt speed (assumption)", &P::belt_speed_m_s},
+      {"stream_width_m", "m", "load width on the belt (assumption)", &P::stream_width_m},
+      {"drop_height_m", "m", "belt surface above the lip plane (assumption)", &P::drop_height_m},
+      {"flap_distance_m", "m", "belt head to the flap's top edge", &P::flap_distance_m},
+      {"flap_angle_deg", "deg", "flap against the horizontal", &P::flap_angle_deg},
+      {"flap_length_m", "m", "flap plate length", &P::flap_length_m},
+      {"cutter_depth_m", "m", "lip plane to the bottom's high end", &P::cutter_depth_m},
+      {"lip_face_length_m", "m", "slant length of each lip's outer face", &P::lip_face_length_m},
+      {"cutter_margin_m", "m", "cutter length beyond the stream at each end", &P::cutter_margin_m},
+      {"outlet_height_m", "m", "outlet under the low end wall (0 = preset)", &P::outlet_height_m},
+      {"acceleration_m_s2", "m/s^2", "cutter start and stop", &P::acceleration_m_s2},
+      {"drain_time_s", "s", "longest wait for the sample to drain (0 = preset)", &P::drain_time_s},
+      {"simulated_width_m", "m", "simulated stream width (0 = preset)", &P::simulated_width_m},
+      {"particle_scale", "-", "diameters and aperture times this (0 = preset)", &P::particle_scale},
+  };
+  return fields;
+}
+
+const std::vector<Field<LabTestParams>>& LabTestFields() {
+  using P = LabTestParams;
+  static const std::vector<Field<P>> fields = {
+      {"cylinder_diameter_m", "m", "lifting cylinder inner diameter", &P::cylinder_diameter_m},
+      {"cylinder_height_m", "m", "lifting cylinder height", &P::cylinder_height_m},
+      {"lift_speed_m_s", "m/s", "cylinder lift speed", &P::lift_speed_m_s},
+      {"shear_box_length_m", "m", "shear box length", &P::shear_box_length_m},
+      {"shear_box_width_m", "m", "shear box width", &P::shear_box_width_m},
+      {"shear_box_height_m", "m", "shear box height", &P::shear_box_height_m},
+      {"upper_box_length_m", "m", "draw-down upper box length", &P::upper_box_length_m},
+      {"upper_box_width_m", "m", "draw-down upper box width", &P::upper_box_width_m},
+      {"upper_box_height_m", "m", "draw-down upper box depth", &P::upper_box_height_m},
+      {"opening_fraction", "-", "draw-down opening / upper box length", &P::opening_fraction},
+      {"lower_box_length_m", "m", "draw-down lower box length", &P::lower_box_length_m},
+      {"lower_box_width_m", "m", "draw-down lower box width", &P::lower_box_width_m},
+      {"lower_box_height_m", "m", "draw-down lower box depth", &P::lower_box_height_m},
+      {"flap_speed_m_s", "m/s", "shear box flap lift speed", &P::flap_speed_m_s},
+      {"trapdoor_speed_m_s", "m/s", "draw-down trapdoor speed", &P::trapdoor_speed_m_s},
+      {"fill_fraction", "-", "filled fraction of the apparatus height (0 = preset)", &P::fill_fraction},
+      {"static_speed_m_s", "m/s", "speed below which a particle counts as at rest", &P::static_speed_m_s},
+      {"static_hold_s", "s", "how long the bed must stay static (0 = preset)", &P::static_hold_s},
+      {"max_settle_s", "s", "longest settle (0 = preset)", &P::max_settle_s},
+      {"finest_diameter_mm", "mm", "finer groups coarsened to this (0 = preset)", &P::finest_diameter_mm},
+      {"simulated_width_m", "m", "boxes narrowed to this (0 = preset)", &P::simulated_width_m},
+  };
+  return fields;
+}
+
+// A sphere dropped on a steel plate: the shortest real DEM job (milliseconds), for
+// smoke tests of the service and its throughput benchmark. Measures the rebound.
+struct SphereDropParams {
+  double diameter_mm = 10.0;
+  double drop_height_m = 0.02;  // gap between the sphere's bottom and the plate
+  double max_time_s = 1.0;
+};
+
+const std::vector<Field<SphereDropParams>>& SphereDropFields() {
+  using P = SphereDropParams;
+  static const std::vector<Field<P>> fields = {
+      {"diameter_mm", "mm", "sphere diameter", &P::diameter_mm},
+      {"drop_height_m", "m", "gap between the sphere and the plate", &P::drop_height_m},
+      {"max_time_s", "s", "longest simulated time", &P::max_time_s},
+  };
+  return fields;
+}
+
+template <typename Params>
+std::vector<ScenarioParameter> Describe(const std::vector<Field<Params>>& fields, bool with_ore) {
+  const Params defaults;
+  std::vector<ScenarioParameter> out;
+  for (const Field<Params>& f : fields) out.push_back({f.name, f.unit, defaults.*(f.member), f.help});
+  if (with_ore) {
+    const OreModel ore;
+    for (const OreField& f : OreFields()) out.push_back({f.name, f.unit, ore.*(f.member), f.help});
+  }
+  return out;
+}
+
+std::vector<std::string> Names(const std::vector<ScenarioParameter>& parameters) {
+  std::vector<std::string> names;
+  for (const ScenarioParameter& p : parameters) names.push_back(p.name);
+  return names;
+}
+
+// Sets each named parameter on `params` (and its ore); unknown names are refused.
+template <typename Params>
+absl::Status Apply(const ScenarioRun& run, const std::vector<Field<Params>>& fields,
+                   Params& params, OreModel* ore) {
+  for (const auto& [name, value] : run.parameters) {
+    if (!std::isfinite(value)) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s: parameter %s=%g must be a finite number", run.scenario, name, value));
+    }
+    bool found = false;
+    for (const Field<Params>& f : fields) {
+      if (name == f.name) {
+        params.*(f.member) = value;
+        found = true;
+      }
+    }
+    if (ore != nullptr) {
+      for (const OreField& f : OreFields()) {
+        if (name == f.name) {
+          ore->*(f.member) = value;
+          found = true;
+        }
+      }
+    }
+    if (!found) {
+      const std::vector<std::string> known = Names(*ScenarioParameters(run.scenario));
+      const std::string closest = ClosestName(name, known);
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "%s: unknown parameter '%s'%s (known: %s)", run.scenario, name,
+          closest.empty() ? "" : absl::StrFormat("; did you mean '%s'?", closest),
+          JoinNames(known)));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckCommon(const ScenarioRun& run) {
+  if (run.threads < 0 || run.threads > 1024) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("threads=%d must be in [0, 1024] (0 = all cores)", run.threads));
+  }
+  if (run.max_particles < 0) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "max_particles=%d must be >= 0 (0 = no cap)", run.max_particles));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<CutterParams> BindCutter(const ScenarioRun& run) {
+  CutterParams p;
+  p.scale = run.scale;
+  p.seed = run.seed;
+  p.threads = run.threads;
+  p.max_particles = run.max_particles;
+  if (!run.model_spec.empty()) p.ore.model_spec = run.model_spec;
+  if (absl::Status s = Apply(run, CutterFields(), p, &p.ore); !s.ok()) return s;
+  if (absl::Status s = ValidateCutter(p); !s.ok()) return s;
+  return p;
+}
+
+absl::StatusOr<LabTestParams> BindLabTest(const ScenarioRun& run) {
+  absl::StatusOr<LabTest> test = ParseLabTest(run.scenario);
+  if (!test.ok()) return test.status();
+  LabTestParams p;
+  p.test = *test;
+  p.scale = run.scale;
+  p.seed = run.seed;
+  p.threads = run.threads;
+  p.max_particles = run.max_particles;
+  if (!run.model_spec.empty()) p.ore.model_spec = run.model_spec;
+  if (absl::Status s = Apply(run, LabTestFields(), p, &p.ore); !s.ok()) return s;
+  if (absl::Status s = ValidateLabTest(p); !s.ok()) return s;
+  return p;
+}
+
+struct BoundSphereDrop {
+  SphereDropParams drop;
+  OreModel ore;
+};
+
+absl::StatusOr<BoundSphereDrop> BindSphereDrop(const ScenarioRun& run) {
+  BoundSphereDrop b;
+  if (!run.model_spec.empty()) b.ore.model_spec = run.model_spec;
+  if (absl::Status s = Apply(run, SphereDropFields(), b.drop, &b.ore); !s.ok()) return s;
+  if (absl::Status s = CheckRange("diameter_mm", b.drop.diameter_mm, 0.1, 1000.0, "mm"); !s.ok()) return s;
+  if (absl::Status s = CheckRange("drop_height_m", b.drop.drop_height_m, 0.0, 10.0, "m"); !s.ok()) return s;
+  if (absl::Status s = CheckRange("max_time_s", b.drop.max_time_s, 1e-3, 60.0, "s"); !s.ok()) return s;
+  absl::StatusOr<BoundModel> bound = BindOreModel(b.ore);
+  if (!bound.ok()) return bound.status();
+  return b;
+}
+
+absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
+                                              const std::function<void(double)>& progress) {
+  absl::StatusOr<BoundSphereDrop> b = BindSphereDrop(run);
+  if (!b.ok()) return b.status();
+  absl::StatusOr<BoundModel> bound = BindOreModel(b->ore);
+  if (!bound.ok()) return bound.status();
+  const auto start = std::chrono::steady_clock::now();
+  const double radius = 0.5e-3 * b->drop.diameter_mm;
+  SimulationConfig config;
+  config.materials = bound->materials;
+  config.model = bound->model;
+  config.overrides = bound->overrides;
+  config.threads = run.threads;
+  config.max_particles = run.max_particles;
+  config.walls.push_back(MakeRectangle("plate", Vec3(-10 * radius, -10 * radius, 0),
+                                       Vec3(20 * radius, 0, 0), Vec3(0, 20 * radius, 0), kSteel));
+  ParticleInit sphere;
+  sphere.position = Vec3(0, 0, radius + b->drop.drop_height_m);
+  sphere.radius = radius;
+  sphere.material = kOre;
+  absl::StatusOr<std::unique_ptr<Simulation>> created = Simulation::Create(config, {sphere});
+  if (!created.ok()) return created.status();
+  Simulation& sim = **created;
+  // Fall, touch, leave the plate, and stop at the rebound's apex (or at rest).
+  const double drop_height = b->drop.drop_height_m;
+  bool touched = false, left = false;
+  double apex = 0.0, impact_speed = 0.0;
+  const int64_t chunk = 20;
+  while (sim.time() < b->drop.max_time_s) {
+    if (absl::Status s = sim.Run(chunk); !s.ok()) return s;
+    const double gap = sim.particles().position[0].z() - radius;
+    const double vz = sim.particles().velocity[0].z();
+    if (!touched && gap <= 0.0) {
+      touched = true;
+      impact_speed = -vz;
+    }
+    if (touched && !left && gap > 0.0 && vz > 0.0) left = true;
+    if (left) {
+      apex = std::max(apex, gap);
+      if (vz <= 0.0) break;
+    }
+    if (progress) progress(std::min(0.99, sim.time() / b->drop.max_time_s));
+  }
+  ScenarioOutcome out;
+  out.observables["impact_speed_m_s"] = impact_speed;
+  out.observables["rebound_height_m"] = apex;
+  out.observables["rebound_ratio"] = drop_height > 0.0 ? apex / drop_height : 0.0;
+  out.observables["restitution"] = drop_height > 0.0 ? std::sqrt(apex / drop_height) : 0.0;
+  out.particles = 1;
+  out.steps = sim.step_count();
+  out.time_step_s = sim.time_step().time_step;
+  out.simulated_time_s = sim.time();
+  out.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.static_reached = left;
+  if (progress) progress(1.0);
+  return out;
+}
+
+}  // namespace
+
+const std::vector<std::string>& ScenarioNames() {
+  static const std::vector<std::string> names = {"cutter", "lifting_cylinder", "shear_box",
+                                                 "draw_down", "sphere_drop"};
+  return names;
+}
+
+absl::StatusOr<std::vector<ScenarioParameter>> ScenarioParameters(const std::string& scenario) {
+  if (scenario == "cutter") return Describe(CutterFields(), true);
+  if (scenario == "sphere_drop") return Describe(SphereDropFields(), true);
+  if (ParseLabTest(scenario).ok()) return Describe(LabTestFields(), true);
+  const std::string closest = ClosestName(scenario, ScenarioNames());
+  return absl::NotFoundError(absl::StrFormat(
+      "scenario: unknown scenario '%s'%s (known: %s)", scenario,
+      closest.empty() ? "" : absl::StrFormat("; did you mean '%s'?", closest),
+      JoinNames(ScenarioNames())));
+}
+
+absl::Status ValidateScenarioRun(const ScenarioRun& run) {
+  if (absl::StatusOr<std::vector<ScenarioParameter>> known = ScenarioParameters(run.scenario);
+      !known.ok()) {
+    return absl::InvalidArgumentError(known.status().message());
+  }
+  if (absl::Status s = CheckCommon(run); !s.ok()) return s;
+  if (run.scenario == "cutter") return BindCutter(run).status();
+  if (run.scenario == "sphere_drop") return BindSphereDrop(run).status();
+  return BindLabTest(run).status();
+}
+
+absl::StatusOr<ScenarioOutcome> RunScenario(const ScenarioRun& run,
+                                            const std::function<void(double)>& progress) {
+  if (absl::Status s = ValidateScenarioRun(run); !s.ok()) return s;
+  if (run.scenario == "sphere_drop") return RunSphereDrop(run, progress);
+  ScenarioOutcome out;
+  if (run.scenario == "cutter") {
+    absl::StatusOr<CutterParams> params = BindCutter(run);
+    absl::StatusOr<CutterResult> r = RunCutter(*params, progress);
+    if (!r.ok()) return r.status();
+    for (const GroupTally& g : r->groups) {
+      out.groups.push_back({g.diameter_mm, g.grade_g_t, g.lot_mass_kg, g.sample_mass_kg,
+                            g.lot_count, g.sample_count});
+    }
+    out.particles = r->particles_inserted;
+    out.steps = r->steps;
+    out.time_step_s = r->time_step_s;
+    out.simulated_time_s = r->simulated_time_s;
+    out.wall_seconds = r->wall_seconds;
+    out.obstructed = r->obstructed;
+    out.overflowed = r->overflowed;
+    out.held_mass_kg = r->held_mass_kg;
+    out.mass_balance_ok = r->mass_balance_ok;
+    if (!r->mass_balance_ok) {
+      return absl::InternalError("cutter: mass balance did not close: " + r->mass_balance_note);
+    }
+    return out;
+  }
+  absl::StatusOr<LabTestParams> params = BindLabTest(run);
+  absl::StatusOr<LabTestResult> r = RunLabTest(*params, progress);
+  if (!r.ok()) return r.status();
+  for (const AngleReport& a : r->angles) {
+    // The draw-down reports both of its angles; each name is unique per test.
+    out.observables[a.name + "_deg"] = a.result.angle_deg;
+    out.observables[a.name + "_spread_deg"] = a.result.spread_deg;
+  }
+  out.observables["bulk_density_kg_m3"] = r->bulk_density_kg_m3;
+  out.observables["fill_mass_kg"] = r->fill_mass_kg;
+  out.particles = r->particles;
+  out.steps = r->steps;
+  out.time_step_s = r->time_step_s;
+  out.simulated_time_s = r->simulated_time_s;
+  out.wall_seconds = r->wall_seconds;
+  out.flowed = r->flowed;
+  out.static_reached = r->static_reached;
+  return out;
+}
+
+const char* KernelVersion() { return CROSSCUT_KERNEL_VERSION; }
+
+}  // namespace dem::scenario

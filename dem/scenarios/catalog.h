@@ -1,0 +1,65 @@
+#pragma once
+// Every scenario behind one data interface, for the sweep service: a job names its
+// scenario and sets parameters by name (the names `crosscut scenarios` lists), and
+// gets back per-group tallies, named observables and diagnostics. Knows nothing of RPC
+// or SQL; the worker turns protos into a ScenarioRun and the outcome back.
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "dem/scenarios/common.h"
+
+namespace dem::scenario {
+
+struct ScenarioParameter {
+  std::string name;  // as a sweep spec writes it, e.g. aperture_mm
+  std::string unit;
+  double default_value = 0.0;
+  std::string help;
+};
+
+struct ScenarioRun {
+  std::string scenario;                   // one of ScenarioNames()
+  std::map<std::string, double> parameters;  // unset ones keep their defaults
+  Scale scale = Scale::kSmoke;
+  std::string model_spec;  // empty = the paper's default
+  uint64_t seed = 1;
+  int threads = 1;
+  int64_t max_particles = 0;  // 0 = no cap
+};
+
+struct GroupOutcome {
+  double diameter_mm = 0.0, grade_g_t = 0.0;
+  double lot_mass_kg = 0.0, sample_mass_kg = 0.0;
+  int64_t lot_count = 0, sample_count = 0;
+};
+
+struct ScenarioOutcome {
+  std::vector<GroupOutcome> groups;            // cutter
+  std::map<std::string, double> observables;  // lab tests, sphere drop
+  int64_t particles = 0, steps = 0;
+  double time_step_s = 0.0, simulated_time_s = 0.0, wall_seconds = 0.0;
+  bool obstructed = false, overflowed = false, mass_balance_ok = true;
+  double held_mass_kg = 0.0;
+  bool flowed = true, static_reached = true;
+};
+
+// cutter, lifting_cylinder, shear_box, draw_down, sphere_drop.
+const std::vector<std::string>& ScenarioNames();
+// The parameters a scenario takes by name, with units and defaults; NotFound with the
+// known names for an unknown scenario.
+absl::StatusOr<std::vector<ScenarioParameter>> ScenarioParameters(const std::string& scenario);
+// Checks the scenario, every parameter name ("did you mean") and value range, the model
+// spec and the caps, without running anything.
+absl::Status ValidateScenarioRun(const ScenarioRun& run);
+// Runs it; `progress` (may be empty) receives the completed fraction.
+absl::StatusOr<ScenarioOutcome> RunScenario(const ScenarioRun& run,
+                                            const std::function<void(double)>& progress);
+
+// "<project version>+<commit>" of the kernel that ran a job, stored with every result.
+const char* KernelVersion();
+
+}  // namespace dem::scenario

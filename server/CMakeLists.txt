@@ -1,0 +1,11 @@
+# Sweep specs (shared with the client), the gRPC services and the crosscut-server binary.
+add_library(crosscut_sweep STATIC sweep_spec.cpp)
+target_include_directories(crosscut_sweep PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(crosscut_sweep PUBLIC crosscut_dem yaml-cpp)
+
+add_library(crosscut_server STATIC sweep_server.cpp convert.cpp)
+target_include_directories(crosscut_server PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(crosscut_server PUBLIC crosscut_sweep crosscut_db crosscut_proto spdlog::spdlog)
+
+add_executable(crosscut-server main.cpp)
+target_link_libraries(crosscut-server PRIVATE crosscut_server CLI11::CLI11)

@@ -1,0 +1,73 @@
+// crosscut-server: queues sweep jobs, leases them to workers, keeps their results.
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "CLI/CLI.hpp"
+#include "server/sweep_server.h"
+#include "spdlog/spdlog.h"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"crosscut-server: the sweep queue and results database of crosscut"};
+  crosscut::ServerOptions options;
+  options.listen = "127.0.0.1:50051";
+  std::string token_file, log_level = "info", port_file;
+  app.add_option("--listen", options.listen,
+                 "address to listen on; beyond loopback needs --token-file and TLS")
+      ->capture_default_str();
+  app.add_option("--db", options.db_path, "results database (SQLite) file")->capture_default_str();
+  app.add_option("--token-file", token_file, "file holding the bearer token every call must carry");
+  app.add_option("--tls-cert", options.tls_cert_path, "server certificate, PEM");
+  app.add_option("--tls-key", options.tls_key_path, "server private key, PEM");
+  app.add_option("--lease-seconds", options.lease.lease_seconds,
+                 "lease length renewed by each heartbeat, s")->capture_default_str();
+  app.add_option("--max-attempts", options.lease.max_attempts,
+                 "leases a job may get before it fails")->capture_default_str();
+  app.add_option("--max-jobs-per-sweep", options.limits.max_jobs, "cap on a sweep's jobs")
+      ->capture_default_str();
+  app.add_option("--max-particles-per-job", options.limits.max_particles,
+                 "cap on the particles alive in one job")->capture_default_str();
+  app.add_option("--port-file", port_file, "write the port listened on to this file (for --listen HOST:0)");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+  if (!token_file.empty()) {
+    std::ifstream in(token_file);
+    if (!in) {
+      std::cerr << "crosscut-server: --token-file=" << token_file << ": cannot read\n";
+      return 2;
+    }
+    std::getline(in, options.token);
+    if (options.token.size() < 16) {
+      std::cerr << "crosscut-server: --token-file=" << token_file
+                << ": the token must be at least 16 characters\n";
+      return 2;
+    }
+  }
+  if (options.limits.max_jobs < 1 || options.limits.max_particles < 1) {
+    std::cerr << "crosscut-server: --max-jobs-per-sweep and --max-particles-per-job must be >= 1\n";
+    return 2;
+  }
+  absl::StatusOr<std::unique_ptr<crosscut::SweepServer>> server = crosscut::SweepServer::Start(options);
+  if (!server.ok()) {
+    std::cerr << "crosscut-server: " << server.status().message() << "\n";
+    return 1;
+  }
+  if (!port_file.empty()) {
+    const std::string tmp = port_file + ".tmp";
+    std::ofstream(tmp) << (*server)->port() << "\n";
+    std::rename(tmp.c_str(), port_file.c_str());
+  }
+  std::signal(SIGTERM, OnSignal);
+  std::signal(SIGINT, OnSignal);
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  spdlog::info("server: stopping");
+  (*server)->Shutdown();
+  return 0;
+}

@@ -1,0 +1,396 @@
+#include "server/sweep_server.h"
+
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_format.h"
+#include "crosscut.grpc.pb.h"
+#include "server/convert.h"
+#include "spdlog/spdlog.h"
+
+namespace crosscut {
+namespace {
+
+grpc::Status ToGrpc(const absl::Status& s) {
+  if (s.ok()) return grpc::Status::OK;
+  grpc::StatusCode code = grpc::StatusCode::INTERNAL;
+  switch (s.code()) {
+    case absl::StatusCode::kInvalidArgument: code = grpc::StatusCode::INVALID_ARGUMENT; break;
+    case absl::StatusCode::kNotFound: code = grpc::StatusCode::NOT_FOUND; break;
+    case absl::StatusCode::kFailedPrecondition: code = grpc::StatusCode::FAILED_PRECONDITION; break;
+    case absl::StatusCode::kResourceExhausted: code = grpc::StatusCode::RESOURCE_EXHAUSTED; break;
+    case absl::StatusCode::kUnavailable: code = grpc::StatusCode::UNAVAILABLE; break;
+    default: break;
+  }
+  return grpc::Status(code, std::string(s.message()));
+}
+
+// Constant-time comparison, so the token cannot be guessed byte by byte from timing.
+bool SameToken(const std::string& a, const std::string& b) {
+  if (a.size() != b.size()) return false;
+  unsigned char diff = 0;
+  for (size_t k = 0; k < a.size(); ++k) diff |= static_cast<unsigned char>(a[k] ^ b[k]);
+  return diff == 0;
+}
+
+grpc::Status Authorize(const grpc::ServerContext* context, const std::string& token) {
+  if (token.empty()) return grpc::Status::OK;
+  const auto& metadata = context->client_metadata();
+  const auto it = metadata.find("authorization");
+  if (it == metadata.end()) {
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
+                        "authorization: this server needs a bearer token (--token-file)");
+  }
+  const std::string value(it->second.data(), it->second.size());
+  if (value.rfind("Bearer ", 0) != 0 || !SameToken(value.substr(7), token)) {
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "authorization: wrong bearer token");
+  }
+  return grpc::Status::OK;
+}
+
+absl::StatusOr<std::string> ReadFile(const std::string& path, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrFormat("%s: cannot read %s", what, path));
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+grpc::Status CheckJobCall(int64_t job_id, const std::string& token) {
+  if (job_id <= 0) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                        absl::StrFormat("job_id=%d must be > 0", job_id));
+  }
+  if (token.empty()) {
+    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "attempt_token: must not be empty");
+  }
+  return grpc::Status::OK;
+}
+
+}  // namespace
+
+bool IsLoopback(const std::string& address) {
+  if (address.rfind("unix:", 0) == 0) return true;
+  const size_t colon = address.rfind(':');
+  const std::string host = colon == std::string::npos ? address : address.substr(0, colon);
+  return host == "127.0.0.1" || host == "localhost" || host == "[::1]" || host == "::1";
+}
+
+class SweepServer::SweepsService final : public v1::Sweeps::Service {
+ public:
+  SweepsService(SweepServer& server) : server_(server) {}
+
+  grpc::Status SubmitSweep(grpc::ServerContext* context, const v1::SubmitSweepRequest* request,
+                           v1::SubmitSweepResponse* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    absl::StatusOr<SweepPlan> plan = PlanSweep(request->spec_yaml(), server_.options_.limits);
+    if (!plan.ok()) return ToGrpc(plan.status());
+    db::NewSweep sweep;
+    sweep.name = plan->name;
+    sweep.scenario = plan->scenario;
+    sweep.scale = plan->scale_name;
+    sweep.spec_yaml = request->spec_yaml();
+    sweep.spec_hash = Fnv1a64Hex(request->spec_yaml());
+    for (const PlannedJob& job : plan->jobs) {
+      db::NewJob row;
+      row.parameter = job.parameter;
+      row.level = job.level;
+      row.level_value = job.level_value;
+      row.replicate = job.replicate;
+      row.seed = job.run.seed;
+      row.job_key = job.job_key;
+      row.spec = ToJobSpec(job).SerializeAsString();
+      sweep.jobs.push_back(std::move(row));
+    }
+    absl::StatusOr<int64_t> id = server_.db_->CreateSweep(sweep);
+    if (!id.ok()) return ToGrpc(id.status());
+    spdlog::info("server: sweep {} '{}' queued: {} jobs ({} {}, spec {})", *id, plan->name,
+                 sweep.jobs.size(), plan->scenario, plan->scale_name, sweep.spec_hash);
+    response->set_sweep_id(*id);
+    response->set_jobs(static_cast<int64_t>(sweep.jobs.size()));
+    response->set_spec_hash(sweep.spec_hash);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status GetSweep(grpc::ServerContext* context, const v1::SweepRef* request,
+                        v1::SweepStatus* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    absl::StatusOr<db::SweepSummary> s = server_.db_->GetSweep(request->sweep_id());
+    if (!s.ok()) return ToGrpc(s.status());
+    ToSweepStatus(*s, response);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status ListSweeps(grpc::ServerContext* context, const v1::ListSweepsRequest*,
+                          v1::ListSweepsResponse* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    absl::StatusOr<std::vector<db::SweepSummary>> all = server_.db_->ListSweeps();
+    if (!all.ok()) return ToGrpc(all.status());
+    for (const db::SweepSummary& s : *all) ToSweepStatus(s, response->add_sweeps());
+    return grpc::Status::OK;
+  }
+
+  grpc::Status CancelSweep(grpc::ServerContext* context, const v1::SweepRef* request,
+                           v1::SweepStatus* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    if (absl::Status s = server_.db_->CancelSweep(request->sweep_id()); !s.ok()) return ToGrpc(s);
+    spdlog::info("server: sweep {} cancelled", request->sweep_id());
+    return GetSweep(context, request, response);
+  }
+
+  grpc::Status WatchSweep(grpc::ServerContext* context, const v1::SweepRef* request,
+                          grpc::ServerWriter<v1::SweepStatus>* writer) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    std::string last;
+    while (!context->IsCancelled() && !server_.stopping_) {
+      absl::StatusOr<db::SweepSummary> s = server_.db_->GetSweep(request->sweep_id());
+      if (!s.ok()) return ToGrpc(s.status());
+      v1::SweepStatus status;
+      ToSweepStatus(*s, &status);
+      std::string now = status.SerializeAsString();
+      if (now != last) {
+        if (!writer->Write(status)) return grpc::Status::OK;  // the client left
+        last = std::move(now);
+      }
+      if (s->finished()) return grpc::Status::OK;
+      std::this_thread::sleep_for(std::chrono::duration<double>(server_.options_.watch_interval_s));
+    }
+    return grpc::Status(grpc::StatusCode::UNAVAILABLE, "server: shutting down; watch again");
+  }
+
+  grpc::Status GetExtraction(grpc::ServerContext* context, const v1::SweepRef* request,
+                             v1::ExtractionTable* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    absl::StatusOr<std::vector<db::ExtractionRow>> rows = server_.db_->Extraction(request->sweep_id());
+    if (!rows.ok()) return ToGrpc(rows.status());
+    for (const db::ExtractionRow& r : *rows) {
+      v1::ExtractionCell* c = response->add_cells();
+      c->set_parameter(r.parameter);
+      c->set_level(r.level);
+      c->set_diameter_mm(r.diameter_mm);
+      c->set_mean_pct(r.mean_pct);
+      c->set_sd_pct(r.sd_pct);
+      c->set_n(r.n);
+    }
+    return grpc::Status::OK;
+  }
+
+  grpc::Status GetBias(grpc::ServerContext* context, const v1::SweepRef* request,
+                       v1::BiasTable* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    absl::StatusOr<std::vector<db::BiasRow>> rows = server_.db_->Bias(request->sweep_id());
+    if (!rows.ok()) return ToGrpc(rows.status());
+    for (const db::BiasRow& r : *rows) {
+      v1::BiasRow* b = response->add_rows();
+      b->set_parameter(r.parameter);
+      b->set_level(r.level);
+      b->set_lot_grade_g_t(r.lot_grade_g_t);
+      b->set_sample_grade_g_t(r.sample_grade_g_t);
+      b->set_bias_mean_pct(r.bias_mean_pct);
+      b->set_bias_sd_pct(r.bias_sd_pct);
+      b->set_n(r.n);
+    }
+    return grpc::Status::OK;
+  }
+
+  grpc::Status ListJobs(grpc::ServerContext* context, const v1::SweepRef* request,
+                        v1::JobList* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    absl::StatusOr<std::vector<db::JobRow>> rows = server_.db_->Jobs(request->sweep_id());
+    if (!rows.ok()) return ToGrpc(rows.status());
+    for (const db::JobRow& row : *rows) {
+      v1::JobRecord* j = response->add_jobs();
+      j->set_job_id(row.id);
+      j->set_parameter(row.parameter);
+      j->set_level(row.level);
+      j->set_replicate(row.replicate);
+      j->set_state(ToJobState(row.state));
+      j->mutable_spec()->ParseFromString(row.spec);
+      j->set_attempts(row.attempts);
+      j->set_failure(row.failure);
+      if (row.result) *j->mutable_result() = ToJobResult(*row.result);
+    }
+    return grpc::Status::OK;
+  }
+
+ private:
+  SweepServer& server_;
+};
+
+class SweepServer::WorkersService final : public v1::Workers::Service {
+ public:
+  WorkersService(SweepServer& server) : server_(server) {}
+
+  grpc::Status LeaseJob(grpc::ServerContext* context, const v1::LeaseRequest* request,
+                        v1::LeaseResponse* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    if (request->worker().empty()) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "worker: must name the worker");
+    }
+    absl::StatusOr<std::optional<db::Lease>> lease =
+        server_.db_->LeaseNext(request->worker(), server_.options_.lease);
+    if (!lease.ok()) return ToGrpc(lease.status());
+    if (!lease->has_value()) {
+      response->set_granted(false);
+      return grpc::Status::OK;
+    }
+    const db::Lease& l = **lease;
+    response->set_granted(true);
+    response->set_job_id(l.job_id);
+    response->set_attempt_token(l.token);
+    response->mutable_spec()->ParseFromString(l.spec);
+    response->set_lease_seconds(server_.options_.lease.lease_seconds);
+    spdlog::debug("server: job {} leased to {} (attempt {})", l.job_id, request->worker(), l.attempt);
+    return grpc::Status::OK;
+  }
+
+  grpc::Status Heartbeat(grpc::ServerContext* context, const v1::HeartbeatRequest* request,
+                         v1::HeartbeatResponse* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    if (grpc::Status c = CheckJobCall(request->job_id(), request->attempt_token()); !c.ok()) return c;
+    if (!(request->progress() >= 0.0 && request->progress() <= 1.0)) {
+      return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
+                          absl::StrFormat("progress=%g must be in [0, 1]", request->progress()));
+    }
+    absl::StatusOr<db::Outcome> outcome = server_.db_->Heartbeat(
+        request->job_id(), request->attempt_token(), request->progress(), server_.options_.lease);
+    if (!outcome.ok()) return ToGrpc(outcome.status());
+    response->set_keep_running(*outcome == db::Outcome::kAccepted);
+    if (*outcome != db::Outcome::kAccepted) response->set_reason(db::OutcomeName(*outcome));
+    return grpc::Status::OK;
+  }
+
+  grpc::Status ReportResult(grpc::ServerContext* context, const v1::ReportRequest* request,
+                            v1::ReportResponse* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    if (grpc::Status c = CheckJobCall(request->job_id(), request->attempt_token()); !c.ok()) return c;
+    absl::StatusOr<db::Outcome> outcome;
+    if (request->failed()) {
+      outcome = server_.db_->ReportFailed(request->job_id(), request->attempt_token(),
+                                          request->failure().empty() ? "failed (no reason given)"
+                                                                     : request->failure());
+    } else {
+      absl::StatusOr<db::ResultRow> row = ToResultRow(request->result());
+      if (!row.ok()) return ToGrpc(row.status());
+      outcome = server_.db_->ReportDone(request->job_id(), request->attempt_token(), *row);
+    }
+    if (!outcome.ok()) return ToGrpc(outcome.status());
+    response->set_accepted(*outcome == db::Outcome::kAccepted);
+    if (*outcome != db::Outcome::kAccepted) {
+      response->set_reason(db::OutcomeName(*outcome));
+      spdlog::info("server: report for job {} ignored: {}", request->job_id(),
+                   db::OutcomeName(*outcome));
+    } else if (request->failed()) {
+      spdlog::warn("server: job {} failed: {}", request->job_id(), request->failure());
+    }
+    return grpc::Status::OK;
+  }
+
+  grpc::Status ReturnLease(grpc::ServerContext* context, const v1::ReturnRequest* request,
+                           v1::ReturnResponse* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    if (grpc::Status c = CheckJobCall(request->job_id(), request->attempt_token()); !c.ok()) return c;
+    absl::StatusOr<db::Outcome> outcome =
+        server_.db_->ReturnLease(request->job_id(), request->attempt_token());
+    if (!outcome.ok()) return ToGrpc(outcome.status());
+    response->set_accepted(*outcome == db::Outcome::kAccepted);
+    spdlog::info("server: job {} returned ({}): {}", request->job_id(), request->reason(),
+                 db::OutcomeName(*outcome));
+    return grpc::Status::OK;
+  }
+
+ private:
+  SweepServer& server_;
+};
+
+absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOptions& options) {
+  if (!(options.lease.lease_seconds >= 0.1 && options.lease.lease_seconds <= 86400)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "--lease-seconds=%g must be in [0.1, 86400] s", options.lease.lease_seconds));
+  }
+  if (options.lease.max_attempts < 1 || options.lease.max_attempts > 100) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "--max-attempts=%d must be in [1, 100]", options.lease.max_attempts));
+  }
+  const bool loopback = IsLoopback(options.listen);
+  const bool tls = !options.tls_cert_path.empty() || !options.tls_key_path.empty();
+  if (!loopback && (options.token.empty() || options.tls_cert_path.empty() ||
+                    options.tls_key_path.empty())) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "--listen=%s is beyond loopback: it needs --token-file, --tls-cert and --tls-key",
+        options.listen));
+  }
+  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+  if (tls) {
+    if (options.tls_cert_path.empty() || options.tls_key_path.empty()) {
+      return absl::InvalidArgumentError("--tls-cert and --tls-key: give both or neither");
+    }
+    absl::StatusOr<std::string> cert = ReadFile(options.tls_cert_path, "--tls-cert");
+    if (!cert.ok()) return cert.status();
+    absl::StatusOr<std::string> key = ReadFile(options.tls_key_path, "--tls-key");
+    if (!key.ok()) return key.status();
+    grpc::SslServerCredentialsOptions ssl;
+    ssl.pem_key_cert_pairs.push_back({*key, *cert});
+    credentials = grpc::SslServerCredentials(ssl);
+  }
+
+  std::unique_ptr<SweepServer> server(new SweepServer());
+  server->options_ = options;
+  absl::StatusOr<std::unique_ptr<db::ResultsDb>> db = db::ResultsDb::Open(options.db_path);
+  if (!db.ok()) return db.status();
+  server->db_ = std::move(*db);
+  // Leases of a previous life stand: their workers may still be running and heartbeat.
+  // Those that expired while the server was down go back to the queue now.
+  if (absl::StatusOr<int> n = server->db_->ExpireLeases(options.lease); n.ok() && *n > 0) {
+    spdlog::info("server: {} expired leases re-queued on start", *n);
+  }
+  server->sweeps_ = std::make_unique<SweepsService>(*server);
+  server->workers_ = std::make_unique<WorkersService>(*server);
+
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::ServerBuilder builder;
+  builder.AddListeningPort(options.listen, credentials, &server->port_);
+  builder.RegisterService(server->sweeps_.get());
+  builder.RegisterService(server->workers_.get());
+  server->server_ = builder.BuildAndStart();
+  if (!server->server_ || server->port_ == 0) {
+    return absl::UnavailableError(absl::StrFormat("server: cannot listen on %s", options.listen));
+  }
+  server->server_->GetHealthCheckService()->SetServingStatus(true);
+  server->reaper_ = std::thread([s = server.get()] {
+    while (!s->stopping_) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(s->options_.reap_interval_s));
+      if (s->stopping_) break;
+      absl::StatusOr<int> n = s->db_->ExpireLeases(s->options_.lease);
+      if (!n.ok()) spdlog::error("server: lease expiry: {}", n.status().ToString());
+      else if (*n > 0) spdlog::warn("server: {} expired leases re-queued or failed", *n);
+    }
+  });
+  spdlog::info("server: listening on {} (port {}), db {}, {}{}", options.listen, server->port_,
+               options.db_path, tls ? "TLS" : "plaintext",
+               options.token.empty() ? "" : ", bearer token required");
+  return server;
+}
+
+std::string SweepServer::address() const {
+  const size_t colon = options_.listen.rfind(':');
+  return options_.listen.substr(0, colon) + ":" + std::to_string(port_);
+}
+
+void SweepServer::Shutdown() {
+  if (stopping_.exchange(true)) return;
+  if (server_) server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
+  if (reaper_.joinable()) reaper_.join();
+}
+
+void SweepServer::Wait() {
+  if (server_) server_->Wait();
+}
+
+SweepServer::~SweepServer() { Shutdown(); }
+
+}  // namespace crosscut

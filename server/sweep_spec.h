@@ -1,0 +1,46 @@
+#pragma once
+// Sweep specs: the YAML a user submits (docs/sweeps.md), expanded into jobs and
+// checked whole before anything is queued. Also the built-in presets.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "dem/scenarios/catalog.h"
+
+namespace crosscut {
+
+struct PlannedJob {
+  std::string parameter;  // the factor varied, "baseline" or "design"
+  std::string level;      // "15", or "rolling_friction=0.1 sliding_friction=0.9"
+  std::optional<double> level_value;
+  int replicate = 1;  // 1-based
+  dem::scenario::ScenarioRun run;
+  std::string job_key;  // FNV-1a 64 over the canonical job, hex
+};
+
+struct SweepPlan {
+  std::string name, scenario, scale_name, model_spec;
+  int replicates = 1;
+  std::vector<PlannedJob> jobs;
+};
+
+struct SweepLimits {
+  int64_t max_jobs = 2000;
+  int64_t max_particles = 2'000'000;
+};
+
+// Parses, expands and validates. Every error names the field (as a path, e.g.
+// design.factors.aperture_mm[2]), the value and what is allowed.
+absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& limits);
+
+// The paper's Table 2 around its baseline (A 60 mm, V 45 cm/s, cutter angle 60 deg,
+// edge angle 70 deg, 73 t/h): 5 parameters x 5 levels x `replicates`.
+std::string PaperPresetYaml(const std::string& scale, int replicates);
+// Presets by name: paper. NotFound names the known ones.
+absl::StatusOr<std::string> PresetYaml(const std::string& preset, const std::string& scale,
+                                       int replicates);
+
+std::string Fnv1a64Hex(const std::string& text);
+
+}  // namespace crosscut
