@@ -230,7 +230,21 @@ int PrintBias(Client& client, int64_t sweep_id, Format format, std::ostream& out
                       r.bias_mean_pct() + half, r.n()});
   }
   if (format == Format::kTable) {
+    Table text;
+    text.columns = {"parameter", "level", "lot g/t", "sample g/t", "bias %", "sd %", "95 % CI %", "n"};
+    for (const v1::BiasRow& r : table.rows()) {
+      const double half = r.n() > 1 && std::isfinite(r.bias_sd_pct())
+                              ? StudentT95(static_cast<int>(r.n())) * r.bias_sd_pct() / std::sqrt(double(r.n()))
+                              : std::nan("");
+      text.rows.push_back({r.parameter(), r.level(), fmt::format("{:.3f}", r.lot_grade_g_t()),
+                           fmt::format("{:.3f}", r.sample_grade_g_t()), fmt::format("{:+.2f}", r.bias_mean_pct()),
+                           std::isfinite(r.bias_sd_pct()) ? fmt::format("{:.2f}", r.bias_sd_pct()) : "-",
+                           std::isfinite(half) ? fmt::format("{:+.2f} to {:+.2f}", r.bias_mean_pct() - half, r.bias_mean_pct() + half) : "-",
+                           r.n()});
+    }
     out << "Gold grade bias (paper Table 8): (sample - lot) / lot, mean over the replicates with a 95 % CI\n";
+    text.Print(out, format);
+    return 0;
   }
   t.Print(out, format);
   return 0;
@@ -353,6 +367,8 @@ int Scenarios(Format format) {
 
 // One sweep on an embedded server and in-process workers on loopback.
 int RunEmbedded(SweepCommands& c) {
+  // The progress bar says what the per-job log lines would; --log-level debug brings them back.
+  if (spdlog::get_level() == spdlog::level::info) spdlog::set_level(spdlog::level::warn);
   ServerOptions server_options;
   server_options.listen = "127.0.0.1:0";
   server_options.db_path = c.db_path;
@@ -392,7 +408,6 @@ int RunEmbedded(SweepCommands& c) {
                            "\"SELECT * FROM v_extraction WHERE sweep_id = {}\"\n",
                            sweep_id, c.db_path, last.done(), last.failed(), c.db_path, sweep_id);
   (*server)->Shutdown();
-  std::cout << "sweep " << sweep_id << "\n";
   return watched != 0 ? watched : printed;
 }
 
@@ -423,6 +438,7 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   connection(c.watch);
   c.watch->add_option("--reconnect", c.reconnect_s, "how long to wait for a server that went away, s")
       ->capture_default_str();
+  c.watch->add_flag("--quiet", c.quiet, "no progress lines, only the failures and the exit code");
   c.status = app.add_subcommand("status", "every sweep on the server with its job counts");
   connection(c.status);
   AddFormatOption(c.status, &c.format);

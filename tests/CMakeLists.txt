@@ -4,7 +4,7 @@ include(GoogleTest)
 # Unit tests: every tests/**/*_test.cpp file joins one binary, labelled `unit`.
 file(GLOB_RECURSE CROSSCUT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(crosscut_tests ${CROSSCUT_TEST_SOURCES})
-target_link_libraries(crosscut_tests PRIVATE crosscut_dem GTest::gtest GTest::gtest_main)
+target_link_libraries(crosscut_tests PRIVATE crosscut_dem crosscut_server crosscut_worker GTest::gtest GTest::gtest_main)
 target_compile_definitions(crosscut_tests PRIVATE CROSSCUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(crosscut_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
@@ -13,3 +13,16 @@ foreach(kind restitution incline rolling adhesion energy drag conservation deter
   add_test(NAME validate_${kind} COMMAND crosscut validate --filter ${kind}_)
   set_tests_properties(validate_${kind} PROPERTIES LABELS validation TIMEOUT 900)
 endforeach()
+
+# Integration tests: real crosscut-server, crosscut-worker and crosscut processes on
+# 127.0.0.1 (tests/service/*_itest.cpp), labelled `integration`.
+file(GLOB CROSSCUT_ITEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*_itest.cpp)
+add_executable(crosscut_service_tests ${CROSSCUT_ITEST_SOURCES})
+target_link_libraries(crosscut_service_tests PRIVATE crosscut_db GTest::gtest GTest::gtest_main)
+target_compile_definitions(crosscut_service_tests PRIVATE
+  CROSSCUT_SERVER_BIN="$<TARGET_FILE:crosscut-server>"
+  CROSSCUT_WORKER_BIN="$<TARGET_FILE:crosscut-worker>"
+  CROSSCUT_CLI_BIN="$<TARGET_FILE:crosscut>")
+add_dependencies(crosscut_service_tests crosscut-server crosscut-worker crosscut)
+gtest_discover_tests(crosscut_service_tests PROPERTIES LABELS integration RUN_SERIAL TRUE
+  DISCOVERY_TIMEOUT 60)

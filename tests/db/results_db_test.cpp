@@ -1,0 +1,200 @@
+// The results database's state machine: leases, heartbeats, reports, expiry, cancel,
+// and the dashboard views against hand-computed numbers. Time is injected.
+#include "db/results_db.h"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace crosscut::db {
+namespace {
+
+class ResultsDbTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = std::filesystem::temp_directory_path() /
+            ("crosscut_db_test_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".db");
+    std::filesystem::remove(path_);
+    auto db = ResultsDb::Open(path_.string(), [this] { return now_; });
+    ASSERT_TRUE(db.ok()) << db.status();
+    db_ = std::move(*db);
+  }
+  void TearDown() override {
+    db_.reset();
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_.string() + suffix);
+  }
+  int64_t Sweep(int jobs) {
+    NewSweep s{"test", "sphere_drop", "smoke", "scenario: sphere_drop", "abc", {}};
+    for (int k = 0; k < jobs; ++k) {
+      s.jobs.push_back({"drop_height_m", std::to_string(k), double(k), 1, 1, "key", "spec"});
+    }
+    auto id = db_->CreateSweep(s);
+    EXPECT_TRUE(id.ok()) << id.status();
+    return *id;
+  }
+  int64_t Count(const std::string& sql) {
+    sqlite3* raw = nullptr;
+    sqlite3_open(path_.string().c_str(), &raw);
+    sqlite3_stmt* stmt = nullptr;
+    sqlite3_prepare_v2(raw, sql.c_str(), -1, &stmt, nullptr);
+    int64_t n = -1;
+    if (sqlite3_step(stmt) == SQLITE_ROW) n = sqlite3_column_int64(stmt, 0);
+    sqlite3_finalize(stmt);
+    sqlite3_close(raw);
+    return n;
+  }
+  static ResultRow Result(double lot_fine, double sample_fine, double lot_coarse, double sample_coarse) {
+    ResultRow r;
+    r.kernel_version = "test";
+    r.groups = {{10.0, 1.0, lot_coarse, sample_coarse, 10, 5}, {2.5, 4.0, lot_fine, sample_fine, 100, 50}};
+    return r;
+  }
+  std::filesystem::path path_;
+  double now_ = 1000.0;
+  std::unique_ptr<ResultsDb> db_;
+  LeasePolicy policy_{10.0, 2};
+};
+
+TEST_F(ResultsDbTest, MigratesToTheLatestSchemaAndReopensWithoutChange) {
+  EXPECT_EQ(db_->schema_version(), 1);
+  Sweep(2);
+  db_.reset();
+  auto again = ResultsDb::Open(path_.string());
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ((*again)->schema_version(), 1);
+  EXPECT_EQ((*again)->GetSweep(1)->jobs, 2);
+}
+
+TEST_F(ResultsDbTest, LeasesTheOldestQueuedJobThenNothing) {
+  const int64_t sweep = Sweep(2);
+  auto first = db_->LeaseNext("w", policy_);
+  auto second = db_->LeaseNext("w", policy_);
+  auto third = db_->LeaseNext("w", policy_);
+  ASSERT_TRUE(first.ok() && second.ok() && third.ok());
+  EXPECT_EQ((*first)->job_id, 1);
+  EXPECT_EQ((*second)->job_id, 2);
+  EXPECT_FALSE(third->has_value());
+  EXPECT_NE((*first)->token, (*second)->token);
+  EXPECT_EQ(db_->GetSweep(sweep)->leased, 2);
+}
+
+TEST_F(ResultsDbTest, ARepeatedReportChangesNothing) {
+  Sweep(1);
+  auto lease = **db_->LeaseNext("w", policy_);
+  EXPECT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(1, 0.1, 1, 0.1)), Outcome::kAccepted);
+  EXPECT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(9, 9, 9, 9)), Outcome::kAlreadyReported);
+  EXPECT_EQ(*db_->ReportFailed(lease.job_id, lease.token, "late"), Outcome::kAlreadyReported);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM results"), 1);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM tallies WHERE lot_mass_kg = 9"), 0);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 1);
+}
+
+TEST_F(ResultsDbTest, AnExpiredLeaseIsRequeuedAndTheStaleAttemptsReportIgnored) {
+  Sweep(1);
+  auto stale = **db_->LeaseNext("slow", policy_);
+  now_ += 5;  // a heartbeat within the lease renews it
+  EXPECT_EQ(*db_->Heartbeat(stale.job_id, stale.token, 0.5, policy_), Outcome::kAccepted);
+  now_ += 9;  // still within the renewed lease
+  EXPECT_EQ(*db_->ExpireLeases(policy_), 0);
+  now_ += 2;  // past it
+  EXPECT_EQ(*db_->ExpireLeases(policy_), 1);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM jobs WHERE state = 'queued'"), 1);
+  auto fresh = **db_->LeaseNext("fast", policy_);
+  EXPECT_EQ(fresh.job_id, stale.job_id);
+  EXPECT_EQ(fresh.attempt, 2);
+  EXPECT_EQ(*db_->Heartbeat(stale.job_id, stale.token, 0.9, policy_), Outcome::kStaleAttempt);
+  EXPECT_EQ(*db_->ReportDone(stale.job_id, stale.token, Result(9, 9, 9, 9)), Outcome::kStaleAttempt);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM results"), 0);
+  EXPECT_EQ(*db_->ReportDone(fresh.job_id, fresh.token, Result(1, 0.1, 1, 0.1)), Outcome::kAccepted);
+  EXPECT_EQ(Count("SELECT attempt FROM results"), 2);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM tallies WHERE lot_mass_kg = 9"), 0);
+}
+
+TEST_F(ResultsDbTest, AJobWhoseLeasesKeepExpiringFailsWithTheReason) {
+  const int64_t sweep = Sweep(1);
+  for (int attempt = 1; attempt <= policy_.max_attempts; ++attempt) {
+    auto lease = db_->LeaseNext("crashy", policy_);
+    ASSERT_TRUE(lease.ok() && lease->has_value()) << attempt;
+    now_ += policy_.lease_seconds + 1;
+  }
+  auto none = db_->LeaseNext("crashy", policy_);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->has_value());
+  auto summary = *db_->GetSweep(sweep);
+  EXPECT_EQ(summary.failed, 1);
+  ASSERT_EQ(summary.failures.size(), 1u);
+  EXPECT_NE(summary.failures[0].find("lease expired 2 times"), std::string::npos) << summary.failures[0];
+  EXPECT_TRUE(summary.finished());
+}
+
+TEST_F(ResultsDbTest, AReturnedLeaseIsQueuedAgainWithoutSpendingAnAttempt) {
+  Sweep(1);
+  auto lease = **db_->LeaseNext("leaving", policy_);
+  EXPECT_EQ(*db_->ReturnLease(lease.job_id, lease.token), Outcome::kAccepted);
+  auto again = **db_->LeaseNext("staying", policy_);
+  EXPECT_EQ(again.attempt, 1);
+  EXPECT_EQ(*db_->ReturnLease(lease.job_id, lease.token), Outcome::kStaleAttempt);
+}
+
+TEST_F(ResultsDbTest, CancelStopsQueuedAndRunningJobsAndRefusesTheirReports) {
+  const int64_t sweep = Sweep(3);
+  auto lease = **db_->LeaseNext("w", policy_);
+  auto done = **db_->LeaseNext("w", policy_);
+  ASSERT_EQ(*db_->ReportDone(done.job_id, done.token, Result(1, 0.1, 1, 0.1)), Outcome::kAccepted);
+  ASSERT_TRUE(db_->CancelSweep(sweep).ok());
+  EXPECT_EQ(*db_->Heartbeat(lease.job_id, lease.token, 0.5, policy_), Outcome::kCancelled);
+  EXPECT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(1, 0.1, 1, 0.1)), Outcome::kCancelled);
+  auto s = *db_->GetSweep(sweep);
+  EXPECT_EQ(s.done, 1);
+  EXPECT_EQ(s.cancelled_jobs, 2);
+  EXPECT_TRUE(s.finished());
+  EXPECT_EQ(db_->CancelSweep(99).code(), absl::StatusCode::kNotFound);
+}
+
+TEST_F(ResultsDbTest, ExtractionAndBiasViewsMatchPaperEquationOneByHand) {
+  const int64_t sweep = Sweep(2);  // two replicates of one level, for mean and sd
+  sqlite3* raw = nullptr;
+  sqlite3_open(path_.string().c_str(), &raw);
+  sqlite3_exec(raw, "UPDATE jobs SET level = '60', parameter = 'aperture_mm'", nullptr, nullptr, nullptr);
+  sqlite3_close(raw);
+  // Lot: 1 kg coarse (grade 1 g/t) and 3 kg fine (4 g/t). Replicate 1 samples 0.1 kg coarse
+  // and 0.3 kg fine (a fair sample); replicate 2 samples 0.05 and 0.3 kg.
+  auto a = **db_->LeaseNext("w", policy_);
+  ASSERT_EQ(*db_->ReportDone(a.job_id, a.token, Result(3.0, 0.3, 1.0, 0.1)), Outcome::kAccepted);
+  auto b = **db_->LeaseNext("w", policy_);
+  ASSERT_EQ(*db_->ReportDone(b.job_id, b.token, Result(3.0, 0.3, 1.0, 0.05)), Outcome::kAccepted);
+  auto rows = *db_->Extraction(sweep);
+  ASSERT_EQ(rows.size(), 2u);
+  // Coarse, replicate 2: sample share 0.05/0.35, lot share 1/4: Eq. 1 = 57.142857 %.
+  const double coarse2 = 100.0 * (0.05 / 0.35) / 0.25;
+  const double fine2 = 100.0 * (0.3 / 0.35) / 0.75;
+  EXPECT_EQ(rows[0].diameter_mm, 10.0);
+  EXPECT_NEAR(rows[0].mean_pct, (100.0 + coarse2) / 2, 1e-9);
+  EXPECT_NEAR(rows[0].sd_pct, std::abs(100.0 - coarse2) / std::sqrt(2.0), 1e-9);
+  EXPECT_EQ(rows[0].n, 2);
+  EXPECT_NEAR(rows[1].mean_pct, (100.0 + fine2) / 2, 1e-9);
+  auto bias = *db_->Bias(sweep);
+  ASSERT_EQ(bias.size(), 1u);
+  const double lot = (1.0 * 1 + 3.0 * 4) / 4.0;
+  const double sample2 = (0.05 * 1 + 0.3 * 4) / 0.35;
+  EXPECT_NEAR(bias[0].lot_grade_g_t, lot, 1e-12);
+  EXPECT_NEAR(bias[0].bias_mean_pct, (0.0 + 100.0 * (sample2 / lot - 1.0)) / 2, 1e-9);
+  EXPECT_EQ(bias[0].n, 2);
+}
+
+TEST_F(ResultsDbTest, ANewerSchemaIsRefusedRatherThanDamaged) {
+  db_.reset();
+  sqlite3* raw = nullptr;
+  sqlite3_open(path_.string().c_str(), &raw);
+  sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr);
+  sqlite3_close(raw);
+  auto db = ResultsDb::Open(path_.string());
+  EXPECT_EQ(db.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(db.status().message().find("99"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace crosscut::db

@@ -1,0 +1,213 @@
+// The sweep service end to end with real processes on 127.0.0.1: crosscut-server,
+// crosscut-worker and the crosscut client, and the faults the issue names: a worker
+// killed mid-job, the server killed mid-sweep, a thousand short jobs over four workers.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <chrono>
+#include <regex>
+
+#include "tests/service/process.h"
+
+namespace crosscut {
+namespace {
+
+using testing::Process;
+using testing::ReadAll;
+using testing::RunCommand;
+using testing::WaitFor;
+
+class ServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("crosscut_itest_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override {
+    workers_.clear();
+    server_.reset();
+    if (!HasFailure()) std::filesystem::remove_all(dir_);
+    else std::cerr << "logs kept in " << dir_ << "\n";
+  }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  // Starts the server on `port` (0: any) and waits until it listens.
+  void StartServer(int port, std::vector<std::string> extra = {}) {
+    std::filesystem::remove(Path("port"));
+    std::vector<std::string> args = {"--listen", "127.0.0.1:" + std::to_string(port), "--db",
+                                     Path("results.db"), "--port-file", Path("port")};
+    args.insert(args.end(), extra.begin(), extra.end());
+    server_ = std::make_unique<Process>(CROSSCUT_SERVER_BIN, args, Path("server.log"));
+    ASSERT_TRUE(WaitFor([&] { return std::filesystem::exists(Path("port")); }, 30))
+        << server_->Log();
+    port_ = std::stoi(ReadAll(Path("port")));
+  }
+  std::string Address() const { return "127.0.0.1:" + std::to_string(port_); }
+  void StartWorker(const std::string& name, int jobs = 1) {
+    workers_.push_back(std::make_unique<Process>(
+        CROSSCUT_WORKER_BIN,
+        std::vector<std::string>{"--server", Address(), "--jobs", std::to_string(jobs), "--threads", "1",
+                                 "--name", name, "--log-level", "info"},
+        Path(name + ".log")));
+  }
+  // The client; its stdout.
+  std::string Client(const std::vector<std::string>& args, int expected_code = 0) {
+    const std::string out = Path("client.out");
+    std::vector<std::string> all = {"--log-level", "warn"};
+    all.insert(all.end(), args.begin(), args.end());
+    const int code = RunCommand(CROSSCUT_CLI_BIN, all, out, Path("client.log"));
+    EXPECT_EQ(code, expected_code) << ReadAll(Path("client.log"));
+    return ReadAll(out);
+  }
+  int64_t Submit(const std::string& spec_or_preset) {
+    std::vector<std::string> args = {"submit", "--server", Address()};
+    if (spec_or_preset == "paper") {
+      args.insert(args.end(), {"--preset", "paper", "--scale", "smoke"});
+    } else {
+      args.push_back(spec_or_preset);
+    }
+    const std::string out = Client(args);
+    const size_t last = out.find_last_not_of('\n');
+    const size_t line = out.rfind('\n', last);
+    return std::stoll(out.substr(line == std::string::npos ? 0 : line + 1));
+  }
+  std::string WriteSpec(const std::string& name, const std::string& yaml) {
+    std::ofstream(Path(name)) << yaml;
+    return Path(name);
+  }
+  int64_t Query(const std::string& sql) {
+    sqlite3* db = nullptr;
+    sqlite3_open_v2(Path("results.db").c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+    sqlite3_busy_timeout(db, 5000);
+    sqlite3_stmt* stmt = nullptr;
+    int64_t value = -1;
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr) == SQLITE_OK && sqlite3_step(stmt) == SQLITE_ROW) {
+      value = sqlite3_column_int64(stmt, 0);
+    }
+    sqlite3_finalize(stmt);
+    sqlite3_close(db);
+    return value;
+  }
+  int Count(const std::string& text, const std::string& pattern) {
+    const std::regex re(pattern);
+    return static_cast<int>(std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator()));
+  }
+  int DoneLines() {
+    int n = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+      if (entry.path().extension() == ".log" && entry.path().stem().string().rfind("worker", 0) == 0) {
+        n += Count(ReadAll(entry.path().string()), R"(job \d+ done in)");
+      }
+    }
+    return n;
+  }
+
+  std::filesystem::path dir_;
+  std::unique_ptr<Process> server_;
+  std::vector<std::unique_ptr<Process>> workers_;
+  int port_ = 0;
+};
+
+TEST_F(ServiceTest, PaperPresetAtSmokeScaleRunsThroughServerTwoWorkersAndClient) {
+  const auto start = std::chrono::steady_clock::now();
+  StartServer(0);
+  StartWorker("worker-a");
+  StartWorker("worker-b");
+  const int64_t sweep = Submit("paper");
+  Client({"watch", std::to_string(sweep), "--server", Address()});
+  const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60;
+  std::cout << "paper preset, smoke scale, 2 workers x 1 thread: " << minutes << " min\n";
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 75);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 75);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE mass_balance_ok = 1"), 75);
+  EXPECT_EQ(Query("SELECT COUNT(DISTINCT worker) FROM results"), 2);  // both took part
+  EXPECT_EQ(DoneLines(), 75);
+  const std::string extraction = Client({"table", "extraction", std::to_string(sweep), "--server", Address(), "--format", "csv"});
+  EXPECT_EQ(Count(extraction, "\n"), 1 + 25 * 5);  // header, 25 levels x 5 size groups
+  EXPECT_EQ(Count(extraction, R"(\n(aperture_mm|velocity_cm_s|cutter_angle_deg|edge_angle_deg|feed_t_h),)"), 125);
+  const std::string bias = Client({"table", "bias", std::to_string(sweep), "--server", Address(), "--format", "csv"});
+  EXPECT_EQ(Count(bias, "\n"), 1 + 25);
+  const std::string table = Client({"table", "extraction", std::to_string(sweep), "--server", Address()});
+  EXPECT_NE(table.find("15 mm"), std::string::npos) << table;
+  Client({"export", std::to_string(sweep), "--server", Address(), "--csv", Path("export")});
+  EXPECT_EQ(Count(ReadAll(Path("export/tallies.csv")), "\n"), 1 + 75 * 5);
+}
+
+TEST_F(ServiceTest, AWorkerKilledMidJobLosesItsLeaseAndTheJobCompletesOnce) {
+  StartServer(0, {"--lease-seconds", "2"});
+  const std::string spec = WriteSpec("one.yaml", "scenario: cutter\nscale: smoke\nreplicates: 1\n");
+  const int64_t sweep = Submit(spec);
+  StartWorker("worker-doomed");
+  ASSERT_TRUE(WaitFor([&] { return Query("SELECT COUNT(*) FROM jobs WHERE state = 'leased' AND progress > 0.1") == 1; }, 120))
+      << workers_[0]->Log();
+  workers_[0]->Kill(SIGKILL);
+  StartWorker("worker-heir");
+  Client({"watch", std::to_string(sweep), "--server", Address()});
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 1);
+  EXPECT_EQ(Query("SELECT attempts FROM jobs"), 2);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE worker LIKE 'worker-heir%'"), 1);
+}
+
+TEST_F(ServiceTest, TheServerKilledMidSweepRestartsFromItsDbAndTheTablesEqualAnUninterruptedRun) {
+  const std::string spec = WriteSpec("four.yaml",
+                                     "scenario: cutter\nscale: smoke\nreplicates: 2\n"
+                                     "design: {factors: {aperture_mm: [45, 60]}}\n");
+  // The uninterrupted run, embedded.
+  const std::string reference = Client({"run", spec, "--db", Path("reference.db"), "--jobs", "2", "--quiet", "--format", "csv"});
+  ASSERT_NE(reference.find("extraction_mean_pct"), std::string::npos) << reference;
+
+  StartServer(0);
+  const int port = port_;
+  StartWorker("worker-a");
+  StartWorker("worker-b");
+  const int64_t sweep = Submit(spec);
+  Process watcher(CROSSCUT_CLI_BIN, {"watch", std::to_string(sweep), "--server", Address(), "--quiet"}, Path("watch.log"));
+  ASSERT_TRUE(WaitFor([&] { return Query("SELECT COUNT(*) FROM jobs WHERE state = 'done'") >= 1 &&
+                                   Query("SELECT COUNT(*) FROM jobs WHERE state = 'leased'") >= 1; }, 300));
+  server_->Kill(SIGKILL);
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  StartServer(port);
+  ASSERT_EQ(watcher.Wait(600), 0) << watcher.Log();
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 4);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 4);
+  EXPECT_EQ(DoneLines(), 4);  // no job ran twice to completion
+  const std::string restarted = Client({"table", "extraction", std::to_string(sweep), "--server", Address(), "--format", "csv"}) +
+                                Client({"table", "bias", std::to_string(sweep), "--server", Address(), "--format", "csv"});
+  EXPECT_EQ(restarted, reference);
+}
+
+TEST_F(ServiceTest, AThousandShortJobsOverFourWorkersAreEachDoneExactlyOnce) {
+  StartServer(0);
+  const std::string spec = WriteSpec("drops.yaml",
+                                     "scenario: sphere_drop\nreplicates: 100\n"
+                                     "design: {factors: {drop_height_m: [0.001, 0.002, 0.003, 0.004, 0.005, "
+                                     "0.006, 0.007, 0.008, 0.009, 0.010]}}\n");
+  const int64_t sweep = Submit(spec);
+  for (const char* name : {"worker-1", "worker-2", "worker-3", "worker-4"}) StartWorker(name);
+  const auto start = std::chrono::steady_clock::now();
+  Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"});
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << "1000 sphere_drop jobs over 4 workers: " << seconds << " s\n";
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 1000);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done' AND attempts = 1"), 1000);
+  EXPECT_EQ(Query("SELECT COUNT(DISTINCT job_id) FROM observables"), 1000);
+  EXPECT_EQ(DoneLines(), 1000);
+  EXPECT_GE(Query("SELECT COUNT(DISTINCT substr(worker, 1, 8)) FROM results"), 2);
+}
+
+TEST_F(ServiceTest, CancelStopsASweepAndWatchSaysSo) {
+  StartServer(0);
+  const std::string spec = WriteSpec("many.yaml", "scenario: cutter\nscale: smoke\nreplicates: 5\n");
+  const int64_t sweep = Submit(spec);
+  Client({"cancel", std::to_string(sweep), "--server", Address()});
+  Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"}, 3);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'cancelled'"), 5);
+  const std::string status = Client({"status", "--server", Address(), "--format", "csv"});
+  EXPECT_NE(status.find("cutter sweep"), std::string::npos) << status;
+}
+
+}  // namespace
+}  // namespace crosscut
