@@ -89,10 +89,8 @@ void LeaseAndReport(benchmark::State& state) {
       break;
     }
   }
-  state.SetItemsProcessed(state.iterations());
-  if (state.thread_index() == 0) {
-    state.counters["jobs_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
-  }
+  // Summed over the threads: the server's total turnover.
+  state.counters["jobs_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 }  // namespace

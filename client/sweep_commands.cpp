@@ -126,7 +126,8 @@ int Watch(const SweepCommands& c, Client& client, int64_t sweep_id, v1::SweepSta
   while (true) {
     v1::SweepRef ref;
     ref.set_sweep_id(sweep_id);
-    auto context = client.Context(-1.0);  // a watch lasts as long as the sweep
+    // An hour per stream; a longer sweep is followed by opening a new one.
+    auto context = client.Context(3600.0);
     std::unique_ptr<grpc::ClientReader<v1::SweepStatus>> reader = client.stub().WatchSweep(context.get(), ref);
     v1::SweepStatus status;
     bool got_any = false;
@@ -143,7 +144,9 @@ int Watch(const SweepCommands& c, Client& client, int64_t sweep_id, v1::SweepSta
     }
     grpc::Status s = reader->Finish();
     if (s.ok() && got_any && last->finished()) break;
-    const bool transient = s.error_code() == grpc::StatusCode::UNAVAILABLE || s.ok();
+    if (s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) continue;  // the hour is up
+    const bool transient = s.ok() || s.error_code() == grpc::StatusCode::UNAVAILABLE ||
+                           s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
     if (!transient) {
       if (tty) std::cerr << "\n";
       return Fail("watch", s);
@@ -207,7 +210,7 @@ int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostrea
     row.push_back(counts[key]);
     t.rows.push_back(row);
   }
-  out << "Extraction (paper Eq. 1), % per size group, mean +/- sd over the replicates\n";
+  out << "Extraction (paper Eq. 1), % per size group of the ore, mean +/- sd over the replicates\n";
   t.Print(out, format);
   return 0;
 }
@@ -287,7 +290,7 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
   job_table.columns = {"job_id", "parameter", "level", "replicate", "seed", "state", "attempts",
                        "particles", "steps", "time_step_s", "simulated_time_s", "wall_seconds",
                        "obstructed", "overflowed", "held_mass_kg", "mass_balance_ok", "kernel_version", "failure"};
-  tallies.columns = {"job_id", "parameter", "level", "replicate", "diameter_mm", "grade_g_t",
+  tallies.columns = {"job_id", "parameter", "level", "replicate", "diameter_mm", "simulated_diameter_mm", "grade_g_t",
                      "lot_mass_kg", "lot_count", "sample_mass_kg", "sample_count"};
   observables.columns = {"job_id", "parameter", "level", "replicate", "name", "value"};
   for (const v1::JobRecord& j : jobs->jobs()) {
@@ -299,7 +302,7 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
                               d.held_mass_kg(), d.mass_balance_ok(), j.result().kernel_version(), j.failure()});
     for (const v1::GroupTally& g : j.result().groups()) {
       tallies.rows.push_back({j.job_id(), j.parameter(), j.level(), int64_t(j.replicate()), g.diameter_mm(),
-                              g.grade_g_t(), g.lot_mass_kg(), g.lot_count(), g.sample_mass_kg(), g.sample_count()});
+                              g.simulated_diameter_mm(), g.grade_g_t(), g.lot_mass_kg(), g.lot_count(), g.sample_mass_kg(), g.sample_count()});
     }
     std::map<std::string, double> sorted(j.result().observables().begin(), j.result().observables().end());
     for (const auto& [name, value] : sorted) {

@@ -67,7 +67,8 @@ CREATE TABLE results (
 CREATE TABLE tallies (
   job_id          INTEGER NOT NULL REFERENCES results(job_id),
   group_index     INTEGER NOT NULL,
-  diameter_mm     REAL NOT NULL,
+  diameter_mm     REAL NOT NULL,         -- the ore's size group
+  simulated_diameter_mm REAL NOT NULL,   -- what the scale preset simulated for it
   grade_g_t       REAL NOT NULL,
   lot_mass_kg     REAL NOT NULL,
   lot_count       INTEGER NOT NULL,

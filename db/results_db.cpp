@@ -329,9 +329,11 @@ absl::StatusOr<Outcome> ResultsDb::ReportDone(int64_t job_id, const std::string&
   int index = 0;
   for (const GroupRow& g : r.groups) {
     Statement t(db_,
-                "INSERT INTO tallies(job_id, group_index, diameter_mm, grade_g_t, lot_mass_kg, "
-                "lot_count, sample_mass_kg, sample_count) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
-    t.Bind(job_id).Bind(index++).Bind(g.diameter_mm).Bind(g.grade_g_t).Bind(g.lot_mass_kg)
+                "INSERT INTO tallies(job_id, group_index, diameter_mm, simulated_diameter_mm, "
+                "grade_g_t, lot_mass_kg, lot_count, sample_mass_kg, sample_count) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    t.Bind(job_id).Bind(index++).Bind(g.diameter_mm).Bind(g.simulated_diameter_mm > 0 ? g.simulated_diameter_mm : g.diameter_mm)
+        .Bind(g.grade_g_t).Bind(g.lot_mass_kg)
         .Bind(g.lot_count).Bind(g.sample_mass_kg).Bind(g.sample_count);
     if (absl::Status s = t.Run(); !s.ok()) return s;
   }
@@ -546,10 +548,11 @@ absl::StatusOr<std::vector<JobRow>> ResultsDb::Jobs(int64_t sweep_id) {
     if (!row.result) continue;
     Statement t(db_,
                 "SELECT diameter_mm, grade_g_t, lot_mass_kg, sample_mass_kg, lot_count, "
-                "sample_count FROM tallies WHERE job_id = ? ORDER BY group_index");
+                "sample_count, simulated_diameter_mm FROM tallies WHERE job_id = ? ORDER BY group_index");
     t.Bind(row.id);
     while (t.Step()) {
-      row.result->groups.push_back({t.Real(0), t.Real(1), t.Real(2), t.Real(3), t.Int(4), t.Int(5)});
+      row.result->groups.push_back(
+          {t.Real(0), t.Real(1), t.Real(2), t.Real(3), t.Int(4), t.Int(5), t.Real(6)});
     }
     Statement o(db_, "SELECT name, value FROM observables WHERE job_id = ? ORDER BY name");
     o.Bind(row.id);

@@ -46,6 +46,7 @@ struct Lease {
 struct GroupRow {
   double diameter_mm = 0, grade_g_t = 0, lot_mass_kg = 0, sample_mass_kg = 0;
   int64_t lot_count = 0, sample_count = 0;
+  double simulated_diameter_mm = 0;
 };
 
 struct ResultRow {

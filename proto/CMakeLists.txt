@@ -1,5 +1,5 @@
 # crosscut.proto -> C++ messages and gRPC stubs, one static library.
-add_library(crosscut_proto STATIC crosscut.proto)
+add_library(crosscut_proto STATIC crosscut.proto health.proto)
 target_link_libraries(crosscut_proto PUBLIC protobuf::libprotobuf PkgConfig::GRPCPP)
 target_include_directories(crosscut_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 protobuf_generate(TARGET crosscut_proto LANGUAGE cpp)

@@ -40,7 +40,7 @@ absl::StatusOr<db::ResultRow> ToResultRow(const v1::JobResult& result) {
           k, g.diameter_mm(), g.lot_mass_kg(), g.sample_mass_kg(), g.lot_count(), g.sample_count()));
     }
     row.groups.push_back({g.diameter_mm(), g.grade_g_t(), g.lot_mass_kg(), g.sample_mass_kg(),
-                          g.lot_count(), g.sample_count()});
+                          g.lot_count(), g.sample_count(), g.simulated_diameter_mm()});
   }
   // Sorted by name, so a result reads back the same whatever map order the wire used.
   std::map<std::string, double> sorted(result.observables().begin(), result.observables().end());
@@ -71,6 +71,7 @@ v1::JobResult ToJobResult(const db::ResultRow& row) {
     t->set_lot_count(g.lot_count);
     t->set_sample_mass_kg(g.sample_mass_kg);
     t->set_sample_count(g.sample_count);
+    t->set_simulated_diameter_mm(g.simulated_diameter_mm);
   }
   for (const auto& [name, value] : row.observables) (*result.mutable_observables())[name] = value;
   return result;

@@ -23,6 +23,7 @@ absl::StatusOr<v1::JobResult> RunJob(const v1::JobSpec& spec, int threads,
   for (const dem::scenario::GroupOutcome& g : outcome->groups) {
     v1::GroupTally* t = result.add_groups();
     t->set_diameter_mm(g.diameter_mm);
+    t->set_simulated_diameter_mm(g.simulated_diameter_mm);
     t->set_grade_g_t(g.grade_g_t);
     t->set_lot_mass_kg(g.lot_mass_kg);
     t->set_lot_count(g.lot_count);

@@ -259,21 +259,24 @@ absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
   const double drop_height = b->drop.drop_height_m;
   bool touched = false, left = false;
   double apex = 0.0, impact_speed = 0.0;
-  const int64_t chunk = 20;
+  // Step by step: the contact lasts only some tens of steps, and the impact speed is the
+  // one just before it.
+  double previous_vz = 0.0;
   while (sim.time() < b->drop.max_time_s) {
-    if (absl::Status s = sim.Run(chunk); !s.ok()) return s;
+    if (absl::Status s = sim.Run(1); !s.ok()) return s;
     const double gap = sim.particles().position[0].z() - radius;
     const double vz = sim.particles().velocity[0].z();
     if (!touched && gap <= 0.0) {
       touched = true;
-      impact_speed = -vz;
+      impact_speed = -previous_vz;
     }
+    previous_vz = vz;
     if (touched && !left && gap > 0.0 && vz > 0.0) left = true;
     if (left) {
       apex = std::max(apex, gap);
       if (vz <= 0.0) break;
     }
-    if (progress) progress(std::min(0.99, sim.time() / b->drop.max_time_s));
+    if (progress && sim.step_count() % 256 == 0) progress(std::min(0.99, sim.time() / b->drop.max_time_s));
   }
   ScenarioOutcome out;
   out.observables["impact_speed_m_s"] = impact_speed;
@@ -330,9 +333,10 @@ absl::StatusOr<ScenarioOutcome> RunScenario(const ScenarioRun& run,
     absl::StatusOr<CutterParams> params = BindCutter(run);
     absl::StatusOr<CutterResult> r = RunCutter(*params, progress);
     if (!r.ok()) return r.status();
-    for (const GroupTally& g : r->groups) {
-      out.groups.push_back({g.diameter_mm, g.grade_g_t, g.lot_mass_kg, g.sample_mass_kg,
-                            g.lot_count, g.sample_count});
+    for (size_t k = 0; k < r->groups.size(); ++k) {
+      const GroupTally& g = r->groups[k];
+      out.groups.push_back({params->ore.groups[k].diameter_mm, g.diameter_mm, g.grade_g_t,
+                            g.lot_mass_kg, g.sample_mass_kg, g.lot_count, g.sample_count});
     }
     out.particles = r->particles_inserted;
     out.steps = r->steps;

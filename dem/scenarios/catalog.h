@@ -32,7 +32,9 @@ struct ScenarioRun {
 };
 
 struct GroupOutcome {
-  double diameter_mm = 0.0, grade_g_t = 0.0;
+  // The ore's size group (as the user gave it), and the diameter the preset simulated
+  // for it (smoke: 4 times larger).
+  double diameter_mm = 0.0, simulated_diameter_mm = 0.0, grade_g_t = 0.0;
   double lot_mass_kg = 0.0, sample_mass_kg = 0.0;
   int64_t lot_count = 0, sample_count = 0;
 };

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "crosscut.grpc.pb.h"
+#include "health.grpc.pb.h"
 
 namespace crosscut {
 namespace {
@@ -169,6 +170,16 @@ TEST_F(SweepServerTest, MalformedWorkerCallsAreRefusedByField) {
   s = workers_->ReportResult(Context().get(), report, &r);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(s.error_message().find("result.groups[0]"), std::string::npos) << s.error_message();
+}
+
+TEST_F(SweepServerTest, TheStandardHealthServiceSaysServing) {
+  StartServer("0123456789abcdef-secret");
+  auto health = grpc::health::v1::Health::NewStub(
+      grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials()));
+  grpc::health::v1::HealthCheckRequest request;
+  grpc::health::v1::HealthCheckResponse response;
+  ASSERT_TRUE(health->Check(Context().get(), request, &response).ok());
+  EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::SERVING);
 }
 
 TEST(ServerOptions, BeyondLoopbackNeedsTokenAndTls) {

@@ -198,6 +198,22 @@ TEST_F(ServiceTest, AThousandShortJobsOverFourWorkersAreEachDoneExactlyOnce) {
   EXPECT_GE(Query("SELECT COUNT(DISTINCT substr(worker, 1, 8)) FROM results"), 2);
 }
 
+TEST_F(ServiceTest, AWorkerStoppedBySigtermReturnsItsLeaseAndExitsCleanly) {
+  StartServer(0);
+  const int64_t sweep = Submit(WriteSpec("one.yaml", "scenario: cutter\nscale: smoke\n"));
+  StartWorker("worker-stopped");
+  ASSERT_TRUE(WaitFor([&] { return Query("SELECT COUNT(*) FROM jobs WHERE state = 'leased' AND progress > 0.05") == 1; }, 120))
+      << workers_[0]->Log();
+  workers_[0]->Kill(SIGTERM);
+  EXPECT_EQ(workers_[0]->Wait(30), 0) << workers_[0]->Log();
+  // Back in the queue at once, and no attempt spent.
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'queued' AND attempts = 0"), 1);
+  EXPECT_NE(workers_[0]->Log().find("returned to the queue"), std::string::npos);
+  StartWorker("worker-next");
+  Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"});
+  EXPECT_EQ(Query("SELECT attempts FROM jobs"), 1);
+}
+
 TEST_F(ServiceTest, CancelStopsASweepAndWatchSaysSo) {
   StartServer(0);
   const std::string spec = WriteSpec("many.yaml", "scenario: cutter\nscale: smoke\nreplicates: 5\n");

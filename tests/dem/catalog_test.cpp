@@ -1,0 +1,63 @@
+// The scenario catalogue that sweep jobs go through: names with "did you mean", the
+// particle cap, and the sphere drop against the restitution it was given.
+#include "dem/scenarios/catalog.h"
+
+#include <gtest/gtest.h>
+
+namespace dem::scenario {
+namespace {
+
+TEST(ScenarioCatalog, EveryScenarioListsItsParametersWithUnits) {
+  for (const std::string& name : ScenarioNames()) {
+    absl::StatusOr<std::vector<ScenarioParameter>> parameters = ScenarioParameters(name);
+    ASSERT_TRUE(parameters.ok()) << name;
+    EXPECT_FALSE(parameters->empty()) << name;
+    for (const ScenarioParameter& p : *parameters) EXPECT_FALSE(p.unit.empty()) << name << "." << p.name;
+  }
+  EXPECT_EQ(ScenarioParameters("cuter").status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST(ScenarioCatalog, UnknownParametersAndBadValuesAreRefusedByName) {
+  ScenarioRun run;
+  run.scenario = "cutter";
+  run.parameters = {{"apperture_mm", 30}};
+  absl::Status s = ValidateScenarioRun(run);
+  EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("did you mean 'aperture_mm'"), std::string::npos) << s;
+  run.parameters = {{"aperture_mm", -1}};
+  s = ValidateScenarioRun(run);
+  EXPECT_NE(s.message().find("aperture_mm=-1"), std::string::npos) << s;
+  run.scenario = "lifting_cylinder";
+  run.parameters = {{"rolling_friction", 0.5}, {"fill_fraction", 0.5}};
+  EXPECT_TRUE(ValidateScenarioRun(run).ok()) << ValidateScenarioRun(run);
+  run.max_particles = -5;
+  EXPECT_NE(ValidateScenarioRun(run).message().find("max_particles=-5"), std::string::npos);
+}
+
+TEST(ScenarioCatalog, AJobBeyondTheParticleCapFailsWithTheCapNamed) {
+  ScenarioRun run;
+  run.scenario = "cutter";
+  run.scale = Scale::kSmoke;
+  run.max_particles = 50;
+  absl::StatusOr<ScenarioOutcome> outcome = RunScenario(run, {});
+  ASSERT_FALSE(outcome.ok());
+  EXPECT_EQ(outcome.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(outcome.status().message().find("max_particles=50"), std::string::npos) << outcome.status();
+}
+
+// Without adhesion or rolling resistance a sphere dropped on the plate rebounds to e^2 of
+// its drop height (hysteretic linear spring, e = 0.3 against steel, gravity only).
+TEST(ScenarioCatalog, SphereDropReboundsToRestitutionSquared) {
+  ScenarioRun run;
+  run.scenario = "sphere_drop";
+  run.model_spec = "normal=hysteretic_linear(restitution=0.3) body=gravity";
+  run.parameters = {{"drop_height_m", 0.05}};
+  absl::StatusOr<ScenarioOutcome> outcome = RunScenario(run, {});
+  ASSERT_TRUE(outcome.ok()) << outcome.status();
+  EXPECT_NEAR(outcome->observables.at("impact_speed_m_s"), std::sqrt(2 * 9.81 * 0.05), 0.01);
+  EXPECT_NEAR(outcome->observables.at("rebound_ratio"), 0.09, 0.09 * 0.03);
+  EXPECT_NEAR(outcome->observables.at("restitution"), 0.3, 0.005);
+}
+
+}  // namespace
+}  // namespace dem::scenario
