@@ -12,6 +12,7 @@
 #include "client/progress_bar.h"
 #include "client/scenario_commands.h"
 #include "client/sweep_commands.h"
+#include "client/calibrate_command.h"
 #include "client/table.h"
 #include "dem/effects/effect.h"
 #include "dem/model_spec.h"
@@ -200,6 +201,8 @@ int main(int argc, char** argv) {
 
   crosscut::SweepCommands sweep_commands;
   crosscut::AddSweepCommands(app, sweep_commands);
+  crosscut::CalibrateCommands calibrate_commands;
+  crosscut::AddCalibrateCommands(app, calibrate_commands);
 
   CLI11_PARSE(app, argc, argv);
   // Logs and progress go to stderr: stdout carries only the tables (or the CSV / JSON).
@@ -226,5 +229,6 @@ int main(int argc, char** argv) {
   if (bench->parsed()) return crosscut::RunBench(bench_options, SelfPath(argv[0]));
   if (bench_child->parsed()) return crosscut::RunBenchChild(bench_options);
   if (int rc = crosscut::RunSweepCommand(sweep_commands); rc >= 0) return rc;
+  if (int rc = crosscut::RunCalibrateCommand(calibrate_commands); rc >= 0) return rc;
   return 0;
 }

@@ -20,6 +20,7 @@ CREATE TABLE jobs (
   id             INTEGER PRIMARY KEY,
   sweep_id       INTEGER NOT NULL REFERENCES sweeps(id),
   ordinal        INTEGER NOT NULL,     -- position in the sweep's design
+  scenario       TEXT NOT NULL,        -- cutter, lifting_cylinder, ...
   parameter      TEXT NOT NULL,        -- the factor varied (one-factor designs) or 'design'
   level          TEXT NOT NULL,        -- its level, or 'name=value ...' for a design point
   level_value    REAL,                 -- numeric level of a one-factor design, for sorting
@@ -87,7 +88,7 @@ CREATE TABLE observables (
 -- Paper Eq. 1 per job and size group: the group's share of the sample over its share
 -- of the lot, in %.
 CREATE VIEW v_job_extraction AS
-SELECT j.sweep_id, j.parameter, j.level, j.level_value, j.ordinal, j.replicate, j.id AS job_id,
+SELECT j.sweep_id, j.scenario, j.parameter, j.level, j.level_value, j.ordinal, j.replicate, j.id AS job_id,
        t.group_index, t.diameter_mm,
        t.lot_mass_kg, t.sample_mass_kg, t.lot_count, t.sample_count,
        100.0 * (t.sample_mass_kg / s.sample_total) / (t.lot_mass_kg / s.lot_total)

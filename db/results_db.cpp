@@ -203,9 +203,9 @@ absl::StatusOr<int64_t> ResultsDb::CreateSweep(const NewSweep& sweep) {
   int ordinal = 0;
   for (const NewJob& job : sweep.jobs) {
     Statement j(db_,
-                "INSERT INTO jobs(sweep_id, ordinal, parameter, level, level_value, replicate, "
-                "seed, job_key, spec, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    j.Bind(id).Bind(ordinal++).Bind(job.parameter).Bind(job.level).Bind(job.level_value)
+                "INSERT INTO jobs(sweep_id, ordinal, scenario, parameter, level, level_value, "
+                "replicate, seed, job_key, spec, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    j.Bind(id).Bind(ordinal++).Bind(job.scenario.empty() ? sweep.scenario : job.scenario).Bind(job.parameter).Bind(job.level).Bind(job.level_value)
         .Bind(job.replicate).Bind(job.seed).Bind(job.job_key).BindBlob(job.spec).Bind(now);
     if (absl::Status s = j.Run(); !s.ok()) return s;
   }
@@ -507,7 +507,7 @@ absl::StatusOr<std::vector<JobRow>> ResultsDb::Jobs(int64_t sweep_id) {
               "j.state, COALESCE(j.failure, ''), j.spec, j.seed, r.job_id IS NOT NULL, "
               "r.kernel_version, r.particles, r.steps, r.time_step_s, r.simulated_time_s, "
               "r.wall_seconds, r.obstructed, r.overflowed, r.held_mass_kg, r.mass_balance_ok, "
-              "r.flowed, r.static_reached "
+              "r.flowed, r.static_reached, j.scenario "
               "FROM jobs j LEFT JOIN results r ON r.job_id = j.id WHERE j.sweep_id = ? "
               "ORDER BY j.ordinal");
   q.Bind(sweep_id);
@@ -525,6 +525,7 @@ absl::StatusOr<std::vector<JobRow>> ResultsDb::Jobs(int64_t sweep_id) {
     row.failure = q.Text(8);
     row.spec = q.Blob(9);
     row.seed = static_cast<uint64_t>(q.Int(10));
+    row.scenario = q.Text(24);
     if (q.Int(11) != 0) {
       ResultRow r;
       r.kernel_version = q.Text(12);

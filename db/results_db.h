@@ -22,7 +22,7 @@ using Clock = std::function<double()>;
 Clock SystemClock();
 
 struct NewJob {
-  std::string parameter, level;
+  std::string scenario, parameter, level;
   std::optional<double> level_value;
   int replicate = 1;
   uint64_t seed = 1;
@@ -88,7 +88,7 @@ struct BiasRow {
 struct JobRow {
   int64_t id = 0, sweep_id = 0;
   int ordinal = 0, replicate = 0, attempts = 0;
-  std::string parameter, level, state, failure, spec;
+  std::string scenario, parameter, level, state, failure, spec;
   uint64_t seed = 0;
   std::optional<ResultRow> result;
 };

@@ -97,6 +97,7 @@ class SweepServer::SweepsService final : public v1::Sweeps::Service {
     sweep.spec_hash = Fnv1a64Hex(request->spec_yaml());
     for (const PlannedJob& job : plan->jobs) {
       db::NewJob row;
+      row.scenario = job.run.scenario;
       row.parameter = job.parameter;
       row.level = job.level;
       row.level_value = job.level_value;

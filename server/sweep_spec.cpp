@@ -201,13 +201,28 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
     return Bad("scenario", absl::StrFormat("required (one of %s)",
                                            dem::JoinNames(dem::scenario::ScenarioNames())));
   }
-  absl::StatusOr<std::string> scenario = Text(root["scenario"], "scenario");
-  if (!scenario.ok()) return scenario.status();
-  plan.scenario = *scenario;
-  if (absl::StatusOr<std::vector<dem::scenario::ScenarioParameter>> known =
-          dem::scenario::ScenarioParameters(plan.scenario);
-      !known.ok()) {
-    return absl::InvalidArgumentError("sweep spec: " + std::string(known.status().message()));
+  // One scenario, or a list of them that share the design (the three lab tests of a
+  // calibration).
+  const YAML::Node scenario_node = root["scenario"];
+  if (scenario_node.IsSequence()) {
+    if (scenario_node.size() == 0) return Bad("scenario", "an empty list; name at least one scenario");
+    for (size_t k = 0; k < scenario_node.size(); ++k) {
+      absl::StatusOr<std::string> s = Text(scenario_node[k], absl::StrFormat("scenario[%d]", k));
+      if (!s.ok()) return s.status();
+      plan.scenarios.push_back(*s);
+    }
+  } else {
+    absl::StatusOr<std::string> s = Text(scenario_node, "scenario");
+    if (!s.ok()) return s.status();
+    plan.scenarios.push_back(*s);
+  }
+  for (const std::string& s : plan.scenarios) {
+    if (absl::StatusOr<std::vector<dem::scenario::ScenarioParameter>> known =
+            dem::scenario::ScenarioParameters(s);
+        !known.ok()) {
+      return absl::InvalidArgumentError("sweep spec: " + std::string(known.status().message()));
+    }
+    plan.scenario += (plan.scenario.empty() ? "" : ",") + s;
   }
   absl::StatusOr<std::string> name =
       root["name"] ? Text(root["name"], "name") : std::string(plan.scenario + " sweep");
@@ -254,13 +269,15 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
   absl::StatusOr<std::vector<DesignPoint>> points = ExpandDesign(root["design"]);
   if (!points.ok()) return points.status();
 
-  const int64_t total = static_cast<int64_t>(points->size()) * plan.replicates;
+  const int64_t total = static_cast<int64_t>(plan.scenarios.size() * points->size()) * plan.replicates;
   if (total > limits.max_jobs) {
-    return Bad("design", absl::StrFormat("%d points x %d replicates = %d jobs exceeds the server's "
-                                         "cap of %d jobs per sweep",
-                                         points->size(), plan.replicates, total, limits.max_jobs));
+    return Bad("design", absl::StrFormat("%d scenarios x %d points x %d replicates = %d jobs exceeds "
+                                         "the server's cap of %d jobs per sweep",
+                                         plan.scenarios.size(), points->size(), plan.replicates, total,
+                                         limits.max_jobs));
   }
   int64_t ordinal = 0;
+  for (const std::string& scenario : plan.scenarios) {
   for (const DesignPoint& point : *points) {
     for (int r = 1; r <= plan.replicates; ++r, ++ordinal) {
       PlannedJob job;
@@ -268,7 +285,7 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
       job.level = point.level;
       job.level_value = point.level_value;
       job.replicate = r;
-      job.run.scenario = plan.scenario;
+      job.run.scenario = scenario;
       job.run.scale = *parsed_scale;
       job.run.model_spec = plan.model_spec;
       job.run.seed = static_cast<uint64_t>(policy == "paired" ? first_seed + r - 1 : first_seed + ordinal);
@@ -277,12 +294,14 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
       for (const auto& [k, v] : point.values) job.run.parameters[k] = v;
       if (r == 1) {
         if (absl::Status s = dem::scenario::ValidateScenarioRun(job.run); !s.ok()) {
-          return Bad(point.field, std::string(s.message()));
+          return Bad(plan.scenarios.size() > 1 ? point.field + " (" + scenario + ")" : point.field,
+                     std::string(s.message()));
         }
       }
       job.job_key = Fnv1a64Hex(CanonicalJob(job.run));
       plan.jobs.push_back(std::move(job));
     }
+  }
   }
   return plan;
 }

@@ -20,7 +20,9 @@ struct PlannedJob {
 };
 
 struct SweepPlan {
-  std::string name, scenario, scale_name, model_spec;
+  std::string name, scale_name, model_spec;
+  std::vector<std::string> scenarios;  // every job runs one; a calibration runs three
+  std::string scenario;                // their names joined by commas
   int replicates = 1;
   std::vector<PlannedJob> jobs;
 };

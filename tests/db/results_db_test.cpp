@@ -29,7 +29,7 @@ class ResultsDbTest : public ::testing::Test {
   int64_t Sweep(int jobs) {
     NewSweep s{"test", "sphere_drop", "smoke", "scenario: sphere_drop", "abc", {}};
     for (int k = 0; k < jobs; ++k) {
-      s.jobs.push_back({"drop_height_m", std::to_string(k), double(k), 1, 1, "key", "spec"});
+      s.jobs.push_back({"sphere_drop", "drop_height_m", std::to_string(k), double(k), 1, 1, "key", "spec"});
     }
     auto id = db_->CreateSweep(s);
     EXPECT_TRUE(id.ok()) << id.status();

@@ -1,0 +1,51 @@
+#pragma once
+// Calibration problems as data: the factors (name, symbol, range), the responses with a
+// fitted or published polynomial each, and the desirability goals. The file format
+// (YAML) is documented in docs/calibration.md; data/calibration/paper.yaml holds the
+// paper's Eqs. 2-5 with its Tables 1 and 5.
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "client/analysis/desirability.h"
+#include "client/analysis/regression.h"
+
+namespace crosscut::analysis {
+
+struct Polynomial {
+  std::vector<Term> terms;
+  std::vector<double> coefficients;
+  double Evaluate(const std::vector<double>& x) const;
+  std::string ToString(const std::vector<std::string>& symbols) const;
+};
+
+// "8.39 + 9.84*A - 7.03*B + 32.81*A*B - 37.5*A*B*C" over the given symbols.
+absl::StatusOr<Polynomial> ParsePolynomial(const std::string& text,
+                                           const std::vector<std::string>& symbols,
+                                           const std::string& where);
+
+struct CalibrationFactor {
+  std::string name;    // the scenario parameter, e.g. rolling_friction
+  std::string symbol;  // as the equations write it, e.g. A
+  double low = 0, high = 0;
+};
+
+struct CalibrationResponse {
+  std::string name;  // scenario.observable, e.g. lifting_cylinder.repose_angle_deg
+  Polynomial equation;
+  Goal goal;
+};
+
+struct CalibrationProblem {
+  std::vector<CalibrationFactor> factors;
+  std::vector<CalibrationResponse> responses;
+  std::vector<std::string> Symbols() const;
+  std::vector<FactorRange> Ranges() const;
+  std::vector<Goal> Goals() const;
+  Predictor Predict() const;
+};
+
+absl::StatusOr<CalibrationProblem> ParseCalibrationProblem(const std::string& yaml);
+absl::StatusOr<CalibrationProblem> LoadCalibrationProblem(const std::string& path);
+
+}  // namespace crosscut::analysis

@@ -1,0 +1,134 @@
+#include "client/service_client.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+#include "fmt/format.h"
+
+namespace crosscut {
+
+absl::StatusOr<std::string> ReadText(const std::string& path, const std::string& option) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(fmt::format("{}={}: cannot read the file", option, path));
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+absl::StatusOr<Client> Client::Connect(const Connection& c) {
+  Client client;
+  client.deadline_s_ = c.deadline_s;
+  if (!c.token_file.empty()) {
+    absl::StatusOr<std::string> token = ReadText(c.token_file, "--token-file");
+    if (!token.ok()) return token.status();
+    std::string line = *token;
+    line.erase(line.find_last_not_of(" \n\r\t") + 1);
+    client.token_ = line;
+  }
+  std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
+  if (!c.tls_ca.empty()) {
+    absl::StatusOr<std::string> pem = ReadText(c.tls_ca, "--tls-ca");
+    if (!pem.ok()) return pem.status();
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = *pem;
+    credentials = grpc::SslCredentials(ssl);
+  }
+  client.stub_ = v1::Sweeps::NewStub(grpc::CreateChannel(c.server, credentials));
+  return client;
+}
+
+std::unique_ptr<grpc::ClientContext> Client::Context(double deadline_s) const {
+  auto context = std::make_unique<grpc::ClientContext>();
+  const double seconds = deadline_s > 0 ? deadline_s : deadline_s_;
+  context->set_deadline(std::chrono::system_clock::now() +
+                        std::chrono::milliseconds(static_cast<int64_t>(1000 * seconds)));
+  if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
+  return context;
+}
+
+int Fail(const std::string& what, const grpc::Status& s) {
+  std::cerr << what << ": " << s.error_message() << " (gRPC status "
+            << static_cast<int>(s.error_code()) << ")\n";
+  return s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? 2 : 1;
+}
+
+int SubmitYaml(Client& client, const std::string& spec, int64_t* sweep_id) {
+  v1::SubmitSweepRequest request;
+  request.set_spec_yaml(spec);
+  v1::SubmitSweepResponse response;
+  grpc::Status s = client.stub().SubmitSweep(client.Context().get(), request, &response);
+  if (!s.ok()) return Fail("submit", s);
+  *sweep_id = response.sweep_id();
+  std::cerr << fmt::format("submit: sweep {} queued, {} jobs (spec {})\n", response.sweep_id(),
+                           response.jobs(), response.spec_hash());
+  return 0;
+}
+
+static std::string StatusLine(const v1::SweepStatus& s, double elapsed) {
+  const double fraction = s.jobs() > 0 ? (s.done() + s.failed() + s.cancelled() + s.running_progress()) / s.jobs() : 1.0;
+  const double eta = fraction > 0.01 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+  const int filled = static_cast<int>(fraction * 30);
+  return fmt::format("sweep {} [{}{}] {}/{} done, {} failed, {} running, {} queued  {:.0f} s  ETA {}",
+                     s.sweep_id(), std::string(filled, '#'), std::string(30 - filled, '.'), s.done(),
+                     s.jobs(), s.failed(), s.leased(), s.queued(), elapsed,
+                     fraction > 0.01 && !s.finished() ? fmt::format("{:.0f} s", eta) : std::string("-"));
+}
+
+// Follows the sweep until it has finished; rides out a server restart.
+int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStatus* last) {
+  const bool tty = isatty(STDERR_FILENO) && !c.quiet;
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  double away_since = -1.0;
+  int64_t logged_done = -1;
+  while (true) {
+    v1::SweepRef ref;
+    ref.set_sweep_id(sweep_id);
+    // An hour per stream; a longer sweep is followed by opening a new one.
+    auto context = client.Context(3600.0);
+    std::unique_ptr<grpc::ClientReader<v1::SweepStatus>> reader = client.stub().WatchSweep(context.get(), ref);
+    v1::SweepStatus status;
+    bool got_any = false;
+    while (reader->Read(&status)) {
+      got_any = true;
+      away_since = -1.0;
+      *last = status;
+      if (tty) {
+        std::cerr << "\r" << StatusLine(status, elapsed()) << "   " << std::flush;
+      } else if (!c.quiet && (status.done() + status.failed()) / std::max<int64_t>(1, status.jobs() / 10) != logged_done) {
+        logged_done = (status.done() + status.failed()) / std::max<int64_t>(1, status.jobs() / 10);
+        std::cerr << StatusLine(status, elapsed()) << "\n";
+      }
+    }
+    grpc::Status s = reader->Finish();
+    if (s.ok() && got_any && last->finished()) break;
+    if (s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) continue;  // the hour is up
+    const bool transient = s.ok() || s.error_code() == grpc::StatusCode::UNAVAILABLE ||
+                           s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
+    if (!transient) {
+      if (tty) std::cerr << "\n";
+      return Fail("watch", s);
+    }
+    if (away_since < 0) {
+      away_since = elapsed();
+      if (!c.quiet) std::cerr << (tty ? "\n" : "") << "watch: server away; reconnecting\n";
+    }
+    if (elapsed() - away_since > c.reconnect_s) {
+      return Fail("watch", grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                                        fmt::format("server away for {:.0f} s", c.reconnect_s)));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  if (tty) std::cerr << "\r" << StatusLine(*last, elapsed()) << "\n";
+  for (const std::string& f : last->failures()) std::cerr << "failed: " << f << "\n";
+  if (last->failed() > 0) return 1;
+  if (last->cancelled() > 0) return 3;
+  return 0;
+}
+
+}  // namespace crosscut

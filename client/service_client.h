@@ -1,0 +1,48 @@
+#pragma once
+// A client of the sweep server for the commands: one channel, the bearer token and a
+// deadline on every call; submit a spec, and follow a sweep to its end.
+#include <grpcpp/grpcpp.h>
+
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "crosscut.grpc.pb.h"
+
+namespace crosscut {
+
+struct Connection {
+  std::string server = "127.0.0.1:50051";
+  std::string token_file, tls_ca;
+  double deadline_s = 30.0;
+};
+
+absl::StatusOr<std::string> ReadText(const std::string& path, const std::string& option);
+
+class Client {
+ public:
+  static absl::StatusOr<Client> Connect(const Connection& c);
+  // A context with the deadline (0 = the connection's) and the token.
+  std::unique_ptr<grpc::ClientContext> Context(double deadline_s = 0.0) const;
+  v1::Sweeps::Stub& stub() { return *stub_; }
+
+ private:
+  std::unique_ptr<v1::Sweeps::Stub> stub_;
+  std::string token_;
+  double deadline_s_ = 30.0;
+};
+
+// Prints the failed call's message and status; the exit code (2 for a refused argument).
+int Fail(const std::string& what, const grpc::Status& s);
+// Submits a spec; logs the sweep's size. 0 on success.
+int SubmitYaml(Client& client, const std::string& spec, int64_t* sweep_id);
+
+struct WatchOptions {
+  bool quiet = false;
+  double reconnect_s = 300.0;
+};
+// Follows the sweep until it has finished, riding out a server restart. 0 when every
+// job is done, 1 if one failed, 3 if some were cancelled.
+int Watch(Client& client, int64_t sweep_id, const WatchOptions& options, v1::SweepStatus* last);
+
+}  // namespace crosscut
