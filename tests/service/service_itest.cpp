@@ -214,6 +214,16 @@ TEST_F(ServiceTest, AWorkerStoppedBySigtermReturnsItsLeaseAndExitsCleanly) {
   EXPECT_EQ(Query("SELECT attempts FROM jobs"), 1);
 }
 
+TEST_F(ServiceTest, AFailedJobIsReportedWithItsReasonAndWatchExitsNonZero) {
+  StartServer(0, {"--max-particles-per-job", "50"});
+  const int64_t sweep = Submit(WriteSpec("capped.yaml", "scenario: cutter\nscale: smoke\n"));
+  StartWorker("worker-capped");
+  Client({"watch", std::to_string(sweep), "--server", Address()}, 1);
+  EXPECT_NE(ReadAll(Path("client.log")).find("max_particles=50"), std::string::npos) << ReadAll(Path("client.log"));
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'failed' AND attempts = 1"), 1);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 0);
+}
+
 TEST_F(ServiceTest, CancelStopsASweepAndWatchSaysSo) {
   StartServer(0);
   const std::string spec = WriteSpec("many.yaml", "scenario: cutter\nscale: smoke\nreplicates: 5\n");
