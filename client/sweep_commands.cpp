@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "client/format_option.h"
 #include "client/service_client.h"
@@ -225,7 +226,37 @@ int Status(Client& client, Format format) {
   return 0;
 }
 
-int PrintTables(Client& client, int64_t sweep_id, Format format) {
+// Lab tests and other scenarios report named observables: mean, sd and n per scenario,
+// level and observable over the replicates.
+int PrintObservables(Client& client, int64_t sweep_id, Format format, std::ostream& out) {
+  grpc::Status s;
+  absl::StatusOr<v1::JobList> jobs = FetchJobs(client, sweep_id, &s);
+  if (!jobs.ok()) return Fail("table observables", s);
+  std::vector<std::tuple<std::string, std::string, std::string>> order;
+  std::map<std::tuple<std::string, std::string, std::string>, std::vector<double>> values;
+  for (const v1::JobRecord& j : jobs->jobs()) {
+    if (j.state() != v1::DONE) continue;
+    std::map<std::string, double> sorted(j.result().observables().begin(), j.result().observables().end());
+    for (const auto& [name, value] : sorted) {
+      const auto key = std::tuple(j.spec().scenario(), j.level(), name);
+      if (!values.count(key)) order.push_back(key);
+      values[key].push_back(value);
+    }
+  }
+  Table t;
+  t.columns = {"scenario", "level", "observable", "mean", "sd", "n"};
+  for (const auto& key : order) {
+    const MeanSd m = Summarise(values[key]);
+    t.rows.push_back({std::get<0>(key), std::get<1>(key), std::get<2>(key), m.mean,
+                      values[key].size() > 1 ? Cell(m.sd) : Cell(std::nan("")), int64_t(values[key].size())});
+  }
+  if (format == Format::kTable) out << "Observables per level, mean and sd over the replicates\n";
+  t.Print(out, format);
+  return 0;
+}
+
+int PrintTables(Client& client, int64_t sweep_id, const std::string& scenario, Format format) {
+  if (scenario.find("cutter") == std::string::npos) return PrintObservables(client, sweep_id, format, std::cout);
   if (int rc = PrintExtraction(client, sweep_id, format, std::cout); rc != 0) return rc;
   if (format == Format::kTable) std::cout << "\n";
   return PrintBias(client, sweep_id, format, std::cout);
@@ -284,10 +315,13 @@ int RunEmbedded(SweepCommands& c) {
   const int watched = Watch(*client, sweep_id, {c.quiet, c.reconnect_s}, &last);
   stop = true;
   workers.join();
-  const int printed = PrintTables(*client, sweep_id, c.format);
-  std::cerr << fmt::format("run: sweep {} in {}: {} done, {} failed; query it with sqlite3 {} "
-                           "\"SELECT * FROM v_extraction WHERE sweep_id = {}\"\n",
-                           sweep_id, c.db_path, last.done(), last.failed(), c.db_path, sweep_id);
+  const int printed = PrintTables(*client, sweep_id, last.scenario(), c.format);
+  const bool cutter = last.scenario().find("cutter") != std::string::npos;
+  std::cerr << fmt::format("run: sweep {} in {}: {} done, {} failed; query it with sqlite3 {} \"{}\" (docs/db.md)\n",
+                           sweep_id, c.db_path, last.done(), last.failed(), c.db_path,
+                           cutter ? fmt::format("SELECT * FROM v_extraction WHERE sweep_id = {}", sweep_id)
+                                  : fmt::format("SELECT j.level, o.name, o.value FROM observables o JOIN jobs j "
+                                                "ON j.id = o.job_id WHERE j.sweep_id = {}", sweep_id));
   (*server)->Shutdown();
   return watched != 0 ? watched : printed;
 }
@@ -327,7 +361,8 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   id_option(c.cancel);
   connection(c.cancel);
   c.table = app.add_subcommand("table", "the extraction (paper Eq. 1) or bias (paper Table 8) table of a sweep");
-  c.table->add_option("kind", c.table_kind, "extraction or bias")->required()->check(CLI::IsMember({"extraction", "bias"}));
+  c.table->add_option("kind", c.table_kind, "extraction, bias (cutter sweeps) or observables (lab tests, any scenario)")
+      ->required()->check(CLI::IsMember({"extraction", "bias", "observables"}));
   id_option(c.table);
   connection(c.table);
   AddFormatOption(c.table, &c.format);
@@ -379,6 +414,7 @@ int RunSweepCommand(SweepCommands& c) {
     return 0;
   }
   if (c.table->parsed()) {
+    if (c.table_kind == "observables") return PrintObservables(*client, c.sweep_id, c.format, std::cout);
     return c.table_kind == "extraction" ? PrintExtraction(*client, c.sweep_id, c.format, std::cout)
                                         : PrintBias(*client, c.sweep_id, c.format, std::cout);
   }
