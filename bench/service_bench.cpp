@@ -21,7 +21,8 @@ struct Fixture {
   std::shared_ptr<grpc::Channel> channel;
 
   explicit Fixture(int jobs) {
-    path = std::filesystem::temp_directory_path() / ("crosscut_service_bench_" + std::to_string(::getpid()) + ".db");
+    path = std::filesystem::temp_directory_path() /
+           ("crosscut_service_bench_" + std::to_string(::getpid()) + ".db");
     Remove();
     ServerOptions options;
     options.db_path = path.string();
@@ -31,12 +32,15 @@ struct Fixture {
     auto sweeps = v1::Sweeps::NewStub(channel);
     v1::SubmitSweepRequest request;
     // Enough jobs that no iteration finds the queue empty.
-    request.set_spec_yaml("scenario: sphere_drop\nreplicates: 100\ndesign: {factors: {drop_height_m: [" +
-                          [&] {
-                            std::string levels;
-                            for (int k = 0; k < jobs / 100; ++k) levels += (k ? ", " : "") + std::to_string(0.001 * (k + 1));
-                            return levels;
-                          }() + "]}}\n");
+    request.set_spec_yaml(
+        "scenario: sphere_drop\nreplicates: 100\ndesign: {factors: {drop_height_m: [" +
+        [&] {
+          std::string levels;
+          for (int k = 0; k < jobs / 100; ++k)
+            levels += (k ? ", " : "") + std::to_string(0.001 * (k + 1));
+          return levels;
+        }() +
+        "]}}\n");
     v1::SubmitSweepResponse response;
     grpc::ClientContext context;
     if (!sweeps->SubmitSweep(&context, request, &response).ok()) std::abort();
@@ -90,7 +94,8 @@ void LeaseAndReport(benchmark::State& state) {
     }
   }
   // Summed over the threads: the server's total turnover.
-  state.counters["jobs_per_s"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["jobs_per_s"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 }  // namespace

@@ -42,10 +42,12 @@ absl::StatusOr<std::vector<FactorRange>> ParseFactors(const std::string& text) {
       f.low = std::stod(item.substr(eq + 1, colon - eq - 1));
       f.high = std::stod(item.substr(colon + 1));
     } catch (const std::exception&) {
-      return absl::InvalidArgumentError(fmt::format("--factors: '{}': low and high must be numbers", item));
+      return absl::InvalidArgumentError(
+          fmt::format("--factors: '{}': low and high must be numbers", item));
     }
     if (!(f.low < f.high)) {
-      return absl::InvalidArgumentError(fmt::format("--factors: {}: low={} must be below high={}", f.name, f.low, f.high));
+      return absl::InvalidArgumentError(
+          fmt::format("--factors: {}: low={} must be below high={}", f.name, f.low, f.high));
     }
     factors.push_back(f);
   }
@@ -89,11 +91,12 @@ absl::StatusOr<std::string> PlanYaml(const CalibrateCommands& c) {
       "replicates: {}\n"
       "seeds: {{policy: paired, first: {}}}\n"
       "design:\n  kind: list\n  points:\n",
-      c.design, factors->size(), runs->size(), c.replicates, c.tests, c.design, c.scale, fmt::join(tests, ", "),
-      c.scale, c.replicates, c.seed);
+      c.design, factors->size(), runs->size(), c.replicates, c.tests, c.design, c.scale,
+      fmt::join(tests, ", "), c.scale, c.replicates, c.seed);
   for (const std::vector<double>& x : *runs) {
     std::vector<std::string> values;
-    for (size_t f = 0; f < x.size(); ++f) values.push_back(fmt::format("{}: {}", (*factors)[f].name, x[f]));
+    for (size_t f = 0; f < x.size(); ++f)
+      values.push_back(fmt::format("{}: {}", (*factors)[f].name, x[f]));
     yaml += fmt::format("    - {{{}}}\n", fmt::join(values, ", "));
   }
   return yaml;
@@ -123,7 +126,7 @@ int Plan(CalibrateCommands& c) {
 // The observations of a calibration sweep: factor settings and per-response values.
 struct Observations {
   std::vector<std::string> factor_names;
-  std::vector<std::vector<double>> points;             // per response, aligned with values
+  std::vector<std::vector<double>> points;  // per response, aligned with values
   std::map<std::string, std::vector<std::vector<double>>> x;
   std::map<std::string, std::vector<double>> y;
   std::map<std::string, int> not_flowed;
@@ -158,7 +161,8 @@ absl::StatusOr<Observations> Collect(Client& client, int64_t sweep_id) {
     std::vector<double> x;
     for (const std::string& f : o.factor_names) x.push_back(j.spec().parameters().at(f));
     for (const auto& [name, value] : j.result().observables()) {
-      if (name.find("_spread_") != std::string::npos || name.rfind("_deg") != name.size() - 4) continue;
+      if (name.find("_spread_") != std::string::npos || name.rfind("_deg") != name.size() - 4)
+        continue;
       const std::string response = j.spec().scenario() + "." + name;
       // A bed that did not flow has no angle of repose: recorded as missing.
       const bool flowed = j.result().diagnostics().flowed();
@@ -170,7 +174,9 @@ absl::StatusOr<Observations> Collect(Client& client, int64_t sweep_id) {
   return o;
 }
 
-std::string Num(double v, int digits = 4) { return std::isfinite(v) ? fmt::format("{:.{}g}", v, digits) : "-"; }
+std::string Num(double v, int digits = 4) {
+  return std::isfinite(v) ? fmt::format("{:.{}g}", v, digits) : "-";
+}
 
 int Fit(CalibrateCommands& c) {
   absl::StatusOr<Client> client = Client::Connect(c.connection);
@@ -185,9 +191,11 @@ int Fit(CalibrateCommands& c) {
   }
   std::vector<std::string> symbols;
   for (size_t k = 0; k < o->factor_names.size(); ++k) symbols.push_back(Symbol(k));
-  std::vector<analysis::Term> terms = analysis::FullInteractionModel(static_cast<int>(symbols.size()));
+  std::vector<analysis::Term> terms =
+      analysis::FullInteractionModel(static_cast<int>(symbols.size()));
   if (!c.model_form.empty()) {
-    absl::StatusOr<std::vector<analysis::Term>> parsed = analysis::ParseModelForm(c.model_form, symbols);
+    absl::StatusOr<std::vector<analysis::Term>> parsed =
+        analysis::ParseModelForm(c.model_form, symbols);
     if (!parsed.ok()) {
       std::cerr << "calibrate fit: " << parsed.status().message() << "\n";
       return 2;
@@ -199,9 +207,11 @@ int Fit(CalibrateCommands& c) {
       analysis::LoadCalibrationProblem(c.goals_path.empty() ? kPaperEquations : c.goals_path);
   Table coefficients, summary;
   coefficients.columns = {"response", "term", "coefficient", "std_error", "t", "p"};
-  summary.columns = {"response", "runs", "r_squared", "adj_r_squared", "residual_sd", "lack_of_fit_f",
+  summary.columns = {"response",      "runs",           "r_squared",
+                     "adj_r_squared", "residual_sd",    "lack_of_fit_f",
                      "lack_of_fit_p", "pure_error_dof", "not_flowed"};
-  std::string written = "# crosscut calibrate fit: regressions of sweep " + std::to_string(c.sweep_id) + "\nfactors:\n";
+  std::string written = "# crosscut calibrate fit: regressions of sweep " +
+                        std::to_string(c.sweep_id) + "\nfactors:\n";
   for (size_t k = 0; k < o->factor_names.size(); ++k) {
     double lo = 1e300, hi = -1e300;
     for (const auto& [response, xs] : o->x) {
@@ -210,28 +220,34 @@ int Fit(CalibrateCommands& c) {
         hi = std::max(hi, x[k]);
       }
     }
-    written += fmt::format("  - {{name: {}, symbol: {}, low: {}, high: {}}}\n", o->factor_names[k], symbols[k], lo, hi);
+    written += fmt::format("  - {{name: {}, symbol: {}, low: {}, high: {}}}\n", o->factor_names[k],
+                           symbols[k], lo, hi);
   }
   written += "responses:\n";
   int fitted = 0;
   for (const auto& [response, ys] : o->y) {
-    absl::StatusOr<analysis::Fit> fit = analysis::FitLeastSquares(o->x[response], ys, terms, symbols);
+    absl::StatusOr<analysis::Fit> fit =
+        analysis::FitLeastSquares(o->x[response], ys, terms, symbols);
     if (!fit.ok()) {
       std::cerr << "calibrate fit: " << response << ": " << fit.status().message() << "\n";
       continue;
     }
     ++fitted;
     for (const analysis::Coefficient& k : fit->coefficients) {
-      coefficients.rows.push_back({response, k.term, k.estimable ? Cell(k.value) : Cell(std::string("aliased")),
+      coefficients.rows.push_back({response, k.term,
+                                   k.estimable ? Cell(k.value) : Cell(std::string("aliased")),
                                    k.standard_error, k.t, k.p});
     }
-    summary.rows.push_back({response, int64_t(fit->observations), fit->r_squared, fit->adjusted_r_squared,
-                            fit->residual_sd, fit->lack_of_fit_f, fit->lack_of_fit_p, int64_t(fit->pure_error_dof),
+    summary.rows.push_back({response, int64_t(fit->observations), fit->r_squared,
+                            fit->adjusted_r_squared, fit->residual_sd, fit->lack_of_fit_f,
+                            fit->lack_of_fit_p, int64_t(fit->pure_error_dof),
                             int64_t(o->not_flowed[response])});
-    for (const std::string& w : fit->warnings) std::cerr << "calibrate fit: " << response << ": " << w << "\n";
+    for (const std::string& w : fit->warnings)
+      std::cerr << "calibrate fit: " << response << ": " << w << "\n";
     analysis::Polynomial p;
     p.terms = terms;
-    for (const analysis::Coefficient& k : fit->coefficients) p.coefficients.push_back(k.estimable ? k.value : 0.0);
+    for (const analysis::Coefficient& k : fit->coefficients)
+      p.coefficients.push_back(k.estimable ? k.value : 0.0);
     const analysis::Goal* goal = nullptr;
     if (goals.ok()) {
       for (const analysis::CalibrationResponse& r : goals->responses) {
@@ -240,7 +256,8 @@ int Fit(CalibrateCommands& c) {
     }
     written += fmt::format("  - name: {}\n    equation: \"{}\"\n", response, p.ToString(symbols));
     if (goal != nullptr) {
-      written += fmt::format("    low: {}\n    target: {}\n    high: {}\n", goal->low, goal->target, goal->high);
+      written += fmt::format("    low: {}\n    target: {}\n    high: {}\n", goal->low, goal->target,
+                             goal->high);
     } else {
       written += "    # no goal for this response in the goals file: give low, target, high\n";
     }
@@ -251,7 +268,8 @@ int Fit(CalibrateCommands& c) {
   }
   if (c.format == Format::kTable) {
     std::cout << "Regression per response (natural units; symbols: ";
-    for (size_t k = 0; k < symbols.size(); ++k) std::cout << (k ? ", " : "") << symbols[k] << " = " << o->factor_names[k];
+    for (size_t k = 0; k < symbols.size(); ++k)
+      std::cout << (k ? ", " : "") << symbols[k] << " = " << o->factor_names[k];
     std::cout << ")\n";
   }
   coefficients.Print(std::cout, c.format);
@@ -268,9 +286,10 @@ int Fit(CalibrateCommands& c) {
   return 0;
 }
 
-absl::StatusOr<std::vector<analysis::Solution>> Solve(const CalibrateCommands& c, CalibrationProblem* problem) {
-  absl::StatusOr<CalibrationProblem> p =
-      analysis::LoadCalibrationProblem(c.equations_path.empty() ? kPaperEquations : c.equations_path);
+absl::StatusOr<std::vector<analysis::Solution>> Solve(const CalibrateCommands& c,
+                                                      CalibrationProblem* problem) {
+  absl::StatusOr<CalibrationProblem> p = analysis::LoadCalibrationProblem(
+      c.equations_path.empty() ? kPaperEquations : c.equations_path);
   if (!p.ok()) return p.status();
   *problem = *p;
   analysis::OptimizeOptions options;
@@ -317,15 +336,18 @@ int Verify(CalibrateCommands& c) {
     return 2;
   }
   std::set<std::string> tests;
-  for (const analysis::CalibrationResponse& r : problem.responses) tests.insert(r.name.substr(0, r.name.find('.')));
+  for (const analysis::CalibrationResponse& r : problem.responses)
+    tests.insert(r.name.substr(0, r.name.find('.')));
   std::string yaml = fmt::format(
       "# crosscut calibrate verify: the {} best solutions in the lab tests\n"
-      "name: calibration verify\nscenario: [{}]\nscale: {}\nreplicates: {}\nseeds: {{policy: paired, first: {}}}\n"
+      "name: calibration verify\nscenario: [{}]\nscale: {}\nreplicates: {}\nseeds: {{policy: "
+      "paired, first: {}}}\n"
       "design:\n  kind: list\n  points:\n",
       solutions->size(), fmt::join(tests, ", "), c.scale, c.replicates, c.seed);
   for (const analysis::Solution& s : *solutions) {
     std::vector<std::string> values;
-    for (size_t f = 0; f < s.x.size(); ++f) values.push_back(fmt::format("{}: {:.3f}", problem.factors[f].name, s.x[f]));
+    for (size_t f = 0; f < s.x.size(); ++f)
+      values.push_back(fmt::format("{}: {:.3f}", problem.factors[f].name, s.x[f]));
     yaml += fmt::format("    - {{{}}}\n", fmt::join(values, ", "));
   }
   absl::StatusOr<Client> client = Client::Connect(c.connection);
@@ -356,7 +378,8 @@ int Verify(CalibrateCommands& c) {
         if (j.spec().scenario() != test || j.state() != v1::DONE) continue;
         bool same = true;
         for (size_t f = 0; f < sol.x.size(); ++f) {
-          same = same && std::abs(j.spec().parameters().at(problem.factors[f].name) - std::round(sol.x[f] * 1000) / 1000) < 1e-9;
+          same = same && std::abs(j.spec().parameters().at(problem.factors[f].name) -
+                                  std::round(sol.x[f] * 1000) / 1000) < 1e-9;
         }
         if (!same) continue;
         flowed = flowed && j.result().diagnostics().flowed();
@@ -372,7 +395,9 @@ int Verify(CalibrateCommands& c) {
                         std::string(flowed ? "yes" : "NO: did not flow")});
     }
   }
-  if (c.format == Format::kTable) std::cout << "Target, predicted and simulated responses of the best solutions (paper Table 7)\n";
+  if (c.format == Format::kTable)
+    std::cout
+        << "Target, predicted and simulated responses of the best solutions (paper Table 7)\n";
   t.Print(std::cout, c.format);
   return watched;
 }
@@ -380,41 +405,69 @@ int Verify(CalibrateCommands& c) {
 }  // namespace
 
 void AddCalibrateCommands(CLI::App& app, CalibrateCommands& c) {
-  CLI::App* calibrate = app.add_subcommand("calibrate", "the paper's calibration: plan, fit, optimize, verify (docs/calibration.md)");
+  CLI::App* calibrate = app.add_subcommand(
+      "calibrate", "the paper's calibration: plan, fit, optimize, verify (docs/calibration.md)");
   auto connection = [&c](CLI::App* sub) {
-    sub->add_option("--server", c.connection.server, "server address host:port")->capture_default_str();
-    sub->add_option("--token-file", c.connection.token_file, "file holding the server's bearer token");
-    sub->add_option("--tls-ca", c.connection.tls_ca, "PEM of the CA of the server's certificate (TLS on)");
+    sub->add_option("--server", c.connection.server, "server address host:port")
+        ->capture_default_str();
+    sub->add_option("--token-file", c.connection.token_file,
+                    "file holding the server's bearer token");
+    sub->add_option("--tls-ca", c.connection.tls_ca,
+                    "PEM of the CA of the server's certificate (TLS on)");
   };
-  c.plan = calibrate->add_subcommand("plan", "a design over the contact parameters in the lab tests, submitted as one sweep");
-  c.plan->add_option("--factors", c.factors, "name=low:high,... (default: the paper's Table 1)")->capture_default_str();
-  c.plan->add_option("--design", c.design, "full (2^k factorial), fractional (2^(k-p)) or lhs")->capture_default_str();
-  c.plan->add_option("--fraction", c.fraction, "p of a 2^(k-p) fractional factorial")->capture_default_str();
-  c.plan->add_option("--centre-points", c.centre_points, "runs at the centre of the box")->capture_default_str();
+  c.plan = calibrate->add_subcommand(
+      "plan", "a design over the contact parameters in the lab tests, submitted as one sweep");
+  c.plan->add_option("--factors", c.factors, "name=low:high,... (default: the paper's Table 1)")
+      ->capture_default_str();
+  c.plan->add_option("--design", c.design, "full (2^k factorial), fractional (2^(k-p)) or lhs")
+      ->capture_default_str();
+  c.plan->add_option("--fraction", c.fraction, "p of a 2^(k-p) fractional factorial")
+      ->capture_default_str();
+  c.plan->add_option("--centre-points", c.centre_points, "runs at the centre of the box")
+      ->capture_default_str();
   c.plan->add_option("--samples", c.samples, "Latin hypercube runs")->capture_default_str();
-  c.plan->add_option("--replicates", c.replicates, "replicates of every run")->capture_default_str();
+  c.plan->add_option("--replicates", c.replicates, "replicates of every run")
+      ->capture_default_str();
   c.plan->add_option("--tests", c.tests, "lab tests, comma separated")->capture_default_str();
   c.plan->add_option("--scale", c.scale, "smoke, standard or paper")->capture_default_str();
-  c.plan->add_option("--seed", c.seed, "first seed (paired over the design)")->capture_default_str();
+  c.plan->add_option("--seed", c.seed, "first seed (paired over the design)")
+      ->capture_default_str();
   c.plan->add_flag("--print", c.print_only, "print the sweep spec instead of submitting it");
   connection(c.plan);
-  c.fit = calibrate->add_subcommand("fit", "least squares of every response of a calibration sweep");
-  c.fit->add_option("sweep", c.sweep_id, "the plan's sweep id")->required()->check(CLI::PositiveNumber);
-  c.fit->add_option("--model", c.model_form, "model form, e.g. \"A + B + C + A*B\" (default: every interaction)");
-  c.fit->add_option("--goals", c.goals_path, "equations file whose targets and limits the written file takes (default: the paper's Table 5)");
-  c.fit->add_option("--write", c.write_path, "write the fitted equations with their goals, for optimize");
+  c.fit =
+      calibrate->add_subcommand("fit", "least squares of every response of a calibration sweep");
+  c.fit->add_option("sweep", c.sweep_id, "the plan's sweep id")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  c.fit->add_option("--model", c.model_form,
+                    "model form, e.g. \"A + B + C + A*B\" (default: every interaction)");
+  c.fit->add_option("--goals", c.goals_path,
+                    "equations file whose targets and limits the written file takes (default: the "
+                    "paper's Table 5)");
+  c.fit->add_option("--write", c.write_path,
+                    "write the fitted equations with their goals, for optimize");
   connection(c.fit);
   AddFormatOption(c.fit, &c.format);
-  c.optimize = calibrate->add_subcommand("optimize", "the k best distinct maxima of the composite desirability over the box");
-  c.optimize->add_option("--equations", c.equations_path, "equations file (default: the paper's Eqs. 2-5 and Table 5)");
-  c.optimize->add_option("--solutions", c.solutions, "solutions to print")->check(CLI::Range(1, 20))->capture_default_str();
-  c.optimize->add_option("--grid", c.grid, "grid points per factor of the global search")->check(CLI::Range(2, 401))->capture_default_str();
+  c.optimize = calibrate->add_subcommand(
+      "optimize", "the k best distinct maxima of the composite desirability over the box");
+  c.optimize->add_option("--equations", c.equations_path,
+                         "equations file (default: the paper's Eqs. 2-5 and Table 5)");
+  c.optimize->add_option("--solutions", c.solutions, "solutions to print")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
+  c.optimize->add_option("--grid", c.grid, "grid points per factor of the global search")
+      ->check(CLI::Range(2, 401))
+      ->capture_default_str();
   AddFormatOption(c.optimize, &c.format);
-  c.verify = calibrate->add_subcommand("verify", "simulate the best solutions and set them against target and prediction");
+  c.verify = calibrate->add_subcommand(
+      "verify", "simulate the best solutions and set them against target and prediction");
   c.verify->add_option("--equations", c.equations_path, "equations file (default: the paper's)");
-  c.verify->add_option("--solutions", c.solutions, "solutions to simulate")->check(CLI::Range(1, 20))->capture_default_str();
+  c.verify->add_option("--solutions", c.solutions, "solutions to simulate")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
   c.verify->add_option("--scale", c.scale, "smoke, standard or paper")->capture_default_str();
-  c.verify->add_option("--replicates", c.replicates, "replicates per solution and test")->capture_default_str();
+  c.verify->add_option("--replicates", c.replicates, "replicates per solution and test")
+      ->capture_default_str();
   connection(c.verify);
   AddFormatOption(c.verify, &c.format);
 }

@@ -14,7 +14,8 @@ namespace crosscut {
 struct CalibrateCommands {
   Connection connection;
   // plan
-  std::string factors = "rolling_friction=0.1:0.9,sliding_friction=0.1:0.9,attractive_force=0.5:1.0";
+  std::string factors =
+      "rolling_friction=0.1:0.9,sliding_friction=0.1:0.9,attractive_force=0.5:1.0";
   std::string design = "full";
   int fraction = 1, centre_points = 0, samples = 10, replicates = 2;
   std::string tests = "lifting_cylinder,shear_box,draw_down";

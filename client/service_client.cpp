@@ -70,20 +70,25 @@ int SubmitYaml(Client& client, const std::string& spec, int64_t* sweep_id) {
 }
 
 static std::string StatusLine(const v1::SweepStatus& s, double elapsed) {
-  const double fraction = s.jobs() > 0 ? (s.done() + s.failed() + s.cancelled() + s.running_progress()) / s.jobs() : 1.0;
+  const double fraction =
+      s.jobs() > 0 ? (s.done() + s.failed() + s.cancelled() + s.running_progress()) / s.jobs()
+                   : 1.0;
   const double eta = fraction > 0.01 ? elapsed * (1.0 - fraction) / fraction : 0.0;
   const int filled = static_cast<int>(fraction * 30);
-  return fmt::format("sweep {} [{}{}] {}/{} done, {} failed, {} running, {} queued  {:.0f} s  ETA {}",
-                     s.sweep_id(), std::string(filled, '#'), std::string(30 - filled, '.'), s.done(),
-                     s.jobs(), s.failed(), s.leased(), s.queued(), elapsed,
-                     fraction > 0.01 && !s.finished() ? fmt::format("{:.0f} s", eta) : std::string("-"));
+  return fmt::format(
+      "sweep {} [{}{}] {}/{} done, {} failed, {} running, {} queued  {:.0f} s  ETA {}",
+      s.sweep_id(), std::string(filled, '#'), std::string(30 - filled, '.'), s.done(), s.jobs(),
+      s.failed(), s.leased(), s.queued(), elapsed,
+      fraction > 0.01 && !s.finished() ? fmt::format("{:.0f} s", eta) : std::string("-"));
 }
 
 // Follows the sweep until it has finished; rides out a server restart.
 int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStatus* last) {
   const bool tty = isatty(STDERR_FILENO) && !c.quiet;
   const auto start = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   double away_since = -1.0;
   int64_t logged_done = -1;
   while (true) {
@@ -91,7 +96,8 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
     ref.set_sweep_id(sweep_id);
     // An hour per stream; a longer sweep is followed by opening a new one.
     auto context = client.Context(3600.0);
-    std::unique_ptr<grpc::ClientReader<v1::SweepStatus>> reader = client.stub().WatchSweep(context.get(), ref);
+    std::unique_ptr<grpc::ClientReader<v1::SweepStatus>> reader =
+        client.stub().WatchSweep(context.get(), ref);
     v1::SweepStatus status;
     bool got_any = false;
     while (reader->Read(&status)) {
@@ -100,7 +106,9 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
       *last = status;
       if (tty) {
         std::cerr << "\r" << StatusLine(status, elapsed()) << "   " << std::flush;
-      } else if (!c.quiet && (status.done() + status.failed()) / std::max<int64_t>(1, status.jobs() / 10) != logged_done) {
+      } else if (!c.quiet &&
+                 (status.done() + status.failed()) / std::max<int64_t>(1, status.jobs() / 10) !=
+                     logged_done) {
         logged_done = (status.done() + status.failed()) / std::max<int64_t>(1, status.jobs() / 10);
         std::cerr << StatusLine(status, elapsed()) << "\n";
       }

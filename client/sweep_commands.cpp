@@ -36,7 +36,9 @@ absl::StatusOr<std::string> SpecText(const SweepCommands& c) {
   return PresetYaml(c.preset, c.scale, c.replicates);
 }
 
-Connection ConnectionOf(const SweepCommands& c) { return {c.server, c.token_file, c.tls_ca, c.deadline_s}; }
+Connection ConnectionOf(const SweepCommands& c) {
+  return {c.server, c.token_file, c.tls_ca, c.deadline_s};
+}
 
 int Submit(const SweepCommands& c, Client& client, int64_t* sweep_id) {
   absl::StatusOr<std::string> spec = SpecText(c);
@@ -60,7 +62,8 @@ int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostrea
   if (!s.ok()) return Fail("table extraction", s);
   Table t;
   if (format != Format::kTable) {
-    t.columns = {"parameter", "level", "diameter_mm", "extraction_mean_pct", "extraction_sd_pct", "n"};
+    t.columns = {"parameter",         "level", "diameter_mm", "extraction_mean_pct",
+                 "extraction_sd_pct", "n"};
     for (const v1::ExtractionCell& c : table.cells()) {
       t.rows.push_back({c.parameter(), c.level(), c.diameter_mm(), c.mean_pct(),
                         std::isfinite(c.sd_pct()) ? Cell(c.sd_pct()) : Cell(std::nan("")), c.n()});
@@ -74,7 +77,8 @@ int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostrea
   std::map<std::pair<std::string, std::string>, std::map<double, std::string>> cells;
   std::map<std::pair<std::string, std::string>, int64_t> counts;
   for (const v1::ExtractionCell& c : table.cells()) {
-    if (std::find(diameters.begin(), diameters.end(), c.diameter_mm()) == diameters.end()) diameters.push_back(c.diameter_mm());
+    if (std::find(diameters.begin(), diameters.end(), c.diameter_mm()) == diameters.end())
+      diameters.push_back(c.diameter_mm());
     const auto key = std::pair(c.parameter(), c.level());
     if (!cells.count(key)) rows.push_back(key);
     cells[key][c.diameter_mm()] = MeanSdText(c.mean_pct(), c.sd_pct(), c.n());
@@ -85,7 +89,8 @@ int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostrea
   t.columns.push_back("n");
   for (const auto& key : rows) {
     std::vector<Cell> row = {key.first, key.second};
-    for (double d : diameters) row.push_back(cells[key].count(d) ? cells[key][d] : std::string("-"));
+    for (double d : diameters)
+      row.push_back(cells[key].count(d) ? cells[key][d] : std::string("-"));
     row.push_back(counts[key]);
     t.rows.push_back(row);
   }
@@ -101,30 +106,38 @@ int PrintBias(Client& client, int64_t sweep_id, Format format, std::ostream& out
   grpc::Status s = client.stub().GetBias(client.Context().get(), ref, &table);
   if (!s.ok()) return Fail("table bias", s);
   Table t;
-  t.columns = {"parameter", "level", "lot_grade_g_t", "sample_grade_g_t", "bias_mean_pct",
-               "bias_sd_pct", "ci95_low_pct", "ci95_high_pct", "n"};
+  t.columns = {"parameter",        "level",         "lot_grade_g_t",
+               "sample_grade_g_t", "bias_mean_pct", "bias_sd_pct",
+               "ci95_low_pct",     "ci95_high_pct", "n"};
   for (const v1::BiasRow& r : table.rows()) {
-    const double half = r.n() > 1 && std::isfinite(r.bias_sd_pct())
-                            ? StudentT95(static_cast<int>(r.n())) * r.bias_sd_pct() / std::sqrt(double(r.n()))
-                            : std::nan("");
+    const double half =
+        r.n() > 1 && std::isfinite(r.bias_sd_pct())
+            ? StudentT95(static_cast<int>(r.n())) * r.bias_sd_pct() / std::sqrt(double(r.n()))
+            : std::nan("");
     t.rows.push_back({r.parameter(), r.level(), r.lot_grade_g_t(), r.sample_grade_g_t(),
                       r.bias_mean_pct(), r.bias_sd_pct(), r.bias_mean_pct() - half,
                       r.bias_mean_pct() + half, r.n()});
   }
   if (format == Format::kTable) {
     Table text;
-    text.columns = {"parameter", "level", "lot g/t", "sample g/t", "bias %", "sd %", "95 % CI %", "n"};
+    text.columns = {"parameter", "level", "lot g/t",   "sample g/t",
+                    "bias %",    "sd %",  "95 % CI %", "n"};
     for (const v1::BiasRow& r : table.rows()) {
-      const double half = r.n() > 1 && std::isfinite(r.bias_sd_pct())
-                              ? StudentT95(static_cast<int>(r.n())) * r.bias_sd_pct() / std::sqrt(double(r.n()))
-                              : std::nan("");
-      text.rows.push_back({r.parameter(), r.level(), fmt::format("{:.3f}", r.lot_grade_g_t()),
-                           fmt::format("{:.3f}", r.sample_grade_g_t()), fmt::format("{:+.2f}", r.bias_mean_pct()),
-                           std::isfinite(r.bias_sd_pct()) ? fmt::format("{:.2f}", r.bias_sd_pct()) : "-",
-                           std::isfinite(half) ? fmt::format("{:+.2f} to {:+.2f}", r.bias_mean_pct() - half, r.bias_mean_pct() + half) : "-",
-                           r.n()});
+      const double half =
+          r.n() > 1 && std::isfinite(r.bias_sd_pct())
+              ? StudentT95(static_cast<int>(r.n())) * r.bias_sd_pct() / std::sqrt(double(r.n()))
+              : std::nan("");
+      text.rows.push_back(
+          {r.parameter(), r.level(), fmt::format("{:.3f}", r.lot_grade_g_t()),
+           fmt::format("{:.3f}", r.sample_grade_g_t()), fmt::format("{:+.2f}", r.bias_mean_pct()),
+           std::isfinite(r.bias_sd_pct()) ? fmt::format("{:.2f}", r.bias_sd_pct()) : "-",
+           std::isfinite(half) ? fmt::format("{:+.2f} to {:+.2f}", r.bias_mean_pct() - half,
+                                             r.bias_mean_pct() + half)
+                               : "-",
+           r.n()});
     }
-    out << "Gold grade bias (paper Table 8): (sample - lot) / lot, mean over the replicates with a 95 % CI\n";
+    out << "Gold grade bias (paper Table 8): (sample - lot) / lot, mean over the replicates with a "
+           "95 % CI\n";
     text.Print(out, format);
     return 0;
   }
@@ -151,7 +164,9 @@ absl::Status WriteFile(const std::filesystem::path& path, const std::string& tex
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) return absl::UnavailableError(fmt::format("--csv: cannot rename {}: {}", tmp.string(), ec.message()));
+  if (ec)
+    return absl::UnavailableError(
+        fmt::format("--csv: cannot rename {}: {}", tmp.string(), ec.message()));
   return absl::OkStatus();
 }
 
@@ -166,34 +181,57 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
     return 1;
   }
   Table job_table, tallies, observables;
-  job_table.columns = {"job_id", "parameter", "level", "replicate", "seed", "state", "attempts",
-                       "particles", "steps", "time_step_s", "simulated_time_s", "wall_seconds",
-                       "obstructed", "overflowed", "held_mass_kg", "mass_balance_ok", "kernel_version", "failure"};
-  tallies.columns = {"job_id", "parameter", "level", "replicate", "diameter_mm", "simulated_diameter_mm", "grade_g_t",
-                     "lot_mass_kg", "lot_count", "sample_mass_kg", "sample_count"};
+  job_table.columns = {"job_id",
+                       "parameter",
+                       "level",
+                       "replicate",
+                       "seed",
+                       "state",
+                       "attempts",
+                       "particles",
+                       "steps",
+                       "time_step_s",
+                       "simulated_time_s",
+                       "wall_seconds",
+                       "obstructed",
+                       "overflowed",
+                       "held_mass_kg",
+                       "mass_balance_ok",
+                       "kernel_version",
+                       "failure"};
+  tallies.columns = {"job_id",         "parameter",   "level",
+                     "replicate",      "diameter_mm", "simulated_diameter_mm",
+                     "grade_g_t",      "lot_mass_kg", "lot_count",
+                     "sample_mass_kg", "sample_count"};
   observables.columns = {"job_id", "parameter", "level", "replicate", "name", "value"};
   for (const v1::JobRecord& j : jobs->jobs()) {
     const v1::Diagnostics& d = j.result().diagnostics();
-    job_table.rows.push_back({j.job_id(), j.parameter(), j.level(), int64_t(j.replicate()),
-                              int64_t(j.spec().seed()), std::string(v1::JobState_Name(j.state())),
-                              int64_t(j.attempts()), d.particles(), d.steps(), d.time_step_s(),
-                              d.simulated_time_s(), d.wall_seconds(), d.obstructed(), d.overflowed(),
-                              d.held_mass_kg(), d.mass_balance_ok(), j.result().kernel_version(), j.failure()});
+    job_table.rows.push_back(
+        {j.job_id(), j.parameter(), j.level(), int64_t(j.replicate()), int64_t(j.spec().seed()),
+         std::string(v1::JobState_Name(j.state())), int64_t(j.attempts()), d.particles(), d.steps(),
+         d.time_step_s(), d.simulated_time_s(), d.wall_seconds(), d.obstructed(), d.overflowed(),
+         d.held_mass_kg(), d.mass_balance_ok(), j.result().kernel_version(), j.failure()});
     for (const v1::GroupTally& g : j.result().groups()) {
-      tallies.rows.push_back({j.job_id(), j.parameter(), j.level(), int64_t(j.replicate()), g.diameter_mm(),
-                              g.simulated_diameter_mm(), g.grade_g_t(), g.lot_mass_kg(), g.lot_count(), g.sample_mass_kg(), g.sample_count()});
+      tallies.rows.push_back({j.job_id(), j.parameter(), j.level(), int64_t(j.replicate()),
+                              g.diameter_mm(), g.simulated_diameter_mm(), g.grade_g_t(),
+                              g.lot_mass_kg(), g.lot_count(), g.sample_mass_kg(),
+                              g.sample_count()});
     }
-    std::map<std::string, double> sorted(j.result().observables().begin(), j.result().observables().end());
+    std::map<std::string, double> sorted(j.result().observables().begin(),
+                                         j.result().observables().end());
     for (const auto& [name, value] : sorted) {
-      observables.rows.push_back({j.job_id(), j.parameter(), j.level(), int64_t(j.replicate()), name, value});
+      observables.rows.push_back(
+          {j.job_id(), j.parameter(), j.level(), int64_t(j.replicate()), name, value});
     }
   }
   std::ostringstream extraction, bias;
   if (int rc = PrintExtraction(client, sweep_id, Format::kCsv, extraction); rc != 0) return rc;
   if (int rc = PrintBias(client, sweep_id, Format::kCsv, bias); rc != 0) return rc;
   std::vector<std::pair<std::string, std::string>> files;
-  for (auto& [name, table] : std::vector<std::pair<std::string, Table*>>{
-           {"jobs.csv", &job_table}, {"tallies.csv", &tallies}, {"observables.csv", &observables}}) {
+  for (auto& [name, table] :
+       std::vector<std::pair<std::string, Table*>>{{"jobs.csv", &job_table},
+                                                   {"tallies.csv", &tallies},
+                                                   {"observables.csv", &observables}}) {
     std::ostringstream text;
     table->Print(text, Format::kCsv);
     files.emplace_back(name, text.str());
@@ -206,21 +244,24 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
       return 1;
     }
   }
-  std::cerr << fmt::format("export: sweep {}: {} jobs to {}/ (jobs, tallies, observables, extraction, bias .csv)\n",
-                           sweep_id, jobs->jobs_size(), directory);
+  std::cerr << fmt::format(
+      "export: sweep {}: {} jobs to {}/ (jobs, tallies, observables, extraction, bias .csv)\n",
+      sweep_id, jobs->jobs_size(), directory);
   return 0;
 }
 
 int Status(Client& client, Format format) {
   v1::ListSweepsResponse response;
-  grpc::Status s = client.stub().ListSweeps(client.Context().get(), v1::ListSweepsRequest(), &response);
+  grpc::Status s =
+      client.stub().ListSweeps(client.Context().get(), v1::ListSweepsRequest(), &response);
   if (!s.ok()) return Fail("status", s);
   Table t;
-  t.columns = {"sweep", "name", "scenario", "scale", "jobs", "done", "failed", "running", "queued",
-               "cancelled", "mean_job_s", "created"};
+  t.columns = {"sweep",  "name",    "scenario", "scale",     "jobs",       "done",
+               "failed", "running", "queued",   "cancelled", "mean_job_s", "created"};
   for (const v1::SweepStatus& w : response.sweeps()) {
-    t.rows.push_back({w.sweep_id(), w.name(), w.scenario(), w.scale(), w.jobs(), w.done(), w.failed(),
-                      w.leased(), w.queued(), w.cancelled(), w.mean_job_seconds(), w.created_at()});
+    t.rows.push_back({w.sweep_id(), w.name(), w.scenario(), w.scale(), w.jobs(), w.done(),
+                      w.failed(), w.leased(), w.queued(), w.cancelled(), w.mean_job_seconds(),
+                      w.created_at()});
   }
   t.Print(std::cout, format);
   return 0;
@@ -236,7 +277,8 @@ int PrintObservables(Client& client, int64_t sweep_id, Format format, std::ostre
   std::map<std::tuple<std::string, std::string, std::string>, std::vector<double>> values;
   for (const v1::JobRecord& j : jobs->jobs()) {
     if (j.state() != v1::DONE) continue;
-    std::map<std::string, double> sorted(j.result().observables().begin(), j.result().observables().end());
+    std::map<std::string, double> sorted(j.result().observables().begin(),
+                                         j.result().observables().end());
     for (const auto& [name, value] : sorted) {
       const auto key = std::tuple(j.spec().scenario(), j.level(), name);
       if (!values.count(key)) order.push_back(key);
@@ -248,7 +290,8 @@ int PrintObservables(Client& client, int64_t sweep_id, Format format, std::ostre
   for (const auto& key : order) {
     const MeanSd m = Summarise(values[key]);
     t.rows.push_back({std::get<0>(key), std::get<1>(key), std::get<2>(key), m.mean,
-                      values[key].size() > 1 ? Cell(m.sd) : Cell(std::nan("")), int64_t(values[key].size())});
+                      values[key].size() > 1 ? Cell(m.sd) : Cell(std::nan("")),
+                      int64_t(values[key].size())});
   }
   if (format == Format::kTable) out << "Observables per level, mean and sd over the replicates\n";
   t.Print(out, format);
@@ -256,7 +299,8 @@ int PrintObservables(Client& client, int64_t sweep_id, Format format, std::ostre
 }
 
 int PrintTables(Client& client, int64_t sweep_id, const std::string& scenario, Format format) {
-  if (scenario.find("cutter") == std::string::npos) return PrintObservables(client, sweep_id, format, std::cout);
+  if (scenario.find("cutter") == std::string::npos)
+    return PrintObservables(client, sweep_id, format, std::cout);
   if (int rc = PrintExtraction(client, sweep_id, format, std::cout); rc != 0) return rc;
   if (format == Format::kTable) std::cout << "\n";
   return PrintBias(client, sweep_id, format, std::cout);
@@ -317,11 +361,13 @@ int RunEmbedded(SweepCommands& c) {
   workers.join();
   const int printed = PrintTables(*client, sweep_id, last.scenario(), c.format);
   const bool cutter = last.scenario().find("cutter") != std::string::npos;
-  std::cerr << fmt::format("run: sweep {} in {}: {} done, {} failed; query it with sqlite3 {} \"{}\" (docs/db.md)\n",
-                           sweep_id, c.db_path, last.done(), last.failed(), c.db_path,
-                           cutter ? fmt::format("SELECT * FROM v_extraction WHERE sweep_id = {}", sweep_id)
-                                  : fmt::format("SELECT j.level, o.name, o.value FROM observables o JOIN jobs j "
-                                                "ON j.id = o.job_id WHERE j.sweep_id = {}", sweep_id));
+  std::cerr << fmt::format(
+      "run: sweep {} in {}: {} done, {} failed; query it with sqlite3 {} \"{}\" (docs/db.md)\n",
+      sweep_id, c.db_path, last.done(), last.failed(), c.db_path,
+      cutter ? fmt::format("SELECT * FROM v_extraction WHERE sweep_id = {}", sweep_id)
+             : fmt::format("SELECT j.level, o.name, o.value FROM observables o JOIN jobs j "
+                           "ON j.id = o.job_id WHERE j.sweep_id = {}",
+                           sweep_id));
   (*server)->Shutdown();
   return watched != 0 ? watched : printed;
 }
@@ -336,9 +382,11 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
     sub->add_option("--deadline", c.deadline_s, "deadline of each call, s")->capture_default_str();
   };
   auto spec_options = [&c](CLI::App* sub) {
-    sub->add_option("spec", c.spec_path, "sweep spec YAML (docs/sweeps.md)")->check(CLI::ExistingFile);
+    sub->add_option("spec", c.spec_path, "sweep spec YAML (docs/sweeps.md)")
+        ->check(CLI::ExistingFile);
     sub->add_option("--preset", c.preset, "a built-in sweep: paper (its Table 2, 5 x 5 levels)");
-    sub->add_option("--scale", c.scale, "preset scale: smoke, standard, paper")->capture_default_str();
+    sub->add_option("--scale", c.scale, "preset scale: smoke, standard, paper")
+        ->capture_default_str();
     sub->add_option("--replicates", c.replicates, "preset replicates")->capture_default_str();
   };
   auto id_option = [&c](CLI::App* sub) {
@@ -351,7 +399,8 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   c.watch = app.add_subcommand("watch", "follow a sweep until it ends (non-zero if a job failed)");
   id_option(c.watch);
   connection(c.watch);
-  c.watch->add_option("--reconnect", c.reconnect_s, "how long to wait for a server that went away, s")
+  c.watch
+      ->add_option("--reconnect", c.reconnect_s, "how long to wait for a server that went away, s")
       ->capture_default_str();
   c.watch->add_flag("--quiet", c.quiet, "no progress lines, only the failures and the exit code");
   c.status = app.add_subcommand("status", "every sweep on the server with its job counts");
@@ -360,24 +409,31 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   c.cancel = app.add_subcommand("cancel", "cancel a sweep's queued and running jobs");
   id_option(c.cancel);
   connection(c.cancel);
-  c.table = app.add_subcommand("table", "the extraction (paper Eq. 1) or bias (paper Table 8) table of a sweep");
-  c.table->add_option("kind", c.table_kind, "extraction, bias (cutter sweeps) or observables (lab tests, any scenario)")
-      ->required()->check(CLI::IsMember({"extraction", "bias", "observables"}));
+  c.table = app.add_subcommand(
+      "table", "the extraction (paper Eq. 1) or bias (paper Table 8) table of a sweep");
+  c.table
+      ->add_option("kind", c.table_kind,
+                   "extraction, bias (cutter sweeps) or observables (lab tests, any scenario)")
+      ->required()
+      ->check(CLI::IsMember({"extraction", "bias", "observables"}));
   id_option(c.table);
   connection(c.table);
   AddFormatOption(c.table, &c.format);
-  c.exporter = app.add_subcommand("export", "write a sweep's jobs, tallies and tables as CSV files");
+  c.exporter =
+      app.add_subcommand("export", "write a sweep's jobs, tallies and tables as CSV files");
   id_option(c.exporter);
   c.exporter->add_option("--csv", c.csv_directory, "directory for the CSV files")->required();
   connection(c.exporter);
-  c.run = app.add_subcommand("run", "run a sweep here: embedded server, workers and SQLite file, then both tables");
+  c.run = app.add_subcommand(
+      "run", "run a sweep here: embedded server, workers and SQLite file, then both tables");
   spec_options(c.run);
   c.run->add_option("--db", c.db_path, "results database file")->capture_default_str();
   c.run->add_option("--jobs", c.jobs, "jobs at once (0 = one per core)")->check(CLI::Range(0, 256));
   c.run->add_option("--threads", c.threads, "TBB threads per job")->check(CLI::Range(1, 1024));
   c.run->add_flag("--quiet", c.quiet, "no progress lines");
   AddFormatOption(c.run, &c.format);
-  c.scenarios = app.add_subcommand("scenarios", "every scenario a sweep can run, with its parameters");
+  c.scenarios =
+      app.add_subcommand("scenarios", "every scenario a sweep can run, with its parameters");
   AddFormatOption(c.scenarios, &c.format);
 }
 
@@ -414,7 +470,8 @@ int RunSweepCommand(SweepCommands& c) {
     return 0;
   }
   if (c.table->parsed()) {
-    if (c.table_kind == "observables") return PrintObservables(*client, c.sweep_id, c.format, std::cout);
+    if (c.table_kind == "observables")
+      return PrintObservables(*client, c.sweep_id, c.format, std::cout);
     return c.table_kind == "extraction" ? PrintExtraction(*client, c.sweep_id, c.format, std::cout)
                                         : PrintBias(*client, c.sweep_id, c.format, std::cout);
   }

@@ -36,12 +36,12 @@ class Statement {
   Statement& Bind(uint64_t v) { return Bind(static_cast<int64_t>(v)); }
   Statement& Bind(double v) { return Check(sqlite3_bind_double(stmt_, ++next_, v)); }
   Statement& Bind(const std::string& v) {
-    return Check(sqlite3_bind_text(stmt_, ++next_, v.data(), static_cast<int>(v.size()),
-                                   SQLITE_TRANSIENT));
+    return Check(
+        sqlite3_bind_text(stmt_, ++next_, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
   }
   Statement& BindBlob(const std::string& v) {
-    return Check(sqlite3_bind_blob(stmt_, ++next_, v.data(), static_cast<int>(v.size()),
-                                   SQLITE_TRANSIENT));
+    return Check(
+        sqlite3_bind_blob(stmt_, ++next_, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
   }
   Statement& BindNull() { return Check(sqlite3_bind_null(stmt_, ++next_)); }
   Statement& Bind(const std::optional<double>& v) { return v ? Bind(*v) : BindNull(); }
@@ -128,19 +128,24 @@ Clock SystemClock() {
 
 const char* OutcomeName(Outcome outcome) {
   switch (outcome) {
-    case Outcome::kAccepted: return "accepted";
-    case Outcome::kStaleAttempt: return "stale attempt: the lease belongs to another attempt or expired";
-    case Outcome::kAlreadyReported: return "already reported: the job is done";
-    case Outcome::kCancelled: return "cancelled: the job is no longer wanted";
-    case Outcome::kUnknownJob: return "unknown job";
+    case Outcome::kAccepted:
+      return "accepted";
+    case Outcome::kStaleAttempt:
+      return "stale attempt: the lease belongs to another attempt or expired";
+    case Outcome::kAlreadyReported:
+      return "already reported: the job is done";
+    case Outcome::kCancelled:
+      return "cancelled: the job is no longer wanted";
+    case Outcome::kUnknownJob:
+      return "unknown job";
   }
   return "?";
 }
 
 absl::StatusOr<std::unique_ptr<ResultsDb>> ResultsDb::Open(const std::string& path, Clock clock) {
   sqlite3* handle = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &handle, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE,
-                      nullptr) != SQLITE_OK) {
+  if (sqlite3_open_v2(path.c_str(), &handle, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
+      SQLITE_OK) {
     const std::string message = handle ? sqlite3_errmsg(handle) : "out of memory";
     sqlite3_close(handle);
     return absl::UnavailableError(absl::StrFormat("results db: cannot open %s: %s", path, message));
@@ -149,8 +154,8 @@ absl::StatusOr<std::unique_ptr<ResultsDb>> ResultsDb::Open(const std::string& pa
   sqlite3_busy_timeout(handle, 5000);
   // WAL lets dashboards read while the server writes; NORMAL sync keeps every committed
   // transaction across a process crash (only a power cut can lose the last ones).
-  for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL",
-                             "PRAGMA foreign_keys=ON"}) {
+  for (const char* pragma :
+       {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=NORMAL", "PRAGMA foreign_keys=ON"}) {
     if (absl::Status s = Exec(handle, pragma); !s.ok()) return s;
   }
   if (absl::Status s = db->Migrate(); !s.ok()) return s;
@@ -195,18 +200,31 @@ absl::StatusOr<int64_t> ResultsDb::CreateSweep(const NewSweep& sweep) {
   Statement insert(db_,
                    "INSERT INTO sweeps(name, scenario, scale, spec_yaml, spec_hash) "
                    "VALUES (?, ?, ?, ?, ?)");
-  insert.Bind(sweep.name).Bind(sweep.scenario).Bind(sweep.scale).Bind(sweep.spec_yaml).Bind(
-      sweep.spec_hash);
+  insert.Bind(sweep.name)
+      .Bind(sweep.scenario)
+      .Bind(sweep.scale)
+      .Bind(sweep.spec_yaml)
+      .Bind(sweep.spec_hash);
   if (absl::Status s = insert.Run(); !s.ok()) return s;
   const int64_t id = sqlite3_last_insert_rowid(db_);
   const double now = clock_();
   int ordinal = 0;
   for (const NewJob& job : sweep.jobs) {
-    Statement j(db_,
-                "INSERT INTO jobs(sweep_id, ordinal, scenario, parameter, level, level_value, "
-                "replicate, seed, job_key, spec, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    j.Bind(id).Bind(ordinal++).Bind(job.scenario.empty() ? sweep.scenario : job.scenario).Bind(job.parameter).Bind(job.level).Bind(job.level_value)
-        .Bind(job.replicate).Bind(job.seed).Bind(job.job_key).BindBlob(job.spec).Bind(now);
+    Statement j(
+        db_,
+        "INSERT INTO jobs(sweep_id, ordinal, scenario, parameter, level, level_value, "
+        "replicate, seed, job_key, spec, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+    j.Bind(id)
+        .Bind(ordinal++)
+        .Bind(job.scenario.empty() ? sweep.scenario : job.scenario)
+        .Bind(job.parameter)
+        .Bind(job.level)
+        .Bind(job.level_value)
+        .Bind(job.replicate)
+        .Bind(job.seed)
+        .Bind(job.job_key)
+        .BindBlob(job.spec)
+        .Bind(now);
     if (absl::Status s = j.Run(); !s.ok()) return s;
   }
   if (absl::Status s = tx.Commit(); !s.ok()) return s;
@@ -215,11 +233,12 @@ absl::StatusOr<int64_t> ResultsDb::CreateSweep(const NewSweep& sweep) {
 
 absl::StatusOr<int> ResultsDb::ExpireLocked(const LeasePolicy& policy) {
   const double now = clock_();
-  Statement fail(db_,
-                 "UPDATE jobs SET state = 'failed', lease_token = NULL, lease_deadline = NULL, "
-                 "failure = printf('lease expired %d times (last worker %s); attempts capped at %d', "
-                 "attempts, worker, ?), updated_at = ? "
-                 "WHERE state = 'leased' AND lease_deadline < ? AND attempts >= ?");
+  Statement fail(
+      db_,
+      "UPDATE jobs SET state = 'failed', lease_token = NULL, lease_deadline = NULL, "
+      "failure = printf('lease expired %d times (last worker %s); attempts capped at %d', "
+      "attempts, worker, ?), updated_at = ? "
+      "WHERE state = 'leased' AND lease_deadline < ? AND attempts >= ?");
   fail.Bind(policy.max_attempts).Bind(now).Bind(now).Bind(policy.max_attempts);
   if (absl::Status s = fail.Run(); !s.ok()) return s;
   int changed = sqlite3_changes(db_);
@@ -264,8 +283,12 @@ absl::StatusOr<std::optional<Lease>> ResultsDb::LeaseNext(const std::string& wor
   Statement take(db_,
                  "UPDATE jobs SET state = 'leased', attempts = ?, lease_token = ?, "
                  "lease_deadline = ?, worker = ?, progress = 0, updated_at = ? WHERE id = ?");
-  take.Bind(lease.attempt).Bind(lease.token).Bind(lease.deadline).Bind(worker).Bind(now).Bind(
-      lease.job_id);
+  take.Bind(lease.attempt)
+      .Bind(lease.token)
+      .Bind(lease.deadline)
+      .Bind(worker)
+      .Bind(now)
+      .Bind(lease.job_id);
   if (absl::Status s = take.Run(); !s.ok()) return s;
   if (absl::Status s = tx.Commit(); !s.ok()) return s;
   return std::optional<Lease>(lease);
@@ -295,7 +318,10 @@ absl::StatusOr<Outcome> ResultsDb::Heartbeat(int64_t job_id, const std::string& 
   const double now = clock_();
   Statement renew(db_,
                   "UPDATE jobs SET lease_deadline = ?, progress = ?, updated_at = ? WHERE id = ?");
-  renew.Bind(now + policy.lease_seconds).Bind(std::clamp(progress, 0.0, 1.0)).Bind(now).Bind(job_id);
+  renew.Bind(now + policy.lease_seconds)
+      .Bind(std::clamp(progress, 0.0, 1.0))
+      .Bind(now)
+      .Bind(job_id);
   if (absl::Status s = renew.Run(); !s.ok()) return s;
   if (absl::Status s = tx.Commit(); !s.ok()) return s;
   return Outcome::kAccepted;
@@ -321,9 +347,18 @@ absl::StatusOr<Outcome> ResultsDb::ReportDone(int64_t job_id, const std::string&
                    "SELECT j.id, j.attempts, j.worker, ?, s.spec_hash, j.job_key, j.seed, ?, ?, ?, "
                    "?, ?, ?, ?, ?, ?, ?, ? FROM jobs j JOIN sweeps s ON s.id = j.sweep_id "
                    "WHERE j.id = ?");
-  insert.Bind(r.kernel_version).Bind(r.particles).Bind(r.steps).Bind(r.time_step_s)
-      .Bind(r.simulated_time_s).Bind(r.wall_seconds).Bind(r.obstructed).Bind(r.overflowed)
-      .Bind(r.held_mass_kg).Bind(r.mass_balance_ok).Bind(r.flowed).Bind(r.static_reached)
+  insert.Bind(r.kernel_version)
+      .Bind(r.particles)
+      .Bind(r.steps)
+      .Bind(r.time_step_s)
+      .Bind(r.simulated_time_s)
+      .Bind(r.wall_seconds)
+      .Bind(r.obstructed)
+      .Bind(r.overflowed)
+      .Bind(r.held_mass_kg)
+      .Bind(r.mass_balance_ok)
+      .Bind(r.flowed)
+      .Bind(r.static_reached)
       .Bind(job_id);
   if (absl::Status s = insert.Run(); !s.ok()) return s;
   int index = 0;
@@ -332,15 +367,24 @@ absl::StatusOr<Outcome> ResultsDb::ReportDone(int64_t job_id, const std::string&
                 "INSERT INTO tallies(job_id, group_index, diameter_mm, simulated_diameter_mm, "
                 "grade_g_t, lot_mass_kg, lot_count, sample_mass_kg, sample_count) "
                 "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
-    t.Bind(job_id).Bind(index++).Bind(g.diameter_mm).Bind(g.simulated_diameter_mm > 0 ? g.simulated_diameter_mm : g.diameter_mm)
-        .Bind(g.grade_g_t).Bind(g.lot_mass_kg)
-        .Bind(g.lot_count).Bind(g.sample_mass_kg).Bind(g.sample_count);
+    t.Bind(job_id)
+        .Bind(index++)
+        .Bind(g.diameter_mm)
+        .Bind(g.simulated_diameter_mm > 0 ? g.simulated_diameter_mm : g.diameter_mm)
+        .Bind(g.grade_g_t)
+        .Bind(g.lot_mass_kg)
+        .Bind(g.lot_count)
+        .Bind(g.sample_mass_kg)
+        .Bind(g.sample_count);
     if (absl::Status s = t.Run(); !s.ok()) return s;
   }
   for (const auto& [name, value] : r.observables) {
     Statement o(db_, "INSERT INTO observables(job_id, name, value) VALUES (?, ?, ?)");
     o.Bind(job_id).Bind(name);
-    if (std::isnan(value)) o.BindNull(); else o.Bind(value);
+    if (std::isnan(value))
+      o.BindNull();
+    else
+      o.Bind(value);
     if (absl::Status s = o.Run(); !s.ok()) return s;
   }
   if (absl::Status s = tx.Commit(); !s.ok()) return s;
@@ -476,8 +520,8 @@ absl::StatusOr<std::vector<ExtractionRow>> ResultsDb::Extraction(int64_t sweep_i
   q.Bind(sweep_id);
   std::vector<ExtractionRow> rows;
   while (q.Step()) {
-    rows.push_back({q.Text(0), q.Text(1), q.Real(2), q.Real(3), q.IsNull(4) ? NAN : q.Real(4),
-                    q.Int(5)});
+    rows.push_back(
+        {q.Text(0), q.Text(1), q.Real(2), q.Real(3), q.IsNull(4) ? NAN : q.Real(4), q.Int(5)});
   }
   if (!q.status().ok()) return q.status();
   return rows;
@@ -547,9 +591,10 @@ absl::StatusOr<std::vector<JobRow>> ResultsDb::Jobs(int64_t sweep_id) {
   if (!q.status().ok()) return q.status();
   for (JobRow& row : rows) {
     if (!row.result) continue;
-    Statement t(db_,
-                "SELECT diameter_mm, grade_g_t, lot_mass_kg, sample_mass_kg, lot_count, "
-                "sample_count, simulated_diameter_mm FROM tallies WHERE job_id = ? ORDER BY group_index");
+    Statement t(
+        db_,
+        "SELECT diameter_mm, grade_g_t, lot_mass_kg, sample_mass_kg, lot_count, "
+        "sample_count, simulated_diameter_mm FROM tallies WHERE job_id = ? ORDER BY group_index");
     t.Bind(row.id);
     while (t.Step()) {
       row.result->groups.push_back(

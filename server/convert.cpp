@@ -37,7 +37,8 @@ absl::StatusOr<db::ResultRow> ToResultRow(const v1::JobResult& result) {
       return absl::InvalidArgumentError(absl::StrFormat(
           "result.groups[%d]: diameter_mm=%g must be > 0 and lot_mass_kg=%g, sample_mass_kg=%g, "
           "lot_count=%d, sample_count=%d must be >= 0",
-          k, g.diameter_mm(), g.lot_mass_kg(), g.sample_mass_kg(), g.lot_count(), g.sample_count()));
+          k, g.diameter_mm(), g.lot_mass_kg(), g.sample_mass_kg(), g.lot_count(),
+          g.sample_count()));
     }
     row.groups.push_back({g.diameter_mm(), g.grade_g_t(), g.lot_mass_kg(), g.sample_mass_kg(),
                           g.lot_count(), g.sample_count(), g.simulated_diameter_mm()});

@@ -26,15 +26,20 @@ int main(int argc, char** argv) {
   app.add_option("--tls-cert", options.tls_cert_path, "server certificate, PEM");
   app.add_option("--tls-key", options.tls_key_path, "server private key, PEM");
   app.add_option("--lease-seconds", options.lease.lease_seconds,
-                 "lease length renewed by each heartbeat, s")->capture_default_str();
+                 "lease length renewed by each heartbeat, s")
+      ->capture_default_str();
   app.add_option("--max-attempts", options.lease.max_attempts,
-                 "leases a job may get before it fails")->capture_default_str();
+                 "leases a job may get before it fails")
+      ->capture_default_str();
   app.add_option("--max-jobs-per-sweep", options.limits.max_jobs, "cap on a sweep's jobs")
       ->capture_default_str();
   app.add_option("--max-particles-per-job", options.limits.max_particles,
-                 "cap on the particles alive in one job")->capture_default_str();
-  app.add_option("--port-file", port_file, "write the port listened on to this file (for --listen HOST:0)");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
+                 "cap on the particles alive in one job")
+      ->capture_default_str();
+  app.add_option("--port-file", port_file,
+                 "write the port listened on to this file (for --listen HOST:0)");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));
   if (!token_file.empty()) {
@@ -54,7 +59,8 @@ int main(int argc, char** argv) {
     std::cerr << "crosscut-server: --max-jobs-per-sweep and --max-particles-per-job must be >= 1\n";
     return 2;
   }
-  absl::StatusOr<std::unique_ptr<crosscut::SweepServer>> server = crosscut::SweepServer::Start(options);
+  absl::StatusOr<std::unique_ptr<crosscut::SweepServer>> server =
+      crosscut::SweepServer::Start(options);
   if (!server.ok()) {
     std::cerr << "crosscut-server: " << server.status().message() << "\n";
     return 1;

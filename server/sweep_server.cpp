@@ -19,12 +19,23 @@ grpc::Status ToGrpc(const absl::Status& s) {
   if (s.ok()) return grpc::Status::OK;
   grpc::StatusCode code = grpc::StatusCode::INTERNAL;
   switch (s.code()) {
-    case absl::StatusCode::kInvalidArgument: code = grpc::StatusCode::INVALID_ARGUMENT; break;
-    case absl::StatusCode::kNotFound: code = grpc::StatusCode::NOT_FOUND; break;
-    case absl::StatusCode::kFailedPrecondition: code = grpc::StatusCode::FAILED_PRECONDITION; break;
-    case absl::StatusCode::kResourceExhausted: code = grpc::StatusCode::RESOURCE_EXHAUSTED; break;
-    case absl::StatusCode::kUnavailable: code = grpc::StatusCode::UNAVAILABLE; break;
-    default: break;
+    case absl::StatusCode::kInvalidArgument:
+      code = grpc::StatusCode::INVALID_ARGUMENT;
+      break;
+    case absl::StatusCode::kNotFound:
+      code = grpc::StatusCode::NOT_FOUND;
+      break;
+    case absl::StatusCode::kFailedPrecondition:
+      code = grpc::StatusCode::FAILED_PRECONDITION;
+      break;
+    case absl::StatusCode::kResourceExhausted:
+      code = grpc::StatusCode::RESOURCE_EXHAUSTED;
+      break;
+    case absl::StatusCode::kUnavailable:
+      code = grpc::StatusCode::UNAVAILABLE;
+      break;
+    default:
+      break;
   }
   return grpc::Status(code, std::string(s.message()));
 }
@@ -166,7 +177,8 @@ class SweepServer::SweepsService final : public v1::Sweeps::Service {
   grpc::Status GetExtraction(grpc::ServerContext* context, const v1::SweepRef* request,
                              v1::ExtractionTable* response) override {
     if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
-    absl::StatusOr<std::vector<db::ExtractionRow>> rows = server_.db_->Extraction(request->sweep_id());
+    absl::StatusOr<std::vector<db::ExtractionRow>> rows =
+        server_.db_->Extraction(request->sweep_id());
     if (!rows.ok()) return ToGrpc(rows.status());
     for (const db::ExtractionRow& r : *rows) {
       v1::ExtractionCell* c = response->add_cells();
@@ -245,14 +257,16 @@ class SweepServer::WorkersService final : public v1::Workers::Service {
     response->set_attempt_token(l.token);
     response->mutable_spec()->ParseFromString(l.spec);
     response->set_lease_seconds(server_.options_.lease.lease_seconds);
-    spdlog::debug("server: job {} leased to {} (attempt {})", l.job_id, request->worker(), l.attempt);
+    spdlog::debug("server: job {} leased to {} (attempt {})", l.job_id, request->worker(),
+                  l.attempt);
     return grpc::Status::OK;
   }
 
   grpc::Status Heartbeat(grpc::ServerContext* context, const v1::HeartbeatRequest* request,
                          v1::HeartbeatResponse* response) override {
     if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
-    if (grpc::Status c = CheckJobCall(request->job_id(), request->attempt_token()); !c.ok()) return c;
+    if (grpc::Status c = CheckJobCall(request->job_id(), request->attempt_token()); !c.ok())
+      return c;
     if (!(request->progress() >= 0.0 && request->progress() <= 1.0)) {
       return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                           absl::StrFormat("progress=%g must be in [0, 1]", request->progress()));
@@ -268,12 +282,13 @@ class SweepServer::WorkersService final : public v1::Workers::Service {
   grpc::Status ReportResult(grpc::ServerContext* context, const v1::ReportRequest* request,
                             v1::ReportResponse* response) override {
     if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
-    if (grpc::Status c = CheckJobCall(request->job_id(), request->attempt_token()); !c.ok()) return c;
+    if (grpc::Status c = CheckJobCall(request->job_id(), request->attempt_token()); !c.ok())
+      return c;
     absl::StatusOr<db::Outcome> outcome;
     if (request->failed()) {
-      outcome = server_.db_->ReportFailed(request->job_id(), request->attempt_token(),
-                                          request->failure().empty() ? "failed (no reason given)"
-                                                                     : request->failure());
+      outcome = server_.db_->ReportFailed(
+          request->job_id(), request->attempt_token(),
+          request->failure().empty() ? "failed (no reason given)" : request->failure());
     } else {
       absl::StatusOr<db::ResultRow> row = ToResultRow(request->result());
       if (!row.ok()) return ToGrpc(row.status());
@@ -294,7 +309,8 @@ class SweepServer::WorkersService final : public v1::Workers::Service {
   grpc::Status ReturnLease(grpc::ServerContext* context, const v1::ReturnRequest* request,
                            v1::ReturnResponse* response) override {
     if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
-    if (grpc::Status c = CheckJobCall(request->job_id(), request->attempt_token()); !c.ok()) return c;
+    if (grpc::Status c = CheckJobCall(request->job_id(), request->attempt_token()); !c.ok())
+      return c;
     absl::StatusOr<db::Outcome> outcome =
         server_.db_->ReturnLease(request->job_id(), request->attempt_token());
     if (!outcome.ok()) return ToGrpc(outcome.status());
@@ -314,13 +330,13 @@ absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOpti
         "--lease-seconds=%g must be in [0.1, 86400] s", options.lease.lease_seconds));
   }
   if (options.lease.max_attempts < 1 || options.lease.max_attempts > 100) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "--max-attempts=%d must be in [1, 100]", options.lease.max_attempts));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("--max-attempts=%d must be in [1, 100]", options.lease.max_attempts));
   }
   const bool loopback = IsLoopback(options.listen);
   const bool tls = !options.tls_cert_path.empty() || !options.tls_key_path.empty();
-  if (!loopback && (options.token.empty() || options.tls_cert_path.empty() ||
-                    options.tls_key_path.empty())) {
+  if (!loopback &&
+      (options.token.empty() || options.tls_cert_path.empty() || options.tls_key_path.empty())) {
     return absl::FailedPreconditionError(absl::StrFormat(
         "--listen=%s is beyond loopback: it needs --token-file, --tls-cert and --tls-key",
         options.listen));
@@ -367,8 +383,10 @@ absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOpti
       std::this_thread::sleep_for(std::chrono::duration<double>(s->options_.reap_interval_s));
       if (s->stopping_) break;
       absl::StatusOr<int> n = s->db_->ExpireLeases(s->options_.lease);
-      if (!n.ok()) spdlog::error("server: lease expiry: {}", n.status().ToString());
-      else if (*n > 0) spdlog::warn("server: {} expired leases re-queued or failed", *n);
+      if (!n.ok())
+        spdlog::error("server: lease expiry: {}", n.status().ToString());
+      else if (*n > 0)
+        spdlog::warn("server: {} expired leases re-queued or failed", *n);
     }
   });
   spdlog::info("server: listening on {} (port {}), db {}, {}{}", options.listen, server->port_,

@@ -100,22 +100,26 @@ absl::StatusOr<std::vector<DesignPoint>> ExpandDesign(const YAML::Node& design) 
     return points;
   }
   if (!design.IsMap()) return Bad("design", Shown(design) + " must be a map");
-  if (absl::Status s = CheckKeys(design, "design", {"kind", "factors", "points"}); !s.ok()) return s;
+  if (absl::Status s = CheckKeys(design, "design", {"kind", "factors", "points"}); !s.ok())
+    return s;
   absl::StatusOr<std::string> kind =
       design["kind"] ? Text(design["kind"], "design.kind") : std::string("one_factor");
   if (!kind.ok()) return kind.status();
   const std::vector<std::string> kinds = {"one_factor", "full_factorial", "list"};
   if (std::find(kinds.begin(), kinds.end(), *kind) == kinds.end()) {
-    return Bad("design.kind", absl::StrFormat("'%s' must be one of %s", *kind, dem::JoinNames(kinds)));
+    return Bad("design.kind",
+               absl::StrFormat("'%s' must be one of %s", *kind, dem::JoinNames(kinds)));
   }
   if (*kind == "list") {
     const YAML::Node list = design["points"];
     if (!list || !list.IsSequence() || list.size() == 0) {
-      return Bad("design.points", "a list design needs a non-empty list of points (maps of parameter: number)");
+      return Bad("design.points",
+                 "a list design needs a non-empty list of points (maps of parameter: number)");
     }
     for (size_t k = 0; k < list.size(); ++k) {
       const std::string field = absl::StrFormat("design.points[%d]", k);
-      absl::StatusOr<std::vector<std::pair<std::string, double>>> values = NumberMap(list[k], field);
+      absl::StatusOr<std::vector<std::pair<std::string, double>>> values =
+          NumberMap(list[k], field);
       if (!values.ok()) return values.status();
       points.push_back({"design", Point(*values), std::nullopt, *values, field});
     }
@@ -143,7 +147,10 @@ absl::StatusOr<std::vector<DesignPoint>> ExpandDesign(const YAML::Node& design) 
   if (*kind == "one_factor") {
     for (const auto& [name, values] : levels) {
       for (size_t k = 0; k < values.size(); ++k) {
-        points.push_back({name, Level(values[k]), values[k], {{name, values[k]}},
+        points.push_back({name,
+                          Level(values[k]),
+                          values[k],
+                          {{name, values[k]}},
                           absl::StrFormat("design.factors.%s[%d]", name, k)});
       }
     }
@@ -153,7 +160,8 @@ absl::StatusOr<std::vector<DesignPoint>> ExpandDesign(const YAML::Node& design) 
   std::vector<size_t> index(levels.size(), 0);
   while (true) {
     std::vector<std::pair<std::string, double>> values;
-    for (size_t f = 0; f < levels.size(); ++f) values.emplace_back(levels[f].first, levels[f].second[index[f]]);
+    for (size_t f = 0; f < levels.size(); ++f)
+      values.emplace_back(levels[f].first, levels[f].second[index[f]]);
     points.push_back({"design", Point(values), std::nullopt, values, "design.factors"});
     size_t f = levels.size();
     while (f > 0) {
@@ -188,11 +196,13 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
   try {
     root = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
-    return Bad(absl::StrFormat("line %d", e.mark.line + 1), std::string("not valid YAML: ") + e.msg);
+    return Bad(absl::StrFormat("line %d", e.mark.line + 1),
+               std::string("not valid YAML: ") + e.msg);
   }
   if (!root.IsMap()) return Bad("(top)", "the spec must be a YAML map with at least 'scenario'");
-  if (absl::Status s = CheckKeys(root, "", {"name", "scenario", "scale", "model", "replicates",
-                                            "seeds", "base", "design"});
+  if (absl::Status s = CheckKeys(
+          root, "",
+          {"name", "scenario", "scale", "model", "replicates", "seeds", "base", "design"});
       !s.ok()) {
     return s;
   }
@@ -205,7 +215,8 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
   // calibration).
   const YAML::Node scenario_node = root["scenario"];
   if (scenario_node.IsSequence()) {
-    if (scenario_node.size() == 0) return Bad("scenario", "an empty list; name at least one scenario");
+    if (scenario_node.size() == 0)
+      return Bad("scenario", "an empty list; name at least one scenario");
     for (size_t k = 0; k < scenario_node.size(); ++k) {
       absl::StatusOr<std::string> s = Text(scenario_node[k], absl::StrFormat("scenario[%d]", k));
       if (!s.ok()) return s.status();
@@ -228,7 +239,8 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
       root["name"] ? Text(root["name"], "name") : std::string(plan.scenario + " sweep");
   if (!name.ok()) return name.status();
   plan.name = *name;
-  absl::StatusOr<std::string> scale = root["scale"] ? Text(root["scale"], "scale") : std::string("smoke");
+  absl::StatusOr<std::string> scale =
+      root["scale"] ? Text(root["scale"], "scale") : std::string("smoke");
   if (!scale.ok()) return scale.status();
   absl::StatusOr<dem::scenario::Scale> parsed_scale = dem::scenario::ParseScale(*scale);
   if (!parsed_scale.ok()) return Bad("scale", std::string(parsed_scale.status().message()));
@@ -264,44 +276,49 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
       first_seed = *f;
     }
   }
-  absl::StatusOr<std::vector<std::pair<std::string, double>>> base = NumberMap(root["base"], "base");
+  absl::StatusOr<std::vector<std::pair<std::string, double>>> base =
+      NumberMap(root["base"], "base");
   if (!base.ok()) return base.status();
   absl::StatusOr<std::vector<DesignPoint>> points = ExpandDesign(root["design"]);
   if (!points.ok()) return points.status();
 
-  const int64_t total = static_cast<int64_t>(plan.scenarios.size() * points->size()) * plan.replicates;
+  const int64_t total =
+      static_cast<int64_t>(plan.scenarios.size() * points->size()) * plan.replicates;
   if (total > limits.max_jobs) {
-    return Bad("design", absl::StrFormat("%d scenarios x %d points x %d replicates = %d jobs exceeds "
-                                         "the server's cap of %d jobs per sweep",
-                                         plan.scenarios.size(), points->size(), plan.replicates, total,
-                                         limits.max_jobs));
+    return Bad("design",
+               absl::StrFormat("%d scenarios x %d points x %d replicates = %d jobs exceeds "
+                               "the server's cap of %d jobs per sweep",
+                               plan.scenarios.size(), points->size(), plan.replicates, total,
+                               limits.max_jobs));
   }
   int64_t ordinal = 0;
   for (const std::string& scenario : plan.scenarios) {
-  for (const DesignPoint& point : *points) {
-    for (int r = 1; r <= plan.replicates; ++r, ++ordinal) {
-      PlannedJob job;
-      job.parameter = point.parameter;
-      job.level = point.level;
-      job.level_value = point.level_value;
-      job.replicate = r;
-      job.run.scenario = scenario;
-      job.run.scale = *parsed_scale;
-      job.run.model_spec = plan.model_spec;
-      job.run.seed = static_cast<uint64_t>(policy == "paired" ? first_seed + r - 1 : first_seed + ordinal);
-      job.run.max_particles = limits.max_particles;
-      for (const auto& [k, v] : *base) job.run.parameters[k] = v;
-      for (const auto& [k, v] : point.values) job.run.parameters[k] = v;
-      if (r == 1) {
-        if (absl::Status s = dem::scenario::ValidateScenarioRun(job.run); !s.ok()) {
-          return Bad(plan.scenarios.size() > 1 ? point.field + " (" + scenario + ")" : point.field,
-                     std::string(s.message()));
+    for (const DesignPoint& point : *points) {
+      for (int r = 1; r <= plan.replicates; ++r, ++ordinal) {
+        PlannedJob job;
+        job.parameter = point.parameter;
+        job.level = point.level;
+        job.level_value = point.level_value;
+        job.replicate = r;
+        job.run.scenario = scenario;
+        job.run.scale = *parsed_scale;
+        job.run.model_spec = plan.model_spec;
+        job.run.seed =
+            static_cast<uint64_t>(policy == "paired" ? first_seed + r - 1 : first_seed + ordinal);
+        job.run.max_particles = limits.max_particles;
+        for (const auto& [k, v] : *base) job.run.parameters[k] = v;
+        for (const auto& [k, v] : point.values) job.run.parameters[k] = v;
+        if (r == 1) {
+          if (absl::Status s = dem::scenario::ValidateScenarioRun(job.run); !s.ok()) {
+            return Bad(
+                plan.scenarios.size() > 1 ? point.field + " (" + scenario + ")" : point.field,
+                std::string(s.message()));
+          }
         }
+        job.job_key = Fnv1a64Hex(CanonicalJob(job.run));
+        plan.jobs.push_back(std::move(job));
       }
-      job.job_key = Fnv1a64Hex(CanonicalJob(job.run));
-      plan.jobs.push_back(std::move(job));
     }
-  }
   }
   return plan;
 }
@@ -331,7 +348,8 @@ std::string PaperPresetYaml(const std::string& scale, int replicates) {
 absl::StatusOr<std::string> PresetYaml(const std::string& preset, const std::string& scale,
                                        int replicates) {
   if (preset == "paper") return PaperPresetYaml(scale, replicates);
-  return absl::NotFoundError(absl::StrFormat("--preset: unknown preset '%s' (known: paper)", preset));
+  return absl::NotFoundError(
+      absl::StrFormat("--preset: unknown preset '%s' (known: paper)", preset));
 }
 
 }  // namespace crosscut

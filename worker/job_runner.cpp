@@ -16,7 +16,8 @@ absl::StatusOr<v1::JobResult> RunJob(const v1::JobSpec& spec, int threads,
   run.seed = spec.seed();
   run.threads = threads;
   run.max_particles = spec.max_particles();
-  absl::StatusOr<dem::scenario::ScenarioOutcome> outcome = dem::scenario::RunScenario(run, progress);
+  absl::StatusOr<dem::scenario::ScenarioOutcome> outcome =
+      dem::scenario::RunScenario(run, progress);
   if (!outcome.ok()) return outcome.status();
   v1::JobResult result;
   result.set_kernel_version(dem::scenario::KernelVersion());
@@ -30,7 +31,8 @@ absl::StatusOr<v1::JobResult> RunJob(const v1::JobSpec& spec, int threads,
     t->set_sample_mass_kg(g.sample_mass_kg);
     t->set_sample_count(g.sample_count);
   }
-  for (const auto& [name, value] : outcome->observables) (*result.mutable_observables())[name] = value;
+  for (const auto& [name, value] : outcome->observables)
+    (*result.mutable_observables())[name] = value;
   v1::Diagnostics* d = result.mutable_diagnostics();
   d->set_particles(outcome->particles);
   d->set_steps(outcome->steps);

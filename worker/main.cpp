@@ -21,13 +21,16 @@ int main(int argc, char** argv) {
   app.add_option("--jobs", options.jobs, "jobs run at once")->capture_default_str();
   app.add_option("--threads", options.threads, "TBB threads per job")->capture_default_str();
   app.add_option("--token-file", token_file, "file holding the server's bearer token");
-  app.add_option("--tls-ca", options.tls_root_path, "PEM of the CA that signed the server's certificate (TLS on)");
+  app.add_option("--tls-ca", options.tls_root_path,
+                 "PEM of the CA that signed the server's certificate (TLS on)");
   app.add_option("--name", options.name, "worker name in the jobs table (default host:pid)");
   app.add_option("--exit-when-idle", options.exit_when_idle_s,
-                 "leave after this many seconds with no job, s (0 = never)")->capture_default_str();
+                 "leave after this many seconds with no job, s (0 = never)")
+      ->capture_default_str();
   app.add_flag("--finish-on-stop", options.finish_on_stop,
                "on SIGTERM finish running jobs (default: return their leases at once)");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));
   if (!token_file.empty()) {

@@ -51,7 +51,8 @@ absl::Status Worker::Validate(const WorkerOptions& o) {
     return absl::InvalidArgumentError(absl::StrFormat("--jobs=%d must be in [1, 256]", o.jobs));
   }
   if (o.threads < 1 || o.threads > 1024) {
-    return absl::InvalidArgumentError(absl::StrFormat("--threads=%d must be in [1, 1024]", o.threads));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("--threads=%d must be in [1, 1024]", o.threads));
   }
   if (o.exit_when_idle_s < 0) {
     return absl::InvalidArgumentError(
@@ -124,7 +125,9 @@ void Worker::Slot(int slot, const std::atomic<bool>& stop) {
                       static_cast<int>(status.error_code()));
         return;
       }
-      if (!server_away) spdlog::warn("worker {}: server {} away ({}); retrying", me, options_.server, status.error_message());
+      if (!server_away)
+        spdlog::warn("worker {}: server {} away ({}); retrying", me, options_.server,
+                     status.error_message());
       server_away = true;
       Sleep(backoff, stop);
       backoff = std::min(5.0, backoff * 2);
@@ -149,7 +152,8 @@ void Worker::Slot(int slot, const std::atomic<bool>& stop) {
     std::thread heartbeat([&] {
       auto hb_stub = v1::Workers::NewStub(channel_);
       std::unique_lock lock(m);
-      while (!finished_cv.wait_for(lock, std::chrono::duration<double>(beat), [&] { return finished; })) {
+      while (!finished_cv.wait_for(lock, std::chrono::duration<double>(beat),
+                                   [&] { return finished; })) {
         lock.unlock();
         v1::HeartbeatRequest request;
         request.set_job_id(lease.job_id());
@@ -222,23 +226,27 @@ void Worker::Slot(int slot, const std::atomic<bool>& stop) {
       if (s.ok()) {
         if (!response.accepted()) {
           ++stats_.ignored;
-          spdlog::warn("worker {}: report of job {} ignored: {}", me, lease.job_id(), response.reason());
+          spdlog::warn("worker {}: report of job {} ignored: {}", me, lease.job_id(),
+                       response.reason());
         } else if (result.ok()) {
           ++stats_.done;
           spdlog::info("worker {}: job {} done in {:.1f} s", me, lease.job_id(), Now() - start);
         } else {
           ++stats_.failed;
-          spdlog::error("worker {}: job {} failed: {}", me, lease.job_id(), result.status().ToString());
+          spdlog::error("worker {}: job {} failed: {}", me, lease.job_id(),
+                        result.status().ToString());
         }
         break;
       }
       if (!Transient(s)) {
-        spdlog::error("worker {}: report of job {} refused: {}", me, lease.job_id(), s.error_message());
+        spdlog::error("worker {}: report of job {} refused: {}", me, lease.job_id(),
+                      s.error_message());
         break;
       }
       if (stop && stop_deadline == give_up) stop_deadline = Now() + 60.0;
       if (Now() > stop_deadline) {
-        spdlog::error("worker {}: server away; job {}'s result is lost (its lease will expire)", me, lease.job_id());
+        spdlog::error("worker {}: server away; job {}'s result is lost (its lease will expire)", me,
+                      lease.job_id());
         break;
       }
       std::this_thread::sleep_for(std::chrono::duration<double>(report_backoff));

@@ -17,11 +17,11 @@ namespace crosscut {
 
 struct WorkerOptions {
   std::string server = "127.0.0.1:50051";
-  std::string token;         // bearer token, if the server wants one
-  std::string tls_root_path; // PEM of the server's CA: TLS on
-  int jobs = 1;              // concurrent jobs
-  int threads = 1;           // TBB threads per job
-  std::string name;          // default host:pid
+  std::string token;              // bearer token, if the server wants one
+  std::string tls_root_path;      // PEM of the server's CA: TLS on
+  int jobs = 1;                   // concurrent jobs
+  int threads = 1;                // TBB threads per job
+  std::string name;               // default host:pid
   double exit_when_idle_s = 0.0;  // > 0: stop after this long with nothing to lease
   bool finish_on_stop = false;    // on stop: finish running jobs instead of returning them
   double idle_poll_s = 0.2;       // wait between lease attempts when the queue is empty

@@ -9,12 +9,13 @@ namespace crosscut::analysis {
 
 absl::Status ValidateGoal(const Goal& g) {
   if (!(g.low < g.target && g.target < g.high)) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "goal %s: low=%g, target=%g, high=%g must satisfy low < target < high", g.response, g.low,
-        g.target, g.high));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("goal %s: low=%g, target=%g, high=%g must satisfy low < target < high",
+                        g.response, g.low, g.target, g.high));
   }
-  for (const auto& [name, v] : {std::pair{"shape_below", g.shape_below}, std::pair{"shape_above", g.shape_above},
-                                std::pair{"importance", g.importance}}) {
+  for (const auto& [name, v] :
+       {std::pair{"shape_below", g.shape_below}, std::pair{"shape_above", g.shape_above},
+        std::pair{"importance", g.importance}}) {
     if (!(v >= 0.1 && v <= 10)) {
       return absl::InvalidArgumentError(
           absl::StrFormat("goal %s: %s=%g must be in [0.1, 10]", g.response, name, v));
@@ -53,7 +54,9 @@ struct Evaluator {
     }
     return x;
   }
-  double D(const std::vector<double>& unit) const { return CompositeDesirability(goals, predict(Natural(unit))); }
+  double D(const std::vector<double>& unit) const {
+    return CompositeDesirability(goals, predict(Natural(unit)));
+  }
 };
 
 // Bounded compass search in the unit box: D is continuous but has kinks (the target's
@@ -94,8 +97,8 @@ absl::StatusOr<std::vector<Solution>> MaximiseDesirability(const Predictor& pred
   if (factors.empty()) return absl::InvalidArgumentError("optimize: no factors");
   for (const FactorRange& f : factors) {
     if (!(f.low < f.high)) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "factor %s: low=%g must be below high=%g", f.name, f.low, f.high));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("factor %s: low=%g must be below high=%g", f.name, f.low, f.high));
     }
   }
   for (const Goal& g : goals) {
@@ -108,7 +111,8 @@ absl::StatusOr<std::vector<Solution>> MaximiseDesirability(const Predictor& pred
   const double cells = std::pow(options.grid_points_per_factor, k);
   if (cells > 5e7) {
     return absl::InvalidArgumentError(absl::StrFormat(
-        "optimize: %d points per factor over %d factors is %.3g evaluations; use fewer", options.grid_points_per_factor, k, cells));
+        "optimize: %d points per factor over %d factors is %.3g evaluations; use fewer",
+        options.grid_points_per_factor, k, cells));
   }
   const Evaluator e{predict, factors, goals};
   // The grid.
@@ -123,7 +127,8 @@ absl::StatusOr<std::vector<Solution>> MaximiseDesirability(const Predictor& pred
     while (f >= 0 && ++index[f] == options.grid_points_per_factor) index[f--] = 0;
     if (f < 0) break;
   }
-  std::stable_sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::stable_sort(grid.begin(), grid.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
   // Refine the best distinct grid points.
   std::vector<std::pair<double, std::vector<double>>> refined;
   for (const auto& [d, u] : grid) {
@@ -134,7 +139,8 @@ absl::StatusOr<std::vector<Solution>> MaximiseDesirability(const Predictor& pred
     const std::vector<double> best = PatternSearch(e, u, h);
     refined.emplace_back(e.D(best), best);
   }
-  std::stable_sort(refined.begin(), refined.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::stable_sort(refined.begin(), refined.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
   std::vector<Solution> out;
   std::vector<std::vector<double>> taken;
   for (const auto& [d, u] : refined) {
@@ -147,7 +153,8 @@ absl::StatusOr<std::vector<Solution>> MaximiseDesirability(const Predictor& pred
     s.x = e.Natural(u);
     s.composite = d;
     s.predicted = predict(s.x);
-    for (size_t g = 0; g < goals.size(); ++g) s.individual.push_back(Desirability(goals[g], s.predicted[g]));
+    for (size_t g = 0; g < goals.size(); ++g)
+      s.individual.push_back(Desirability(goals[g], s.predicted[g]));
     out.push_back(std::move(s));
   }
   return out;

@@ -11,9 +11,9 @@ namespace crosscut::analysis {
 
 struct Goal {
   std::string response;
-  double low = 0, target = 0, high = 0;  // d = 0 outside [low, high], 1 at target
+  double low = 0, target = 0, high = 0;     // d = 0 outside [low, high], 1 at target
   double shape_below = 1, shape_above = 1;  // Minitab's "weight": exponents of the two ramps
-  double importance = 1;                     // exponent in the composite
+  double importance = 1;                    // exponent in the composite
 };
 
 // Checks low < target < high, shapes in [0.1, 10] and importance in [0.1, 10], by name.
@@ -28,10 +28,10 @@ struct FactorRange {
 };
 
 struct Solution {
-  std::vector<double> x;          // natural units
-  double composite = 0;           // D
-  std::vector<double> predicted;  // per goal
-  std::vector<double> individual; // d per goal
+  std::vector<double> x;           // natural units
+  double composite = 0;            // D
+  std::vector<double> predicted;   // per goal
+  std::vector<double> individual;  // d per goal
 };
 
 struct OptimizeOptions {

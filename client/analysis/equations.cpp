@@ -43,7 +43,8 @@ absl::StatusOr<Polynomial> ParsePolynomial(const std::string& text,
     while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
   };
   auto bad = [&](const std::string& what) {
-    return absl::InvalidArgumentError(absl::StrFormat("%s: equation '%s': %s at character %d", where, text, what, i + 1));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s: equation '%s': %s at character %d", where, text, what, i + 1));
   };
   skip();
   if (i == text.size()) return bad("empty");
@@ -61,7 +62,8 @@ absl::StatusOr<Polynomial> ParsePolynomial(const std::string& text,
     Term term;
     while (true) {
       skip();
-      if (i < text.size() && (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.')) {
+      if (i < text.size() &&
+          (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.')) {
         size_t used = 0;
         try {
           coefficient *= std::stod(text.substr(i), &used);
@@ -70,9 +72,12 @@ absl::StatusOr<Polynomial> ParsePolynomial(const std::string& text,
         }
         i += used;
         have_number = true;
-      } else if (i < text.size() && (std::isalpha(static_cast<unsigned char>(text[i])) || text[i] == '_')) {
+      } else if (i < text.size() &&
+                 (std::isalpha(static_cast<unsigned char>(text[i])) || text[i] == '_')) {
         size_t j = i;
-        while (j < text.size() && (std::isalnum(static_cast<unsigned char>(text[j])) || text[j] == '_')) ++j;
+        while (j < text.size() &&
+               (std::isalnum(static_cast<unsigned char>(text[j])) || text[j] == '_'))
+          ++j;
         const std::string name = text.substr(i, j - i);
         const auto it = std::find(symbols.begin(), symbols.end(), name);
         if (it == symbols.end()) return bad("'" + name + "' is no factor symbol");
@@ -132,7 +137,8 @@ absl::StatusOr<double> Number(const YAML::Node& node, const std::string& field) 
   try {
     return node.as<double>();
   } catch (const YAML::Exception&) {
-    return absl::InvalidArgumentError(absl::StrFormat("%s: '%s' must be a number", field, node.Scalar()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s: '%s' must be a number", field, node.Scalar()));
   }
 }
 
@@ -148,11 +154,13 @@ absl::StatusOr<CalibrationProblem> ParseCalibrationProblem(const std::string& ya
   try {
     root = YAML::Load(yaml);
   } catch (const YAML::Exception& e) {
-    return absl::InvalidArgumentError(absl::StrFormat("equations: line %d: not valid YAML: %s", e.mark.line + 1, e.msg));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("equations: line %d: not valid YAML: %s", e.mark.line + 1, e.msg));
   }
   CalibrationProblem problem;
   if (!root["factors"] || !root["factors"].IsSequence() || root["factors"].size() == 0) {
-    return absl::InvalidArgumentError("equations: factors: a list of {name, symbol, low, high} is required");
+    return absl::InvalidArgumentError(
+        "equations: factors: a list of {name, symbol, low, high} is required");
   }
   for (size_t k = 0; k < root["factors"].size(); ++k) {
     const YAML::Node f = root["factors"][k];
@@ -166,13 +174,15 @@ absl::StatusOr<CalibrationProblem> ParseCalibrationProblem(const std::string& ya
       if (!s.ok()) return s;
     }
     if (!(*low < *high)) {
-      return absl::InvalidArgumentError(absl::StrFormat("%s (%s): low=%g must be below high=%g", where, *name, *low, *high));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s (%s): low=%g must be below high=%g", where, *name, *low, *high));
     }
     problem.factors.push_back({*name, *symbol, *low, *high});
   }
   const std::vector<std::string> symbols = problem.Symbols();
   if (!root["responses"] || !root["responses"].IsSequence() || root["responses"].size() == 0) {
-    return absl::InvalidArgumentError("equations: responses: a list of {name, equation, low, target, high} is required");
+    return absl::InvalidArgumentError(
+        "equations: responses: a list of {name, equation, low, target, high} is required");
   }
   for (size_t k = 0; k < root["responses"].size(); ++k) {
     const YAML::Node r = root["responses"][k];
@@ -214,7 +224,8 @@ absl::StatusOr<CalibrationProblem> ParseCalibrationProblem(const std::string& ya
 
 absl::StatusOr<CalibrationProblem> LoadCalibrationProblem(const std::string& path) {
   std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrFormat("--equations=%s: cannot read the file", path));
+  if (!in)
+    return absl::NotFoundError(absl::StrFormat("--equations=%s: cannot read the file", path));
   std::stringstream text;
   text << in.rdbuf();
   return ParseCalibrationProblem(text.str());

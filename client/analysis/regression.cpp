@@ -58,8 +58,9 @@ absl::StatusOr<std::vector<Term>> ParseModelForm(const std::string& form,
       if (it == symbols.end()) {
         std::string known;
         for (const std::string& s : symbols) known += (known.empty() ? "" : ", ") + s;
-        return absl::InvalidArgumentError(absl::StrFormat(
-            "--model: term '%s' uses '%s', which is no factor symbol (known: %s)", word, part, known));
+        return absl::InvalidArgumentError(
+            absl::StrFormat("--model: term '%s' uses '%s', which is no factor symbol (known: %s)",
+                            word, part, known));
       }
       term.factors.push_back(static_cast<int>(it - symbols.begin()));
     }
@@ -67,7 +68,8 @@ absl::StatusOr<std::vector<Term>> ParseModelForm(const std::string& form,
     if (std::adjacent_find(term.factors.begin(), term.factors.end()) != term.factors.end()) {
       return absl::InvalidArgumentError(absl::StrFormat(
           "--model: term '%s' repeats a factor; squares need a design with more than two levels "
-          "and are not supported", word));
+          "and are not supported",
+          word));
     }
     terms.push_back(term);
   }
@@ -90,8 +92,8 @@ absl::StatusOr<Fit> FitLeastSquares(const std::vector<std::vector<double>>& poin
                                     const std::vector<double>& y, const std::vector<Term>& terms,
                                     const std::vector<std::string>& symbols) {
   if (points.size() != y.size()) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "fit: %d design points but %d responses", points.size(), y.size()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("fit: %d design points but %d responses", points.size(), y.size()));
   }
   Fit fit;
   std::vector<int> rows;
@@ -106,7 +108,8 @@ absl::StatusOr<Fit> FitLeastSquares(const std::vector<std::vector<double>>& poin
   const int p = static_cast<int>(terms.size());
   if (n < p) {
     return absl::InvalidArgumentError(absl::StrFormat(
-        "fit: %d usable runs cannot estimate %d terms; the design is too small for the model", n, p));
+        "fit: %d usable runs cannot estimate %d terms; the design is too small for the model", n,
+        p));
   }
   Eigen::MatrixXd X(n, p);
   Eigen::VectorXd Y(n);
@@ -155,22 +158,26 @@ absl::StatusOr<Fit> FitLeastSquares(const std::vector<std::vector<double>>& poin
   fit.residual_ss = residual.squaredNorm();
   const double mean = Y.mean();
   const double total_ss = (Y.array() - mean).square().sum();
-  const bool has_intercept = std::any_of(kept.begin(), kept.end(), [&](int t) { return terms[t].factors.empty(); });
+  const bool has_intercept =
+      std::any_of(kept.begin(), kept.end(), [&](int t) { return terms[t].factors.empty(); });
   const double reference_ss = has_intercept ? total_ss : Y.squaredNorm();
   fit.r_squared = reference_ss > 0 ? 1.0 - fit.residual_ss / reference_ss : 1.0;
   const int model_dof = has_intercept ? q - 1 : q;
   const int total_dof = has_intercept ? n - 1 : n;
-  fit.adjusted_r_squared = fit.residual_dof > 0 && total_dof > 0 && reference_ss > 0
-                               ? 1.0 - (fit.residual_ss / fit.residual_dof) / (reference_ss / total_dof)
-                               : std::nan("");
+  fit.adjusted_r_squared =
+      fit.residual_dof > 0 && total_dof > 0 && reference_ss > 0
+          ? 1.0 - (fit.residual_ss / fit.residual_dof) / (reference_ss / total_dof)
+          : std::nan("");
   (void)model_dof;
-  fit.residual_sd = fit.residual_dof > 0 ? std::sqrt(fit.residual_ss / fit.residual_dof) : std::nan("");
+  fit.residual_sd =
+      fit.residual_dof > 0 ? std::sqrt(fit.residual_ss / fit.residual_dof) : std::nan("");
   Eigen::MatrixXd covariance = Eigen::MatrixXd::Constant(q, q, std::nan(""));
   if (fit.residual_dof > 0) {
     const Eigen::MatrixXd xtx_inverse = (Xk.transpose() * Xk).inverse();
     covariance = xtx_inverse * (fit.residual_ss / fit.residual_dof);
   } else {
-    fit.warnings.push_back("no residual degrees of freedom: the model is saturated; no standard errors");
+    fit.warnings.push_back(
+        "no residual degrees of freedom: the model is saturated; no standard errors");
   }
   fit.coefficients.resize(p);
   for (int t = 0; t < p; ++t) {
@@ -201,14 +208,16 @@ absl::StatusOr<Fit> FitLeastSquares(const std::vector<std::vector<double>>& poin
   fit.lack_of_fit_dof = fit.distinct_points - q;
   fit.lack_of_fit_ss = std::max(0.0, fit.residual_ss - fit.pure_error_ss);
   if (fit.pure_error_dof > 0 && fit.lack_of_fit_dof > 0 && fit.pure_error_ss > 0) {
-    fit.lack_of_fit_f = (fit.lack_of_fit_ss / fit.lack_of_fit_dof) / (fit.pure_error_ss / fit.pure_error_dof);
+    fit.lack_of_fit_f =
+        (fit.lack_of_fit_ss / fit.lack_of_fit_dof) / (fit.pure_error_ss / fit.pure_error_dof);
     fit.lack_of_fit_p = FisherUpperP(fit.lack_of_fit_f, fit.lack_of_fit_dof, fit.pure_error_dof);
   } else {
     fit.lack_of_fit_f = std::nan("");
     fit.lack_of_fit_p = std::nan("");
     if (fit.lack_of_fit_dof == 0) {
-      fit.warnings.push_back("as many terms as distinct design points: lack of fit cannot be tested "
-                             "(add centre points or a level)");
+      fit.warnings.push_back(
+          "as many terms as distinct design points: lack of fit cannot be tested "
+          "(add centre points or a level)");
     }
   }
   return fit;

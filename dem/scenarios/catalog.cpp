@@ -94,11 +94,14 @@ const std::vector<Field<LabTestParams>>& LabTestFields() {
       {"lower_box_height_m", "m", "draw-down lower box depth", &P::lower_box_height_m},
       {"flap_speed_m_s", "m/s", "shear box flap lift speed", &P::flap_speed_m_s},
       {"trapdoor_speed_m_s", "m/s", "draw-down trapdoor speed", &P::trapdoor_speed_m_s},
-      {"fill_fraction", "-", "filled fraction of the apparatus height (0 = preset)", &P::fill_fraction},
-      {"static_speed_m_s", "m/s", "speed below which a particle counts as at rest", &P::static_speed_m_s},
+      {"fill_fraction", "-", "filled fraction of the apparatus height (0 = preset)",
+       &P::fill_fraction},
+      {"static_speed_m_s", "m/s", "speed below which a particle counts as at rest",
+       &P::static_speed_m_s},
       {"static_hold_s", "s", "how long the bed must stay static (0 = preset)", &P::static_hold_s},
       {"max_settle_s", "s", "longest settle (0 = preset)", &P::max_settle_s},
-      {"finest_diameter_mm", "mm", "finer groups coarsened to this (0 = preset)", &P::finest_diameter_mm},
+      {"finest_diameter_mm", "mm", "finer groups coarsened to this (0 = preset)",
+       &P::finest_diameter_mm},
       {"simulated_width_m", "m", "boxes narrowed to this (0 = preset)", &P::simulated_width_m},
   };
   return fields;
@@ -126,7 +129,8 @@ template <typename Params>
 std::vector<ScenarioParameter> Describe(const std::vector<Field<Params>>& fields, bool with_ore) {
   const Params defaults;
   std::vector<ScenarioParameter> out;
-  for (const Field<Params>& f : fields) out.push_back({f.name, f.unit, defaults.*(f.member), f.help});
+  for (const Field<Params>& f : fields)
+    out.push_back({f.name, f.unit, defaults.*(f.member), f.help});
   if (with_ore) {
     const OreModel ore;
     for (const OreField& f : OreFields()) out.push_back({f.name, f.unit, ore.*(f.member), f.help});
@@ -142,12 +146,12 @@ std::vector<std::string> Names(const std::vector<ScenarioParameter>& parameters)
 
 // Sets each named parameter on `params` (and its ore); unknown names are refused.
 template <typename Params>
-absl::Status Apply(const ScenarioRun& run, const std::vector<Field<Params>>& fields,
-                   Params& params, OreModel* ore) {
+absl::Status Apply(const ScenarioRun& run, const std::vector<Field<Params>>& fields, Params& params,
+                   OreModel* ore) {
   for (const auto& [name, value] : run.parameters) {
     if (!std::isfinite(value)) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("%s: parameter %s=%g must be a finite number", run.scenario, name, value));
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "%s: parameter %s=%g must be a finite number", run.scenario, name, value));
     }
     bool found = false;
     for (const Field<Params>& f : fields) {
@@ -167,10 +171,10 @@ absl::Status Apply(const ScenarioRun& run, const std::vector<Field<Params>>& fie
     if (!found) {
       const std::vector<std::string> known = Names(*ScenarioParameters(run.scenario));
       const std::string closest = ClosestName(name, known);
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "%s: unknown parameter '%s'%s (known: %s)", run.scenario, name,
-          closest.empty() ? "" : absl::StrFormat("; did you mean '%s'?", closest),
-          JoinNames(known)));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s: unknown parameter '%s'%s (known: %s)", run.scenario, name,
+                          closest.empty() ? "" : absl::StrFormat("; did you mean '%s'?", closest),
+                          JoinNames(known)));
     }
   }
   return absl::OkStatus();
@@ -182,8 +186,8 @@ absl::Status CheckCommon(const ScenarioRun& run) {
         absl::StrFormat("threads=%d must be in [0, 1024] (0 = all cores)", run.threads));
   }
   if (run.max_particles < 0) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "max_particles=%d must be >= 0 (0 = no cap)", run.max_particles));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("max_particles=%d must be >= 0 (0 = no cap)", run.max_particles));
   }
   return absl::OkStatus();
 }
@@ -224,9 +228,12 @@ absl::StatusOr<BoundSphereDrop> BindSphereDrop(const ScenarioRun& run) {
   BoundSphereDrop b;
   if (!run.model_spec.empty()) b.ore.model_spec = run.model_spec;
   if (absl::Status s = Apply(run, SphereDropFields(), b.drop, &b.ore); !s.ok()) return s;
-  if (absl::Status s = CheckRange("diameter_mm", b.drop.diameter_mm, 0.1, 1000.0, "mm"); !s.ok()) return s;
-  if (absl::Status s = CheckRange("drop_height_m", b.drop.drop_height_m, 0.0, 10.0, "m"); !s.ok()) return s;
-  if (absl::Status s = CheckRange("max_time_s", b.drop.max_time_s, 1e-3, 60.0, "s"); !s.ok()) return s;
+  if (absl::Status s = CheckRange("diameter_mm", b.drop.diameter_mm, 0.1, 1000.0, "mm"); !s.ok())
+    return s;
+  if (absl::Status s = CheckRange("drop_height_m", b.drop.drop_height_m, 0.0, 10.0, "m"); !s.ok())
+    return s;
+  if (absl::Status s = CheckRange("max_time_s", b.drop.max_time_s, 1e-3, 60.0, "s"); !s.ok())
+    return s;
   absl::StatusOr<BoundModel> bound = BindOreModel(b.ore);
   if (!bound.ok()) return bound.status();
   return b;
@@ -276,7 +283,8 @@ absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
       apex = std::max(apex, gap);
       if (vz <= 0.0) break;
     }
-    if (progress && sim.step_count() % 256 == 0) progress(std::min(0.99, sim.time() / b->drop.max_time_s));
+    if (progress && sim.step_count() % 256 == 0)
+      progress(std::min(0.99, sim.time() / b->drop.max_time_s));
   }
   ScenarioOutcome out;
   out.observables["impact_speed_m_s"] = impact_speed;
@@ -307,10 +315,10 @@ absl::StatusOr<std::vector<ScenarioParameter>> ScenarioParameters(const std::str
   if (scenario == "sphere_drop") return Describe(SphereDropFields(), true);
   if (ParseLabTest(scenario).ok()) return Describe(LabTestFields(), true);
   const std::string closest = ClosestName(scenario, ScenarioNames());
-  return absl::NotFoundError(absl::StrFormat(
-      "scenario: unknown scenario '%s'%s (known: %s)", scenario,
-      closest.empty() ? "" : absl::StrFormat("; did you mean '%s'?", closest),
-      JoinNames(ScenarioNames())));
+  return absl::NotFoundError(
+      absl::StrFormat("scenario: unknown scenario '%s'%s (known: %s)", scenario,
+                      closest.empty() ? "" : absl::StrFormat("; did you mean '%s'?", closest),
+                      JoinNames(ScenarioNames())));
 }
 
 absl::Status ValidateScenarioRun(const ScenarioRun& run) {

@@ -22,7 +22,7 @@ struct ScenarioParameter {
 };
 
 struct ScenarioRun {
-  std::string scenario;                   // one of ScenarioNames()
+  std::string scenario;                      // one of ScenarioNames()
   std::map<std::string, double> parameters;  // unset ones keep their defaults
   Scale scale = Scale::kSmoke;
   std::string model_spec;  // empty = the paper's default
@@ -40,7 +40,7 @@ struct GroupOutcome {
 };
 
 struct ScenarioOutcome {
-  std::vector<GroupOutcome> groups;            // cutter
+  std::vector<GroupOutcome> groups;           // cutter
   std::map<std::string, double> observables;  // lab tests, sphere drop
   int64_t particles = 0, steps = 0;
   double time_step_s = 0.0, simulated_time_s = 0.0, wall_seconds = 0.0;

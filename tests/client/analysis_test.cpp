@@ -27,11 +27,11 @@ CalibrationProblem Paper() {
 }
 
 TEST(Statistics, TailsMatchTabulatedQuantiles) {
-  EXPECT_NEAR(StudentTwoSidedP(2.228, 10), 0.05, 2e-4);   // t(0.975, 10) = 2.228
-  EXPECT_NEAR(StudentTwoSidedP(12.706, 1), 0.05, 2e-4);   // t(0.975, 1) = 12.706
+  EXPECT_NEAR(StudentTwoSidedP(2.228, 10), 0.05, 2e-4);  // t(0.975, 10) = 2.228
+  EXPECT_NEAR(StudentTwoSidedP(12.706, 1), 0.05, 2e-4);  // t(0.975, 1) = 12.706
   EXPECT_NEAR(StudentTwoSidedP(0.0, 5), 1.0, 1e-12);
-  EXPECT_NEAR(FisherUpperP(3.708, 3, 10), 0.05, 2e-4);    // F(0.95; 3, 10) = 3.708
-  EXPECT_NEAR(FisherUpperP(4.965, 1, 10), 0.05, 2e-4);    // F(0.95; 1, 10) = 4.965
+  EXPECT_NEAR(FisherUpperP(3.708, 3, 10), 0.05, 2e-4);  // F(0.95; 3, 10) = 3.708
+  EXPECT_NEAR(FisherUpperP(4.965, 1, 10), 0.05, 2e-4);  // F(0.95; 1, 10) = 4.965
   EXPECT_NEAR(RegularizedIncompleteBeta(2, 3, 0.4), 0.5248, 1e-4);
 }
 
@@ -57,7 +57,8 @@ TEST(Desirability, TheOptimiserFindsTheMaximumOfADenseGrid) {
   for (int a = 0; a < n; ++a) {
     for (int b = 0; b < n; ++b) {
       for (int c = 0; c < n; ++c) {
-        const std::vector<double> x = {0.1 + 0.8 * a / (n - 1), 0.1 + 0.8 * b / (n - 1), 0.5 + 0.5 * c / (n - 1)};
+        const std::vector<double> x = {0.1 + 0.8 * a / (n - 1), 0.1 + 0.8 * b / (n - 1),
+                                       0.5 + 0.5 * c / (n - 1)};
         grid_best = std::max(grid_best, CompositeDesirability(goals, predict(x)));
       }
     }
@@ -75,7 +76,8 @@ TEST(Desirability, TheOptimiserFindsTheMaximumOfADenseGrid) {
 }
 
 TEST(Desirability, BadGoalsAreRefusedByName) {
-  EXPECT_NE(ValidateGoal({"repose", 30, 29, 34}).message().find("low=30, target=29"), std::string::npos);
+  EXPECT_NE(ValidateGoal({"repose", 30, 29, 34}).message().find("low=30, target=29"),
+            std::string::npos);
   Goal g{"repose", 12, 29, 34};
   g.importance = 0;
   EXPECT_NE(ValidateGoal(g).message().find("importance=0"), std::string::npos);
@@ -186,11 +188,13 @@ TEST(LeastSquares, AnAliasedTermIsWarnedAndATooSmallDesignRefused) {
   auto terms = *ParseModelForm("A + C + A*B", {"A", "B", "C"});
   Fit fit = *FitLeastSquares(runs, y, terms, {"A", "B", "C"});
   bool warned = false;
-  for (const std::string& w : fit.warnings) warned = warned || w.find("term A*B cannot be estimated") != std::string::npos;
+  for (const std::string& w : fit.warnings)
+    warned = warned || w.find("term A*B cannot be estimated") != std::string::npos;
   EXPECT_TRUE(warned);
   EXPECT_FALSE(fit.coefficients[3].estimable);
   EXPECT_NEAR(fit.coefficients[2].value, 1.0, 1e-12);  // C, estimated in A*B's place
-  absl::StatusOr<Fit> too_small = FitLeastSquares(runs, y, FullInteractionModel(3), {"A", "B", "C"});
+  absl::StatusOr<Fit> too_small =
+      FitLeastSquares(runs, y, FullInteractionModel(3), {"A", "B", "C"});
   EXPECT_NE(too_small.status().message().find("cannot estimate 8 terms"), std::string::npos);
   EXPECT_NE(ParseModelForm("A + D", {"A", "B"}).status().message().find("'D'"), std::string::npos);
 }
@@ -205,21 +209,28 @@ TEST(Designs, LatinHypercubeHasOneRunPerStratumOfEveryFactor) {
     for (const auto& x : runs) ++count[static_cast<int>(f == 0 ? x[0] * 20 : (x[1] - 10) * 2)];
     for (int c : count) EXPECT_EQ(c, 1);
   }
-  EXPECT_EQ(MakeDesign({{"A", 1, 0}}, DesignOptions{}).status().message().find("low=1 must be below high=0") != std::string::npos, true);
+  EXPECT_EQ(MakeDesign({{"A", 1, 0}}, DesignOptions{})
+                    .status()
+                    .message()
+                    .find("low=1 must be below high=0") != std::string::npos,
+            true);
 }
 
 TEST(Equations, BadFilesAreRefusedWithTheField) {
-  EXPECT_NE(ParseCalibrationProblem("factors: []").status().message().find("factors"), std::string::npos);
+  EXPECT_NE(ParseCalibrationProblem("factors: []").status().message().find("factors"),
+            std::string::npos);
   const std::string bad_symbol = R"(
 factors: [{name: rolling_friction, symbol: A, low: 0.1, high: 0.9}]
 responses: [{name: r, equation: "1 + 2*Q", low: 0, target: 1, high: 2}]
 )";
-  EXPECT_NE(ParseCalibrationProblem(bad_symbol).status().message().find("'Q' is no factor symbol"), std::string::npos);
+  EXPECT_NE(ParseCalibrationProblem(bad_symbol).status().message().find("'Q' is no factor symbol"),
+            std::string::npos);
   const std::string bad_goal = R"(
 factors: [{name: rolling_friction, symbol: A, low: 0.1, high: 0.9}]
 responses: [{name: r, equation: "1 + 2*A", low: 5, target: 1, high: 2}]
 )";
-  EXPECT_NE(ParseCalibrationProblem(bad_goal).status().message().find("responses[0]"), std::string::npos);
+  EXPECT_NE(ParseCalibrationProblem(bad_goal).status().message().find("responses[0]"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -24,12 +24,14 @@ class ResultsDbTest : public ::testing::Test {
   }
   void TearDown() override {
     db_.reset();
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_.string() + suffix);
+    for (const char* suffix : {"", "-wal", "-shm"})
+      std::filesystem::remove(path_.string() + suffix);
   }
   int64_t Sweep(int jobs) {
     NewSweep s{"test", "sphere_drop", "smoke", "scenario: sphere_drop", "abc", {}};
     for (int k = 0; k < jobs; ++k) {
-      s.jobs.push_back({"sphere_drop", "drop_height_m", std::to_string(k), double(k), 1, 1, "key", "spec"});
+      s.jobs.push_back(
+          {"sphere_drop", "drop_height_m", std::to_string(k), double(k), 1, 1, "key", "spec"});
     }
     auto id = db_->CreateSweep(s);
     EXPECT_TRUE(id.ok()) << id.status();
@@ -46,10 +48,12 @@ class ResultsDbTest : public ::testing::Test {
     sqlite3_close(raw);
     return n;
   }
-  static ResultRow Result(double lot_fine, double sample_fine, double lot_coarse, double sample_coarse) {
+  static ResultRow Result(double lot_fine, double sample_fine, double lot_coarse,
+                          double sample_coarse) {
     ResultRow r;
     r.kernel_version = "test";
-    r.groups = {{10.0, 1.0, lot_coarse, sample_coarse, 10, 5}, {2.5, 4.0, lot_fine, sample_fine, 100, 50}};
+    r.groups = {{10.0, 1.0, lot_coarse, sample_coarse, 10, 5},
+                {2.5, 4.0, lot_fine, sample_fine, 100, 50}};
     return r;
   }
   std::filesystem::path path_;
@@ -84,8 +88,10 @@ TEST_F(ResultsDbTest, LeasesTheOldestQueuedJobThenNothing) {
 TEST_F(ResultsDbTest, ARepeatedReportChangesNothing) {
   Sweep(1);
   auto lease = **db_->LeaseNext("w", policy_);
-  EXPECT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(1, 0.1, 1, 0.1)), Outcome::kAccepted);
-  EXPECT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(9, 9, 9, 9)), Outcome::kAlreadyReported);
+  EXPECT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(1, 0.1, 1, 0.1)),
+            Outcome::kAccepted);
+  EXPECT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(9, 9, 9, 9)),
+            Outcome::kAlreadyReported);
   EXPECT_EQ(*db_->ReportFailed(lease.job_id, lease.token, "late"), Outcome::kAlreadyReported);
   EXPECT_EQ(Count("SELECT COUNT(*) FROM results"), 1);
   EXPECT_EQ(Count("SELECT COUNT(*) FROM tallies WHERE lot_mass_kg = 9"), 0);
@@ -106,9 +112,11 @@ TEST_F(ResultsDbTest, AnExpiredLeaseIsRequeuedAndTheStaleAttemptsReportIgnored) 
   EXPECT_EQ(fresh.job_id, stale.job_id);
   EXPECT_EQ(fresh.attempt, 2);
   EXPECT_EQ(*db_->Heartbeat(stale.job_id, stale.token, 0.9, policy_), Outcome::kStaleAttempt);
-  EXPECT_EQ(*db_->ReportDone(stale.job_id, stale.token, Result(9, 9, 9, 9)), Outcome::kStaleAttempt);
+  EXPECT_EQ(*db_->ReportDone(stale.job_id, stale.token, Result(9, 9, 9, 9)),
+            Outcome::kStaleAttempt);
   EXPECT_EQ(Count("SELECT COUNT(*) FROM results"), 0);
-  EXPECT_EQ(*db_->ReportDone(fresh.job_id, fresh.token, Result(1, 0.1, 1, 0.1)), Outcome::kAccepted);
+  EXPECT_EQ(*db_->ReportDone(fresh.job_id, fresh.token, Result(1, 0.1, 1, 0.1)),
+            Outcome::kAccepted);
   EXPECT_EQ(Count("SELECT attempt FROM results"), 2);
   EXPECT_EQ(Count("SELECT COUNT(*) FROM tallies WHERE lot_mass_kg = 9"), 0);
 }
@@ -126,7 +134,8 @@ TEST_F(ResultsDbTest, AJobWhoseLeasesKeepExpiringFailsWithTheReason) {
   auto summary = *db_->GetSweep(sweep);
   EXPECT_EQ(summary.failed, 1);
   ASSERT_EQ(summary.failures.size(), 1u);
-  EXPECT_NE(summary.failures[0].find("lease expired 2 times"), std::string::npos) << summary.failures[0];
+  EXPECT_NE(summary.failures[0].find("lease expired 2 times"), std::string::npos)
+      << summary.failures[0];
   EXPECT_TRUE(summary.finished());
 }
 
@@ -146,7 +155,8 @@ TEST_F(ResultsDbTest, CancelStopsQueuedAndRunningJobsAndRefusesTheirReports) {
   ASSERT_EQ(*db_->ReportDone(done.job_id, done.token, Result(1, 0.1, 1, 0.1)), Outcome::kAccepted);
   ASSERT_TRUE(db_->CancelSweep(sweep).ok());
   EXPECT_EQ(*db_->Heartbeat(lease.job_id, lease.token, 0.5, policy_), Outcome::kCancelled);
-  EXPECT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(1, 0.1, 1, 0.1)), Outcome::kCancelled);
+  EXPECT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(1, 0.1, 1, 0.1)),
+            Outcome::kCancelled);
   auto s = *db_->GetSweep(sweep);
   EXPECT_EQ(s.done, 1);
   EXPECT_EQ(s.cancelled_jobs, 2);
@@ -158,7 +168,8 @@ TEST_F(ResultsDbTest, ExtractionAndBiasViewsMatchPaperEquationOneByHand) {
   const int64_t sweep = Sweep(2);  // two replicates of one level, for mean and sd
   sqlite3* raw = nullptr;
   sqlite3_open(path_.string().c_str(), &raw);
-  sqlite3_exec(raw, "UPDATE jobs SET level = '60', parameter = 'aperture_mm'", nullptr, nullptr, nullptr);
+  sqlite3_exec(raw, "UPDATE jobs SET level = '60', parameter = 'aperture_mm'", nullptr, nullptr,
+               nullptr);
   sqlite3_close(raw);
   // Lot: 1 kg coarse (grade 1 g/t) and 3 kg fine (4 g/t). Replicate 1 samples 0.1 kg coarse
   // and 0.3 kg fine (a fair sample); replicate 2 samples 0.05 and 0.3 kg.

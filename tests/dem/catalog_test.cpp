@@ -12,7 +12,8 @@ TEST(ScenarioCatalog, EveryScenarioListsItsParametersWithUnits) {
     absl::StatusOr<std::vector<ScenarioParameter>> parameters = ScenarioParameters(name);
     ASSERT_TRUE(parameters.ok()) << name;
     EXPECT_FALSE(parameters->empty()) << name;
-    for (const ScenarioParameter& p : *parameters) EXPECT_FALSE(p.unit.empty()) << name << "." << p.name;
+    for (const ScenarioParameter& p : *parameters)
+      EXPECT_FALSE(p.unit.empty()) << name << "." << p.name;
   }
   EXPECT_EQ(ScenarioParameters("cuter").status().code(), absl::StatusCode::kNotFound);
 }
@@ -42,7 +43,8 @@ TEST(ScenarioCatalog, AJobBeyondTheParticleCapFailsWithTheCapNamed) {
   absl::StatusOr<ScenarioOutcome> outcome = RunScenario(run, {});
   ASSERT_FALSE(outcome.ok());
   EXPECT_EQ(outcome.status().code(), absl::StatusCode::kResourceExhausted);
-  EXPECT_NE(outcome.status().message().find("max_particles=50"), std::string::npos) << outcome.status();
+  EXPECT_NE(outcome.status().message().find("max_particles=50"), std::string::npos)
+      << outcome.status();
 }
 
 // Without adhesion or rolling resistance a sphere dropped on the plate rebounds to e^2 of

@@ -39,7 +39,8 @@ class SweepServerTest : public ::testing::Test {
     Remove();
   }
   void Remove() {
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path_.string() + suffix);
+    for (const char* suffix : {"", "-wal", "-shm"})
+      std::filesystem::remove(db_path_.string() + suffix);
   }
   std::unique_ptr<grpc::ClientContext> Context(const std::string& token = "") {
     auto c = std::make_unique<grpc::ClientContext>();
@@ -90,7 +91,8 @@ TEST_F(SweepServerTest, BadSpecsAreRefusedWithInvalidArgumentAndNothingIsQueued)
   StartServer("");
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"scenario: [", "not valid YAML"},
-      {"scenario: cutter\ndesign: {factors: {aperture_mm: [60, -3]}}", "design.factors.aperture_mm[1]"},
+      {"scenario: cutter\ndesign: {factors: {aperture_mm: [60, -3]}}",
+       "design.factors.aperture_mm[1]"},
       {"scenario: sieve", "unknown scenario 'sieve'"},
       {"scenario: cutter\nreplicates: 1000", "replicates"},
   };
@@ -109,7 +111,8 @@ TEST_F(SweepServerTest, MissingOrWrongTokenIsUnauthenticatedAndChangesNothing) {
   grpc::Status missing = Submit(kDropSweep);
   EXPECT_EQ(missing.error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_NE(missing.error_message().find("bearer token"), std::string::npos);
-  EXPECT_EQ(Submit(kDropSweep, "wrong-token-of-some-length").error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(Submit(kDropSweep, "wrong-token-of-some-length").error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
   v1::LeaseRequest lease;
   lease.set_worker("intruder");
   v1::LeaseResponse response;
@@ -188,7 +191,8 @@ TEST(ServerOptions, BeyondLoopbackNeedsTokenAndTls) {
   options.db_path = (std::filesystem::temp_directory_path() / "crosscut_never_created.db").string();
   auto server = SweepServer::Start(options);
   ASSERT_FALSE(server.ok());
-  EXPECT_NE(server.status().message().find("needs --token-file, --tls-cert and --tls-key"), std::string::npos);
+  EXPECT_NE(server.status().message().find("needs --token-file, --tls-cert and --tls-key"),
+            std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(options.db_path));
   EXPECT_TRUE(IsLoopback("127.0.0.1:50051"));
   EXPECT_TRUE(IsLoopback("localhost:1"));

@@ -1,9 +1,9 @@
 #pragma once
 // Real processes for the integration tests: spawn a binary with arguments, its output
 // to a log file, and signal, wait for or kill it.
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
-#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,7 +22,8 @@ namespace crosscut::testing {
 
 class Process {
  public:
-  Process(const std::string& binary, const std::vector<std::string>& args, const std::string& log_path)
+  Process(const std::string& binary, const std::vector<std::string>& args,
+          const std::string& log_path)
       : log_path_(log_path) {
     std::vector<std::string> all = {binary};
     all.insert(all.end(), args.begin(), args.end());
@@ -31,7 +32,8 @@ class Process {
     argv.push_back(nullptr);
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(),
+                                     O_WRONLY | O_CREAT | O_APPEND, 0644);
     posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
     if (posix_spawn(&pid_, binary.c_str(), &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
     posix_spawn_file_actions_destroy(&actions);

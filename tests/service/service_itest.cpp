@@ -29,16 +29,19 @@ class ServiceTest : public ::testing::Test {
   void TearDown() override {
     workers_.clear();
     server_.reset();
-    if (!HasFailure()) std::filesystem::remove_all(dir_);
-    else std::cerr << "logs kept in " << dir_ << "\n";
+    if (!HasFailure())
+      std::filesystem::remove_all(dir_);
+    else
+      std::cerr << "logs kept in " << dir_ << "\n";
   }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
 
   // Starts the server on `port` (0: any) and waits until it listens.
   void StartServer(int port, std::vector<std::string> extra = {}) {
     std::filesystem::remove(Path("port"));
-    std::vector<std::string> args = {"--listen", "127.0.0.1:" + std::to_string(port), "--db",
-                                     Path("results.db"), "--port-file", Path("port")};
+    std::vector<std::string> args = {"--listen",    "127.0.0.1:" + std::to_string(port),
+                                     "--db",        Path("results.db"),
+                                     "--port-file", Path("port")};
     args.insert(args.end(), extra.begin(), extra.end());
     server_ = std::make_unique<Process>(CROSSCUT_SERVER_BIN, args, Path("server.log"));
     ASSERT_TRUE(WaitFor([&] { return std::filesystem::exists(Path("port")); }, 30))
@@ -49,8 +52,8 @@ class ServiceTest : public ::testing::Test {
   void StartWorker(const std::string& name, int jobs = 1) {
     workers_.push_back(std::make_unique<Process>(
         CROSSCUT_WORKER_BIN,
-        std::vector<std::string>{"--server", Address(), "--jobs", std::to_string(jobs), "--threads", "1",
-                                 "--name", name, "--log-level", "info"},
+        std::vector<std::string>{"--server", Address(), "--jobs", std::to_string(jobs), "--threads",
+                                 "1", "--name", name, "--log-level", "info"},
         Path(name + ".log")));
   }
   // The client; its stdout.
@@ -84,7 +87,8 @@ class ServiceTest : public ::testing::Test {
     sqlite3_busy_timeout(db, 5000);
     sqlite3_stmt* stmt = nullptr;
     int64_t value = -1;
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr) == SQLITE_OK && sqlite3_step(stmt) == SQLITE_ROW) {
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr) == SQLITE_OK &&
+        sqlite3_step(stmt) == SQLITE_ROW) {
       value = sqlite3_column_int64(stmt, 0);
     }
     sqlite3_finalize(stmt);
@@ -93,12 +97,14 @@ class ServiceTest : public ::testing::Test {
   }
   int Count(const std::string& text, const std::string& pattern) {
     const std::regex re(pattern);
-    return static_cast<int>(std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator()));
+    return static_cast<int>(
+        std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator()));
   }
   int DoneLines() {
     int n = 0;
     for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
-      if (entry.path().extension() == ".log" && entry.path().stem().string().rfind("worker", 0) == 0) {
+      if (entry.path().extension() == ".log" &&
+          entry.path().stem().string().rfind("worker", 0) == 0) {
         n += Count(ReadAll(entry.path().string()), R"(job \d+ done in)");
       }
     }
@@ -118,19 +124,25 @@ TEST_F(ServiceTest, PaperPresetAtSmokeScaleRunsThroughServerTwoWorkersAndClient)
   StartWorker("worker-b");
   const int64_t sweep = Submit("paper");
   Client({"watch", std::to_string(sweep), "--server", Address()});
-  const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60;
+  const double minutes =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60;
   std::cout << "paper preset, smoke scale, 2 workers x 1 thread: " << minutes << " min\n";
   EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 75);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 75);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE mass_balance_ok = 1"), 75);
   EXPECT_EQ(Query("SELECT COUNT(DISTINCT worker) FROM results"), 2);  // both took part
   EXPECT_EQ(DoneLines(), 75);
-  const std::string extraction = Client({"table", "extraction", std::to_string(sweep), "--server", Address(), "--format", "csv"});
+  const std::string extraction = Client(
+      {"table", "extraction", std::to_string(sweep), "--server", Address(), "--format", "csv"});
   EXPECT_EQ(Count(extraction, "\n"), 1 + 25 * 5);  // header, 25 levels x 5 size groups
-  EXPECT_EQ(Count(extraction, R"(\n(aperture_mm|velocity_cm_s|cutter_angle_deg|edge_angle_deg|feed_t_h),)"), 125);
-  const std::string bias = Client({"table", "bias", std::to_string(sweep), "--server", Address(), "--format", "csv"});
+  EXPECT_EQ(Count(extraction,
+                  R"(\n(aperture_mm|velocity_cm_s|cutter_angle_deg|edge_angle_deg|feed_t_h),)"),
+            125);
+  const std::string bias =
+      Client({"table", "bias", std::to_string(sweep), "--server", Address(), "--format", "csv"});
   EXPECT_EQ(Count(bias, "\n"), 1 + 25);
-  const std::string table = Client({"table", "extraction", std::to_string(sweep), "--server", Address()});
+  const std::string table =
+      Client({"table", "extraction", std::to_string(sweep), "--server", Address()});
   EXPECT_NE(table.find("15 mm"), std::string::npos) << table;
   Client({"export", std::to_string(sweep), "--server", Address(), "--csv", Path("export")});
   EXPECT_EQ(Count(ReadAll(Path("export/tallies.csv")), "\n"), 1 + 75 * 5);
@@ -141,7 +153,11 @@ TEST_F(ServiceTest, AWorkerKilledMidJobLosesItsLeaseAndTheJobCompletesOnce) {
   const std::string spec = WriteSpec("one.yaml", "scenario: cutter\nscale: smoke\nreplicates: 1\n");
   const int64_t sweep = Submit(spec);
   StartWorker("worker-doomed");
-  ASSERT_TRUE(WaitFor([&] { return Query("SELECT COUNT(*) FROM jobs WHERE state = 'leased' AND progress > 0.1") == 1; }, 120))
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        return Query("SELECT COUNT(*) FROM jobs WHERE state = 'leased' AND progress > 0.1") == 1;
+      },
+      120))
       << workers_[0]->Log();
   workers_[0]->Kill(SIGKILL);
   StartWorker("worker-heir");
@@ -156,7 +172,8 @@ TEST_F(ServiceTest, TheServerKilledMidSweepRestartsFromItsDbAndTheTablesEqualAnU
                                      "scenario: cutter\nscale: smoke\nreplicates: 2\n"
                                      "design: {factors: {aperture_mm: [45, 60]}}\n");
   // The uninterrupted run, embedded.
-  const std::string reference = Client({"run", spec, "--db", Path("reference.db"), "--jobs", "2", "--quiet", "--format", "csv"});
+  const std::string reference = Client(
+      {"run", spec, "--db", Path("reference.db"), "--jobs", "2", "--quiet", "--format", "csv"});
   ASSERT_NE(reference.find("extraction_mean_pct"), std::string::npos) << reference;
 
   StartServer(0);
@@ -164,9 +181,15 @@ TEST_F(ServiceTest, TheServerKilledMidSweepRestartsFromItsDbAndTheTablesEqualAnU
   StartWorker("worker-a");
   StartWorker("worker-b");
   const int64_t sweep = Submit(spec);
-  Process watcher(CROSSCUT_CLI_BIN, {"watch", std::to_string(sweep), "--server", Address(), "--quiet"}, Path("watch.log"));
-  ASSERT_TRUE(WaitFor([&] { return Query("SELECT COUNT(*) FROM jobs WHERE state = 'done'") >= 1 &&
-                                   Query("SELECT COUNT(*) FROM jobs WHERE state = 'leased'") >= 1; }, 300));
+  Process watcher(CROSSCUT_CLI_BIN,
+                  {"watch", std::to_string(sweep), "--server", Address(), "--quiet"},
+                  Path("watch.log"));
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        return Query("SELECT COUNT(*) FROM jobs WHERE state = 'done'") >= 1 &&
+               Query("SELECT COUNT(*) FROM jobs WHERE state = 'leased'") >= 1;
+      },
+      300));
   server_->Kill(SIGKILL);
   std::this_thread::sleep_for(std::chrono::seconds(2));
   StartServer(port);
@@ -174,22 +197,26 @@ TEST_F(ServiceTest, TheServerKilledMidSweepRestartsFromItsDbAndTheTablesEqualAnU
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 4);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 4);
   EXPECT_EQ(DoneLines(), 4);  // no job ran twice to completion
-  const std::string restarted = Client({"table", "extraction", std::to_string(sweep), "--server", Address(), "--format", "csv"}) +
-                                Client({"table", "bias", std::to_string(sweep), "--server", Address(), "--format", "csv"});
+  const std::string restarted =
+      Client({"table", "extraction", std::to_string(sweep), "--server", Address(), "--format",
+              "csv"}) +
+      Client({"table", "bias", std::to_string(sweep), "--server", Address(), "--format", "csv"});
   EXPECT_EQ(restarted, reference);
 }
 
 TEST_F(ServiceTest, AThousandShortJobsOverFourWorkersAreEachDoneExactlyOnce) {
   StartServer(0);
-  const std::string spec = WriteSpec("drops.yaml",
-                                     "scenario: sphere_drop\nreplicates: 100\n"
-                                     "design: {factors: {drop_height_m: [0.001, 0.002, 0.003, 0.004, 0.005, "
-                                     "0.006, 0.007, 0.008, 0.009, 0.010]}}\n");
+  const std::string spec =
+      WriteSpec("drops.yaml",
+                "scenario: sphere_drop\nreplicates: 100\n"
+                "design: {factors: {drop_height_m: [0.001, 0.002, 0.003, 0.004, 0.005, "
+                "0.006, 0.007, 0.008, 0.009, 0.010]}}\n");
   const int64_t sweep = Submit(spec);
   for (const char* name : {"worker-1", "worker-2", "worker-3", "worker-4"}) StartWorker(name);
   const auto start = std::chrono::steady_clock::now();
   Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"});
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << "1000 sphere_drop jobs over 4 workers: " << seconds << " s\n";
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 1000);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done' AND attempts = 1"), 1000);
@@ -202,7 +229,11 @@ TEST_F(ServiceTest, AWorkerStoppedBySigtermReturnsItsLeaseAndExitsCleanly) {
   StartServer(0);
   const int64_t sweep = Submit(WriteSpec("one.yaml", "scenario: cutter\nscale: smoke\n"));
   StartWorker("worker-stopped");
-  ASSERT_TRUE(WaitFor([&] { return Query("SELECT COUNT(*) FROM jobs WHERE state = 'leased' AND progress > 0.05") == 1; }, 120))
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        return Query("SELECT COUNT(*) FROM jobs WHERE state = 'leased' AND progress > 0.05") == 1;
+      },
+      120))
       << workers_[0]->Log();
   workers_[0]->Kill(SIGTERM);
   EXPECT_EQ(workers_[0]->Wait(30), 0) << workers_[0]->Log();
@@ -219,14 +250,16 @@ TEST_F(ServiceTest, AFailedJobIsReportedWithItsReasonAndWatchExitsNonZero) {
   const int64_t sweep = Submit(WriteSpec("capped.yaml", "scenario: cutter\nscale: smoke\n"));
   StartWorker("worker-capped");
   Client({"watch", std::to_string(sweep), "--server", Address()}, 1);
-  EXPECT_NE(ReadAll(Path("client.log")).find("max_particles=50"), std::string::npos) << ReadAll(Path("client.log"));
+  EXPECT_NE(ReadAll(Path("client.log")).find("max_particles=50"), std::string::npos)
+      << ReadAll(Path("client.log"));
   EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'failed' AND attempts = 1"), 1);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 0);
 }
 
 TEST_F(ServiceTest, CancelStopsASweepAndWatchSaysSo) {
   StartServer(0);
-  const std::string spec = WriteSpec("many.yaml", "scenario: cutter\nscale: smoke\nreplicates: 5\n");
+  const std::string spec =
+      WriteSpec("many.yaml", "scenario: cutter\nscale: smoke\nreplicates: 5\n");
   const int64_t sweep = Submit(spec);
   Client({"cancel", std::to_string(sweep), "--server", Address()});
   Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"}, 3);
