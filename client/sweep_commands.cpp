@@ -410,7 +410,7 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   id_option(c.cancel);
   connection(c.cancel);
   c.table = app.add_subcommand(
-      "table", "the extraction (paper Eq. 1) or bias (paper Table 8) table of a sweep");
+      "table", "a sweep's extraction (paper Eq. 1), bias (paper Table 8) or observables table");
   c.table
       ->add_option("kind", c.table_kind,
                    "extraction, bias (cutter sweeps) or observables (lab tests, any scenario)")
