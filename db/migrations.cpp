@@ -41,6 +41,7 @@ CREATE TABLE jobs (
 );
 CREATE INDEX jobs_by_state ON jobs(state, id);
 CREATE INDEX jobs_by_sweep ON jobs(sweep_id, state);
+CREATE INDEX jobs_by_key ON jobs(job_key, state);
 
 -- One row per done job: written once, by the report of the attempt that held the lease.
 CREATE TABLE results (

@@ -193,6 +193,49 @@ absl::Status ResultsDb::Migrate() {
   return absl::OkStatus();
 }
 
+absl::Status ResultsDb::CopyToTwins(int64_t source, const std::string& job_key) {
+  if (reuse_kernel_.empty()) return absl::OkStatus();
+  std::vector<int64_t> twins;
+  {
+    Statement q(db_,
+                "SELECT j.id FROM jobs j, results r WHERE j.job_key = ? AND j.state = 'queued' "
+                "AND r.job_id = ? AND r.kernel_version = ?");
+    q.Bind(job_key).Bind(source).Bind(reuse_kernel_);
+    while (q.Step()) twins.push_back(q.Int(0));
+    if (!q.status().ok()) return q.status();
+  }
+  const double now = clock_();
+  for (int64_t twin : twins) {
+    Statement result(db_,
+                     "INSERT INTO results(job_id, attempt, worker, kernel_version, spec_hash, job_key, "
+                     "seed, particles, steps, time_step_s, simulated_time_s, wall_seconds, obstructed, "
+                     "overflowed, held_mass_kg, mass_balance_ok, flowed, static_reached) "
+                     "SELECT ?, 0, 'reused: job ' || r.job_id, r.kernel_version, s.spec_hash, r.job_key, "
+                     "r.seed, r.particles, r.steps, r.time_step_s, r.simulated_time_s, r.wall_seconds, "
+                     "r.obstructed, r.overflowed, r.held_mass_kg, r.mass_balance_ok, r.flowed, "
+                     "r.static_reached FROM results r, jobs j JOIN sweeps s ON s.id = j.sweep_id "
+                     "WHERE r.job_id = ? AND j.id = ?");
+    result.Bind(twin).Bind(source).Bind(twin);
+    if (absl::Status s = result.Run(); !s.ok()) return s;
+    Statement tallies(db_,
+                      "INSERT INTO tallies(job_id, group_index, diameter_mm, simulated_diameter_mm, "
+                      "grade_g_t, lot_mass_kg, lot_count, sample_mass_kg, sample_count) "
+                      "SELECT ?, group_index, diameter_mm, simulated_diameter_mm, grade_g_t, lot_mass_kg, "
+                      "lot_count, sample_mass_kg, sample_count FROM tallies WHERE job_id = ?");
+    tallies.Bind(twin).Bind(source);
+    if (absl::Status s = tallies.Run(); !s.ok()) return s;
+    Statement observables(db_,
+                          "INSERT INTO observables(job_id, name, value) "
+                          "SELECT ?, name, value FROM observables WHERE job_id = ?");
+    observables.Bind(twin).Bind(source);
+    if (absl::Status s = observables.Run(); !s.ok()) return s;
+    Statement mark(db_, "UPDATE jobs SET state = 'done', progress = 1, updated_at = ? WHERE id = ?");
+    mark.Bind(now).Bind(twin);
+    if (absl::Status s = mark.Run(); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
 absl::StatusOr<int64_t> ResultsDb::CreateSweep(const NewSweep& sweep) {
   std::lock_guard lock(mutex_);
   Transaction tx(db_);
@@ -226,6 +269,20 @@ absl::StatusOr<int64_t> ResultsDb::CreateSweep(const NewSweep& sweep) {
         .BindBlob(job.spec)
         .Bind(now);
     if (absl::Status s = j.Run(); !s.ok()) return s;
+  }
+  // Jobs some earlier sweep has already run with this kernel are done at once.
+  if (!reuse_kernel_.empty()) {
+    std::vector<std::pair<int64_t, std::string>> sources;
+    Statement q(db_,
+                "SELECT MIN(d.id), d.job_key FROM jobs n JOIN jobs d ON d.job_key = n.job_key "
+                "AND d.state = 'done' JOIN results r ON r.job_id = d.id AND r.kernel_version = ? "
+                "WHERE n.sweep_id = ? AND n.state = 'queued' GROUP BY d.job_key");
+    q.Bind(reuse_kernel_).Bind(id);
+    while (q.Step()) sources.emplace_back(q.Int(0), q.Text(1));
+    if (!q.status().ok()) return q.status();
+    for (const auto& [source, key] : sources) {
+      if (absl::Status s = CopyToTwins(source, key); !s.ok()) return s;
+    }
   }
   if (absl::Status s = tx.Commit(); !s.ok()) return s;
   return id;
@@ -266,8 +323,13 @@ absl::StatusOr<std::optional<Lease>> ResultsDb::LeaseNext(const std::string& wor
   Transaction tx(db_);
   if (!tx.status().ok()) return tx.status();
   if (absl::StatusOr<int> n = ExpireLocked(policy); !n.ok()) return n.status();
+  // The oldest queued job whose twin is not running (that one will give it its result).
   Statement next(db_,
-                 "SELECT id, attempts, spec FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1");
+                 reuse_kernel_.empty()
+                     ? "SELECT id, attempts, spec FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1"
+                     : "SELECT q.id, q.attempts, q.spec FROM jobs q WHERE q.state = 'queued' AND NOT "
+                       "EXISTS (SELECT 1 FROM jobs l WHERE l.job_key = q.job_key AND l.state = 'leased') "
+                       "ORDER BY q.id LIMIT 1");
   if (!next.Step()) {
     if (!next.status().ok()) return next.status();
     if (absl::Status s = tx.Commit(); !s.ok()) return s;
@@ -387,6 +449,12 @@ absl::StatusOr<Outcome> ResultsDb::ReportDone(int64_t job_id, const std::string&
       o.Bind(value);
     if (absl::Status s = o.Run(); !s.ok()) return s;
   }
+  Statement key(db_, "SELECT job_key FROM jobs WHERE id = ?");
+  key.Bind(job_id);
+  if (key.Step()) {
+    if (absl::Status s = CopyToTwins(job_id, key.Text(0)); !s.ok()) return s;
+  }
+  if (!key.status().ok()) return key.status();
   if (absl::Status s = tx.Commit(); !s.ok()) return s;
   return Outcome::kAccepted;
 }

@@ -98,11 +98,18 @@ struct LeasePolicy {
   int max_attempts = 3;         // leases a job may get before it fails
 };
 
+// Jobs are deterministic in their key (scenario, parameters, scale, model, seed), so a
+// job whose twin is done with this kernel takes a copy of its result instead of running
+// (at submission, or when the twin reports), and a job whose twin is running waits for it.
+// Empty: never reuse.
+
 class ResultsDb {
  public:
   // Opens (creating if needed) and migrates to the latest schema.
   static absl::StatusOr<std::unique_ptr<ResultsDb>> Open(const std::string& path,
                                                          Clock clock = SystemClock());
+  // The kernel whose results may be copied to identical jobs (see above).
+  void set_reuse_kernel(std::string kernel_version) { reuse_kernel_ = std::move(kernel_version); }
   ~ResultsDb();
   ResultsDb(const ResultsDb&) = delete;
   ResultsDb& operator=(const ResultsDb&) = delete;
@@ -146,9 +153,12 @@ class ResultsDb {
   absl::StatusOr<Outcome> CheckLease(int64_t job_id, const std::string& token);
   absl::StatusOr<SweepSummary> SummaryLocked(int64_t sweep_id);
   absl::Status SweepExists(int64_t sweep_id);
+  // Copies the result of done job `source` to every queued job with its key.
+  absl::Status CopyToTwins(int64_t source, const std::string& job_key);
 
   sqlite3* db_;
   Clock clock_;
+  std::string reuse_kernel_;
   std::mutex mutex_;  // one connection, one caller at a time
 };
 

@@ -9,6 +9,7 @@
 
 #include "absl/strings/str_format.h"
 #include "crosscut.grpc.pb.h"
+#include "dem/scenarios/catalog.h"
 #include "server/convert.h"
 #include "spdlog/spdlog.h"
 
@@ -360,6 +361,7 @@ absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOpti
   absl::StatusOr<std::unique_ptr<db::ResultsDb>> db = db::ResultsDb::Open(options.db_path);
   if (!db.ok()) return db.status();
   server->db_ = std::move(*db);
+  server->db_->set_reuse_kernel(dem::scenario::KernelVersion());
   // Leases of a previous life stand: their workers may still be running and heartbeat.
   // Those that expired while the server was down go back to the queue now.
   if (absl::StatusOr<int> n = server->db_->ExpireLeases(options.lease); n.ok() && *n > 0) {

@@ -196,6 +196,25 @@ TEST_F(ResultsDbTest, ExtractionAndBiasViewsMatchPaperEquationOneByHand) {
   EXPECT_EQ(bias[0].n, 2);
 }
 
+TEST_F(ResultsDbTest, IdenticalJobsWaitForTheirTwinAndTakeACopyOfItsResult) {
+  db_->set_reuse_kernel("test");
+  const int64_t first = Sweep(2);  // both jobs have the key "key": the same job twice
+  auto lease = **db_->LeaseNext("w", policy_);
+  auto blocked = db_->LeaseNext("w", policy_);
+  ASSERT_TRUE(blocked.ok());
+  EXPECT_FALSE(blocked->has_value());  // its twin is running: it waits
+  ASSERT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(3.0, 0.3, 1.0, 0.1)), Outcome::kAccepted);
+  EXPECT_EQ(db_->GetSweep(first)->done, 2);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM results WHERE attempt = 0 AND worker = 'reused: job 1'"), 1);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM tallies WHERE job_id = 2 AND lot_mass_kg = 3.0"), 1);
+  // A later sweep of the same job is done at submission; another kernel's is not.
+  const int64_t second = Sweep(1);
+  EXPECT_EQ(db_->GetSweep(second)->done, 1);
+  db_->set_reuse_kernel("newer");
+  const int64_t third = Sweep(1);
+  EXPECT_EQ(db_->GetSweep(third)->queued, 1);
+}
+
 TEST_F(ResultsDbTest, ANewerSchemaIsRefusedRatherThanDamaged) {
   db_.reset();
   sqlite3* raw = nullptr;

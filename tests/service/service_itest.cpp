@@ -130,8 +130,11 @@ TEST_F(ServiceTest, PaperPresetAtSmokeScaleRunsThroughServerTwoWorkersAndClient)
   EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 75);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 75);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE mass_balance_ok = 1"), 75);
-  EXPECT_EQ(Query("SELECT COUNT(DISTINCT worker) FROM results"), 2);  // both took part
-  EXPECT_EQ(DoneLines(), 75);
+  // The baseline is a level of all five parameters: of its 15 jobs, 3 (one per seed) ran
+  // and 12 took a copy of their twin's result.
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE worker LIKE 'reused: job %'"), 12);
+  EXPECT_EQ(Query("SELECT COUNT(DISTINCT worker) FROM results WHERE worker NOT LIKE 'reused%'"), 2);
+  EXPECT_EQ(DoneLines(), 63);
   const std::string extraction = Client(
       {"table", "extraction", std::to_string(sweep), "--server", Address(), "--format", "csv"});
   EXPECT_EQ(Count(extraction, "\n"), 1 + 25 * 5);  // header, 25 levels x 5 size groups
