@@ -88,6 +88,12 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
   app->add_option("--acceleration", p.acceleration_m_s2,
                   "cutter acceleration and deceleration, m/s^2")
       ->capture_default_str();
+  app->add_option("--cuts", p.cuts,
+                  "strokes across the stream, reversing after each: increments in one "
+                  "composite sample (each adds its particles to the counts at a fraction of a "
+                  "run's cost)")
+      ->check(CLI::Range(1, 50))
+      ->capture_default_str();
   app->add_option("--drain-time", p.drain_time_s,
                   "longest wait after the cut, s (0 = the preset's)")
       ->capture_default_str();
@@ -132,7 +138,7 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
       "\"{}\",\n"
       "  \"simulated_width_m\": {},\n  \"simulated_feed_kg_s\": {},\n  \"stream_x_min_m\": {},\n"
       "  \"stream_x_max_m\": {},\n  \"stream_speed_m_s\": {},\n  \"cut_start_s\": {},\n  "
-      "\"cut_end_s\": {},\n"
+      "\"cut_end_s\": {},\n  \"cuts\": {},\n  \"lot_window_s\": {},\n"
       "  \"particles_inserted\": {},\n  \"peak_particles\": {},\n  \"steps\": {},\n  "
       "\"time_step_s\": {},\n"
       "  \"simulated_time_s\": {},\n  \"wall_seconds\": {},\n  \"model\": \"{}\"\n}}\n",
@@ -142,6 +148,7 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
       JsonNumber(r.draining_kg), JsonNumber(r.peak_held_on_lips_kg), JsonNumber(r.mean_held_on_lips_kg),
       r.mass_balance_ok, r.mass_balance_note, r.simulated_width_m, r.simulated_feed_kg_s,
       r.stream_x_min_m, r.stream_x_max_m, r.stream_speed_m_s, r.cut_start_s, r.cut_end_s,
+      r.cuts, r.lot_window_s,
       r.particles_inserted, r.peak_particles, r.steps, r.time_step_s, r.simulated_time_s,
       r.wall_seconds, r.model_spec);
   std::cout << out;
@@ -250,10 +257,10 @@ int RunCutterCommand(CutterCommand& c) {
     if (c.format == Format::kTable) {
       std::cout << fmt::format(
           "cutter: A {} mm, edge {} deg, cutter angle {} deg, V {} cm/s, feed {} t/h, "
-          "scale {}, seeds {}..{}\n",
+          "scale {}, seeds {}..{}, {} cut{} per run\n",
           c.params.aperture_mm, c.params.edge_angle_deg, c.params.cutter_angle_deg,
           c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed,
-          c.params.seed + c.replicates - 1);
+          c.params.seed + c.replicates - 1, c.params.cuts, c.params.cuts == 1 ? "" : "s");
       for (const std::string& change : runs.front().preset_changes)
         std::cout << "preset: " << change << "\n";
     }
@@ -290,6 +297,8 @@ int RunCutterCommand(CutterCommand& c) {
       {std::string("lot_mass"), r.lot_mass_kg, std::string("kg")},
       {std::string("sample_mass"), r.sample_mass_kg, std::string("kg")},
       {std::string("ideal_increment_QW/V"), r.ideal_increment_kg, std::string("kg")},
+      {std::string("cuts"), static_cast<int64_t>(r.cuts), std::string("-")},
+      {std::string("lot_window"), r.lot_window_s, std::string("s")},
       {std::string("obstructed"), std::string(r.obstructed ? "yes" : "no"), std::string("-")},
       {std::string("overflowed"), std::string(r.overflowed ? "yes" : "no"), std::string("-")},
       {std::string("held_in_cutter"), r.held_in_cutter_kg, std::string("kg")},
@@ -308,9 +317,10 @@ int RunCutterCommand(CutterCommand& c) {
   if (c.format == Format::kTable) {
     std::cout << fmt::format(
         "cutter: A {} mm, edge {} deg, cutter angle {} deg, V {} cm/s, feed {} t/h, "
-        "scale {}, seed {}\n",
+        "scale {}, seed {}, {} cut{}\n",
         c.params.aperture_mm, c.params.edge_angle_deg, c.params.cutter_angle_deg,
-        c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed);
+        c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed, c.params.cuts,
+        c.params.cuts == 1 ? "" : "s");
     for (const std::string& change : r.preset_changes) std::cout << "preset: " << change << "\n";
     std::cout << "\nextraction by size group (paper Eq. 1; absolute = sample / (Q_i W / V))\n";
   }

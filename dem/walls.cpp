@@ -12,43 +12,71 @@
 
 namespace dem {
 
+namespace {
+
+// The single-leg trapezoidal (or, when too short to cruise, triangular) profile.
+struct LegProfile {
+  double peak, t_up, t_cruise, t_down, cruise_distance;
+};
+
+LegProfile Profile(const Motion& m) {
+  LegProfile p;
+  const double v = m.speed;
+  p.t_up = m.acceleration > 0.0 ? v / m.acceleration : 0.0;
+  p.t_down = m.deceleration > 0.0 ? v / m.deceleration : 0.0;
+  p.peak = v;
+  p.cruise_distance = m.distance - 0.5 * v * p.t_up - 0.5 * v * p.t_down;
+  if (p.cruise_distance < 0.0) {
+    const double a = m.acceleration > 0.0 ? m.acceleration : 1e300;
+    const double d = m.deceleration > 0.0 ? m.deceleration : 1e300;
+    p.peak = std::sqrt(2.0 * m.distance * a * d / (a + d));
+    p.t_up = p.peak / a;
+    p.t_down = p.peak / d;
+    p.cruise_distance = 0.0;
+  }
+  p.t_cruise = p.peak > 0.0 ? p.cruise_distance / p.peak : 0.0;
+  return p;
+}
+
+double LegProgress(const Motion& m, const LegProfile& p, double tau) {
+  if (tau <= 0.0) return 0.0;
+  if (tau < p.t_up) return 0.5 * p.peak / p.t_up * tau * tau;
+  const double s_up = 0.5 * p.peak * p.t_up;
+  if (tau < p.t_up + p.t_cruise || !std::isfinite(m.distance))
+    return s_up + p.peak * (tau - p.t_up);
+  const double into_down = std::min(tau - p.t_up - p.t_cruise, p.t_down);
+  const double s = s_up + p.cruise_distance + p.peak * into_down -
+                   (p.t_down > 0.0 ? 0.5 * p.peak / p.t_down * into_down * into_down : 0.0);
+  return std::min(s, m.distance);
+}
+
+}  // namespace
+
+double Motion::LegDuration() const {
+  if (!std::isfinite(distance)) return std::numeric_limits<double>::infinity();
+  const LegProfile p = Profile(*this);
+  return p.t_up + p.t_cruise + p.t_down;
+}
+
 double Motion::Progress(double t) const {
   if (kind == Kind::kNone || t <= start_time) return 0.0;
   const double tau = t - start_time;
   if (kind == Kind::kRotation) return std::min(angular_speed * tau, angle);
-  const double v = speed;
-  const double t_acc = acceleration > 0.0 ? v / acceleration : 0.0;
-  const double s_acc = 0.5 * v * t_acc;
-  const double t_dec = deceleration > 0.0 ? v / deceleration : 0.0;
-  const double s_dec = 0.5 * v * t_dec;
-  double peak = v;
-  double t_up = t_acc;
-  double t_down = t_dec;
-  double cruise_distance = distance - s_acc - s_dec;
-  if (cruise_distance < 0.0) {
-    // Too short to reach the cruise speed: a triangular profile.
-    const double a = acceleration > 0.0 ? acceleration : 1e300;
-    const double d = deceleration > 0.0 ? deceleration : 1e300;
-    peak = std::sqrt(2.0 * distance * a * d / (a + d));
-    t_up = peak / a;
-    t_down = peak / d;
-    cruise_distance = 0.0;
-  }
-  if (tau < t_up) return 0.5 * peak / t_up * tau * tau;
-  const double s_up = 0.5 * peak * t_up;
-  const double t_cruise = peak > 0.0 ? cruise_distance / peak : 0.0;
-  if (tau < t_up + t_cruise || !std::isfinite(distance)) return s_up + peak * (tau - t_up);
-  const double into_down = std::min(tau - t_up - t_cruise, t_down);
-  const double s = s_up + cruise_distance + peak * into_down -
-                   (t_down > 0.0 ? 0.5 * peak / t_down * into_down * into_down : 0.0);
-  return std::min(s, distance);
+  const LegProfile profile = Profile(*this);
+  if (passes <= 1 || !std::isfinite(distance)) return LegProgress(*this, profile, tau);
+  const double period = profile.t_up + profile.t_cruise + profile.t_down + dwell;
+  const double leg = std::floor(tau / period);
+  if (leg >= passes) return passes % 2 == 1 ? distance : 0.0;
+  const double s = LegProgress(*this, profile, tau - leg * period);
+  return static_cast<int64_t>(leg) % 2 == 0 ? s : distance - s;
 }
 
 double Motion::Rate(double t) const {
   if (kind == Kind::kNone || t <= start_time) return 0.0;
   // Central difference of the exact progress: the profile is piecewise quadratic.
   const double h = 1e-7;
-  return (Progress(t + h) - Progress(std::max(t - h, start_time))) / (t + h - std::max(t - h, start_time));
+  return (Progress(t + h) - Progress(std::max(t - h, start_time))) /
+         (t + h - std::max(t - h, start_time));
 }
 
 void Wall::MoveTo(double t) {
@@ -116,9 +144,10 @@ void WeldVertices(Wall& w, double tolerance) {
   for (auto& t : w.triangles) {
     for (uint32_t& v : t) v = remap[v];
   }
-  w.triangles.erase(std::remove_if(w.triangles.begin(), w.triangles.end(),
-                                   [](const auto& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; }),
-                    w.triangles.end());
+  w.triangles.erase(
+      std::remove_if(w.triangles.begin(), w.triangles.end(),
+                     [](const auto& t) { return t[0] == t[1] || t[1] == t[2] || t[0] == t[2]; }),
+      w.triangles.end());
   w.reference_vertices = std::move(welded);
 }
 
@@ -143,7 +172,8 @@ void AppendMesh(Wall& into, const Wall& part) {
   const auto base = static_cast<uint32_t>(into.reference_vertices.size());
   into.reference_vertices.insert(into.reference_vertices.end(), part.reference_vertices.begin(),
                                  part.reference_vertices.end());
-  for (const auto& t : part.triangles) into.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  for (const auto& t : part.triangles)
+    into.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
   into.vertices = into.reference_vertices;
 }
 
@@ -153,12 +183,12 @@ Wall MakeBox(std::string name, const Vec3& min, const Vec3& max, int material, b
   w.material = material;
   const Vec3 d = max - min;
   const Vec3 ex(d.x(), 0, 0), ey(0, d.y(), 0), ez(0, 0, d.z());
-  AddRectangle(w, min, ex, ey, 1, 1);                         // floor
-  if (!open_top) AddRectangle(w, min + ez, ex, ey, 1, 1);     // lid
-  AddRectangle(w, min, ey, ez, 1, 1);                         // x = min
-  AddRectangle(w, min + ex, ey, ez, 1, 1);                    // x = max
-  AddRectangle(w, min, ex, ez, 1, 1);                         // y = min
-  AddRectangle(w, min + ey, ex, ez, 1, 1);                    // y = max
+  AddRectangle(w, min, ex, ey, 1, 1);                      // floor
+  if (!open_top) AddRectangle(w, min + ez, ex, ey, 1, 1);  // lid
+  AddRectangle(w, min, ey, ez, 1, 1);                      // x = min
+  AddRectangle(w, min + ex, ey, ez, 1, 1);                 // x = max
+  AddRectangle(w, min, ex, ez, 1, 1);                      // y = min
+  AddRectangle(w, min + ey, ex, ez, 1, 1);                 // y = max
   return FinishMesh(std::move(w));
 }
 
@@ -201,7 +231,8 @@ absl::StatusOr<Wall> LoadStl(const std::string& path, std::string name, int mate
       if (word != "vertex") continue;
       Vec3 p;
       if (!(text >> p.x() >> p.y() >> p.z())) {
-        return absl::InvalidArgumentError(absl::StrFormat("stl: '%s': malformed vertex line", path));
+        return absl::InvalidArgumentError(
+            absl::StrFormat("stl: '%s': malformed vertex line", path));
       }
       corners.push_back(p);
       if (corners.size() == 3) {
@@ -211,7 +242,8 @@ absl::StatusOr<Wall> LoadStl(const std::string& path, std::string name, int mate
     }
   } else {
     if (bytes.size() < 84) {
-      return absl::InvalidArgumentError(absl::StrFormat("stl: '%s': %d bytes, too short for binary STL", path, bytes.size()));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("stl: '%s': %d bytes, too short for binary STL", path, bytes.size()));
     }
     uint32_t count = 0;
     std::memcpy(&count, bytes.data() + 80, 4);

@@ -23,15 +23,22 @@ struct Motion {
   double acceleration = 0.0;  // m/s^2 (0: instant)
   double deceleration = 0.0;  // m/s^2 (0: instant stop)
   double distance = std::numeric_limits<double>::infinity();  // m
+  // A shuttle: `passes` legs of `distance`, alternately forth along `direction` and back,
+  // each starting `dwell` seconds after the last stopped (a reversing sampler's strokes).
+  int passes = 1;
+  double dwell = 0.0;  // s
   // Rotation about an axis at constant angular speed, up to `angle`.
   Vec3 axis_point = Vec3::Zero();
   Vec3 axis_direction = Vec3::UnitZ();
   double angular_speed = 0.0;  // rad/s
   double angle = std::numeric_limits<double>::infinity();  // rad
 
-  // Travelled distance (translation) or angle (rotation) and its rate at time t.
+  // Displacement along `direction` (translation) or angle (rotation) and its rate at
+  // time t; a shuttle's return legs have a negative rate.
   double Progress(double t) const;
   double Rate(double t) const;
+  // Duration of one translation leg, from rest to rest (infinite for an endless one).
+  double LegDuration() const;
 };
 
 struct Wall {

@@ -64,13 +64,9 @@ absl::StatusOr<std::vector<Term>> ParseModelForm(const std::string& form,
       }
       term.factors.push_back(static_cast<int>(it - symbols.begin()));
     }
+    // A repeated factor is a power (A*A, a response surface's curvature); on a design with
+    // two levels of it the fit finds it aliased with the intercept and says so.
     std::sort(term.factors.begin(), term.factors.end());
-    if (std::adjacent_find(term.factors.begin(), term.factors.end()) != term.factors.end()) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "--model: term '%s' repeats a factor; squares need a design with more than two levels "
-          "and are not supported",
-          word));
-    }
     terms.push_back(term);
   }
   if (intercept) terms.insert(terms.begin(), Term{});

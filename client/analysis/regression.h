@@ -18,8 +18,8 @@ struct Term {
 // The intercept, the main effects and every interaction, in the paper's order:
 // 1, A, B, C, A*B, A*C, B*C, A*B*C.
 std::vector<Term> FullInteractionModel(int factors);
-// A form such as "A + B + C + A*B" over the given symbols (the intercept is implicit;
-// "-1" drops it). Unknown symbols are refused by name.
+// A form such as "A + B + C + A*B" or "A + A*A" over the given symbols (the intercept is
+// implicit; "-1" drops it). Unknown symbols are refused by name.
 absl::StatusOr<std::vector<Term>> ParseModelForm(const std::string& form,
                                                  const std::vector<std::string>& symbols);
 

@@ -199,7 +199,20 @@ absl::StatusOr<CutterParams> BindCutter(const ScenarioRun& run) {
   p.threads = run.threads;
   p.max_particles = run.max_particles;
   if (!run.model_spec.empty()) p.ore.model_spec = run.model_spec;
-  if (absl::Status s = Apply(run, CutterFields(), p, &p.ore); !s.ok()) return s;
+  // `cuts` is a count, the only whole-number parameter; the rest are fields.
+  ScenarioRun fields_only = run;
+  if (auto it = fields_only.parameters.find("cuts"); it != fields_only.parameters.end()) {
+    if (!std::isfinite(it->second) || it->second != std::floor(it->second) || it->second < 1 ||
+        it->second > 50) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "cutter: parameter cuts=%g must be a whole number in [1, 50] (increments in the "
+          "composite sample)",
+          it->second));
+    }
+    p.cuts = static_cast<int>(it->second);
+    fields_only.parameters.erase(it);
+  }
+  if (absl::Status s = Apply(fields_only, CutterFields(), p, &p.ore); !s.ok()) return s;
   if (absl::Status s = ValidateCutter(p); !s.ok()) return s;
   return p;
 }
@@ -311,7 +324,13 @@ const std::vector<std::string>& ScenarioNames() {
 }
 
 absl::StatusOr<std::vector<ScenarioParameter>> ScenarioParameters(const std::string& scenario) {
-  if (scenario == "cutter") return Describe(CutterFields(), true);
+  if (scenario == "cutter") {
+    std::vector<ScenarioParameter> parameters = Describe(CutterFields(), true);
+    parameters.push_back({"cuts", "-", 1.0,
+                          "strokes across the stream, one increment each, into one composite "
+                          "sample (whole number, 1 to 50)"});
+    return parameters;
+  }
   if (scenario == "sphere_drop") return Describe(SphereDropFields(), true);
   if (ParseLabTest(scenario).ok()) return Describe(LabTestFields(), true);
   const std::string closest = ClosestName(scenario, ScenarioNames());

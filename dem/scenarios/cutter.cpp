@@ -15,6 +15,9 @@ namespace dem::scenario {
 namespace {
 
 constexpr double kDeg = M_PI / 180.0;
+// Rest between a stroke's stop and the reverse stroke's start, as a sampler's drive pauses.
+constexpr double kReversalDwell = 0.05;  // s
+constexpr int kMaxCuts = 50;
 
 // Where a particle ended up; every inserted particle has exactly one of these at the end.
 enum class Fate : uint8_t { kActive, kSample, kReject, kLeft };
@@ -134,6 +137,10 @@ absl::Status ValidateCutter(const CutterParams& p) {
     return absl::InvalidArgumentError(
         absl::StrFormat("threads=%d must be in [0, 1024] (0 = all cores)", p.threads));
   }
+  if (p.cuts < 1 || p.cuts > kMaxCuts) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "cuts=%d must be in [1, %d] (increments in the composite sample)", p.cuts, kMaxCuts));
+  }
   if (p.simulated_width_m > p.stream_width_m) {
     return absl::InvalidArgumentError(
         absl::StrFormat("simulated_width_m=%g must not exceed stream_width_m=%g",
@@ -227,9 +234,9 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
                             ? p.outlet_height_m
                             : std::min(std::max(4.0 * d_max, 0.04), -0.8 * shape.low_z);
   if (shape.outlet_height >= -shape.low_z) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "outlet_height_m=%g must be below the cutter's depth at its low end, %g m", shape.outlet_height,
-        -shape.low_z));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("outlet_height_m=%g must be below the cutter's depth at its low end, %g m",
+                        shape.outlet_height, -shape.low_z));
   }
   shape.lip_dx = p.lip_face_length_m * std::cos(p.edge_angle_deg * kDeg);
   shape.lip_dz = p.lip_face_length_m * std::sin(p.edge_angle_deg * kDeg);
@@ -337,6 +344,14 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   double first_arrival = -1.0, pilot_start = -1.0, pilot_end = -1.0;
   bool cutter_triggered = false;
   double cut_start = 1e300, cut_end = 1e300, feed_stop = 1e300, run_end = 1e300;
+  // One lot window per stroke: the aperture over the stream.
+  std::vector<std::pair<double, double>> windows;
+  size_t windows_closed = 0;  // strokes whose fill has been checked
+  auto in_window = [&](double t) {
+    for (const auto& [from, to] : windows)
+      if (t >= from && t <= to) return true;
+    return false;
+  };
   double cutter_stop_time = 1e300;
   Motion motion;
   std::vector<std::pair<double, double>> pilot_x;  // (x, mass)
@@ -346,7 +361,9 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   double riding_sum = 0.0;
   int64_t riding_samples = 0;
   VtkSeries vtk(p.vtk_directory, p.vtk_interval_s);
-  const double estimated_end = 1.2 + (2.0 * reach + 0.15) / speed + p.drain_time_s * 0.3;
+  const double estimated_end =
+      1.2 + p.cuts * ((2.0 * reach + 0.15) / speed + 2.0 * speed / p.acceleration_m_s2) +
+      p.drain_time_s * 0.3;
 
   auto cutter_x = [&](double t) { return x_park + (cutter_triggered ? motion.Progress(t) : 0.0); };
   auto in_body = [&](const Vec3& x, double r, double xc) {
@@ -374,7 +391,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       if (!crossed[id] && last_z[id] > 0.0f && x.z() <= 0.0) {
         crossed[id] = 1;
         if (first_arrival < 0.0) first_arrival = t;
-        if (t >= cut_start && t <= cut_end) ++lot[g];
+        if (in_window(t)) ++lot[g];
         if (std::abs(x.x() - xc) < shape.half_aperture && std::abs(x.y()) < shape.half_length) {
           entered[id] = 1;
         }
@@ -404,7 +421,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
         }
       }
     }
-    if (t >= cut_start && t <= cut_end) {
+    if (in_window(t)) {
       // Material carried along on the lips or bridging the slot while the cutter is in the
       // stream: what keeps the stream from falling into it.
       const Vec3 cutter_velocity = sim.walls()[cutter_wall].linear_velocity;
@@ -422,8 +439,10 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       riding_sum += riding;
       ++riding_samples;
     }
-    if (t >= cut_end && fill_top_at_cut_end == -1e300) {
-      fill_top_at_cut_end = -1e299;
+    if (windows_closed < windows.size() && t >= windows[windows_closed].second) {
+      // The settled fill at the end of each stroke; overflow is judged on the highest.
+      ++windows_closed;
+      fill_top_at_cut_end = std::max(fill_top_at_cut_end, -1e299);
       for (size_t k = 0; k < ps.size(); ++k) {
         if (fate[ps.id[k]] == Fate::kActive && in_body(ps.position[k], ps.radius[k], xc) &&
             ps.velocity[k].norm() < 0.1) {
@@ -471,22 +490,36 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       const double total = cruise_to - x_park + accel_distance;
       // Start so that the cutter reaches cruise_from at full speed without waiting long.
       motion = CutterMotion(t, speed, p.acceleration_m_s2, total);
+      motion.passes = p.cuts;
+      motion.dwell = kReversalDwell;
       if (absl::Status s = sim.SetWallMotion(cutter_wall, motion); !s.ok()) return s;
       cutter_triggered = true;
-      const double t_cruise = t + speed / p.acceleration_m_s2;  // reached full speed
-      const double x_cruise = x_park + accel_distance;
-      // Lot window: the aperture over the stream.
-      cut_start = t_cruise + (result.stream_x_min_m - shape.half_aperture - x_cruise) / speed;
-      cut_end = t_cruise + (result.stream_x_max_m + shape.half_aperture - x_cruise) / speed;
-      cutter_stop_time = t_cruise + (cruise_to - x_cruise) / speed + speed / p.acceleration_m_s2;
+      const double stroke_period = motion.LegDuration() + kReversalDwell;
+      const double x_cruise_forth = x_park + accel_distance;  // full speed reached, stroke 1
+      const double x_cruise_back = x_park + total - accel_distance;
+      for (int k = 0; k < p.cuts; ++k) {
+        const double t_cruise = t + k * stroke_period + speed / p.acceleration_m_s2;
+        const double leading = result.stream_x_min_m - shape.half_aperture;
+        const double trailing = result.stream_x_max_m + shape.half_aperture;
+        if (k % 2 == 0) {
+          windows.push_back({t_cruise + (leading - x_cruise_forth) / speed,
+                             t_cruise + (trailing - x_cruise_forth) / speed});
+        } else {
+          windows.push_back({t_cruise + (x_cruise_back - trailing) / speed,
+                             t_cruise + (x_cruise_back - leading) / speed});
+        }
+      }
+      cut_start = windows.front().first;
+      cut_end = windows.back().second;
+      cutter_stop_time = t + p.cuts * stroke_period - kReversalDwell;
       feed_stop = cut_end - first_arrival + 0.1;
       result.cut_start_s = cut_start;
       result.cut_end_s = cut_end;
       spdlog::info(
-          "cutter: stream at the lip plane x = {:.3f} .. {:.3f} m, {:.2f} m/s down; cut from "
-          "t = {:.3f} s to {:.3f} s",
-          result.stream_x_min_m, result.stream_x_max_m, result.stream_speed_m_s, cut_start,
-          cut_end);
+          "cutter: stream at the lip plane x = {:.3f} .. {:.3f} m, {:.2f} m/s down; {} cut{} "
+          "from t = {:.3f} s to {:.3f} s",
+          result.stream_x_min_m, result.stream_x_max_m, result.stream_speed_m_s, p.cuts,
+          p.cuts == 1 ? "" : "s", cut_start, cut_end);
     }
 
     // Feed the belt.
@@ -505,7 +538,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
               t, unplaced, p.feed_t_h, p.belt_speed_m_s, batch_height));
         }
         for (const ParticleInit& init : batch) {
-                ++inserted[init.size_group];
+          ++inserted[init.size_group];
           fate.push_back(Fate::kActive);
           crossed.push_back(0);
           entered.push_back(0);
@@ -566,7 +599,10 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   }
 
   // Tallies, Eq. 1, the ideal increment, the grade bias and the mass balance.
-  const double window = cut_end - cut_start;
+  double window = 0.0;  // total time the aperture spent over the stream
+  for (const auto& [from, to] : windows) window += to - from;
+  // The ideal composite: Q W / V for each of the cuts, with Q the lot's mass flow.
+  const double ideal_per_kg_s = p.cuts * (2.0 * shape.half_aperture) / speed;
   double lot_total = 0.0, sample_total = 0.0, lot_grade = 0.0, sample_grade = 0.0;
   bool balance = true;
   std::string balance_note;
@@ -606,14 +642,12 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   }
   result.lot_mass_kg = lot_total;
   result.sample_mass_kg = sample_total;
-  result.ideal_increment_kg =
-      window > 0.0 ? lot_total / window * (2.0 * shape.half_aperture) / speed : 0.0;
+  result.ideal_increment_kg = window > 0.0 ? lot_total / window * ideal_per_kg_s : 0.0;
   for (GroupTally& t : result.groups) {
     t.lot_percent = lot_total > 0 ? 100.0 * t.lot_mass_kg / lot_total : 0.0;
     t.sample_percent = sample_total > 0 ? 100.0 * t.sample_mass_kg / sample_total : 0.0;
     t.extraction_pct = t.lot_percent > 0 ? 100.0 * t.sample_percent / t.lot_percent : 0.0;
-    const double ideal =
-        window > 0 ? t.lot_mass_kg / window * (2.0 * shape.half_aperture) / speed : 0.0;
+    const double ideal = window > 0 ? t.lot_mass_kg / window * ideal_per_kg_s : 0.0;
     t.absolute_extraction_pct = ideal > 0 ? 100.0 * t.sample_mass_kg / ideal : 0.0;
   }
   result.lot_grade_g_t = lot_total > 0 ? lot_grade / lot_total : 0.0;
@@ -632,6 +666,8 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
                       result.mean_held_on_lips_kg > 0.02 * result.ideal_increment_kg;
   result.overflowed = fill_top_at_cut_end > -d_max;
   result.mass_balance_ok = balance;
+  result.cuts = p.cuts;
+  result.lot_window_s = window;
   result.mass_balance_note = balance ? "every inserted particle accounted for" : balance_note;
   for (int64_t n : inserted) result.particles_inserted += n;
   result.steps = sim.step_count();

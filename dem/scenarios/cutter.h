@@ -37,6 +37,10 @@ struct CutterParams {
   double outlet_height_m = 0.0;     // opening under the low end wall; 0 = max(4 d_max, 40 mm),
                                      // at most 80 % of the depth there
   double acceleration_m_s2 = 4.5;   // cutter start and stop
+  // Increments in the composite sample: the cutter crosses the stream this many times,
+  // reversing after each stroke as a reversing sampler does, into the same receptacle.
+  // Each crossing adds one increment's particles at a fraction of a run's cost.
+  int cuts = 1;
   double drain_time_s = 0.0;        // longest wait after the cut for the sample to drain;
                                     // 0 = the preset's (smoke 0.3 s, otherwise 1 s)
 
@@ -97,7 +101,9 @@ struct CutterResult {
   std::vector<std::string> preset_changes;
   double simulated_width_m = 0.0, simulated_feed_kg_s = 0.0;
   double stream_x_min_m = 0.0, stream_x_max_m = 0.0;  // 0.5 % and 99.5 % of the stream
-  double cut_start_s = 0.0, cut_end_s = 0.0;
+  double cut_start_s = 0.0, cut_end_s = 0.0;  // first window's start, last window's end
+  int cuts = 1;                                // increments in the composite sample
+  double lot_window_s = 0.0;                   // the cut windows' total duration
   double stream_speed_m_s = 0.0;  // mean vertical speed at the lip plane
   int64_t particles_inserted = 0, steps = 0, peak_particles = 0;
   double time_step_s = 0.0, simulated_time_s = 0.0, wall_seconds = 0.0;

@@ -176,6 +176,36 @@ TEST(LeastSquares, LackOfFitFlagsAMissingTermAndPassesACorrectModel) {
   EXPECT_GT(good.lack_of_fit_p, 0.01);
 }
 
+TEST(LeastSquares, ASquareTermFitsCurvatureWithCentrePointsAndIsAliasedWithoutThem) {
+  DesignOptions with_centre;
+  with_centre.centre_points = 2;
+  const auto three_levels = *MakeDesign({{"A", 0.1, 0.5}, {"B", 0.2, 0.8}}, with_centre);
+  const auto two_levels = *MakeDesign({{"A", 0.1, 0.5}, {"B", 0.2, 0.8}}, DesignOptions{});
+  auto truth = [](const std::vector<double>& x) {
+    return 3.0 + 80.0 * x[0] - 90.0 * x[0] * x[0] + 5.0 * x[1];
+  };
+  const std::vector<std::string> symbols = {"A", "B"};
+  const auto terms = *ParseModelForm("A + A*A + B", symbols);
+  ASSERT_EQ(terms.size(), 4u);
+  EXPECT_EQ(terms[2].Name(symbols), "A*A");
+  std::vector<double> y3, y2;
+  for (const auto& x : three_levels) y3.push_back(truth(x));
+  for (const auto& x : two_levels) y2.push_back(truth(x));
+  Fit curved = *FitLeastSquares(three_levels, y3, terms, symbols);
+  EXPECT_NEAR(curved.coefficients[0].value, 3.0, 1e-9);
+  EXPECT_NEAR(curved.coefficients[1].value, 80.0, 1e-8);
+  EXPECT_NEAR(curved.coefficients[2].value, -90.0, 1e-8);
+  EXPECT_NEAR(curved.coefficients[3].value, 5.0, 1e-9);
+  EXPECT_TRUE(curved.warnings.empty());
+  // Two levels of A: A*A is a linear combination of 1 and A there.
+  Fit flat = *FitLeastSquares(two_levels, y2, terms, symbols);
+  EXPECT_FALSE(flat.coefficients[2].estimable);
+  bool warned = false;
+  for (const std::string& w : flat.warnings)
+    warned = warned || w.find("term A*A cannot be estimated") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
 TEST(LeastSquares, AnAliasedTermIsWarnedAndATooSmallDesignRefused) {
   DesignOptions o;
   o.kind = DesignKind::kFractionalFactorial;

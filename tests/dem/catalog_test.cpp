@@ -28,6 +28,11 @@ TEST(ScenarioCatalog, UnknownParametersAndBadValuesAreRefusedByName) {
   run.parameters = {{"aperture_mm", -1}};
   s = ValidateScenarioRun(run);
   EXPECT_NE(s.message().find("aperture_mm=-1"), std::string::npos) << s;
+  run.parameters = {{"cuts", 2.5}};
+  s = ValidateScenarioRun(run);
+  EXPECT_NE(s.message().find("cuts=2.5 must be a whole number in [1, 50]"), std::string::npos) << s;
+  run.parameters = {{"cuts", 4}};
+  EXPECT_TRUE(ValidateScenarioRun(run).ok()) << ValidateScenarioRun(run);
   run.scenario = "lifting_cylinder";
   run.parameters = {{"rolling_friction", 0.5}, {"fill_fraction", 0.5}};
   EXPECT_TRUE(ValidateScenarioRun(run).ok()) << ValidateScenarioRun(run);

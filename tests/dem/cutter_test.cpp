@@ -112,6 +112,30 @@ TEST(Cutter, MassBalanceClosesToTheLastParticleInEveryGroup) {
   EXPECT_GT(r->ideal_increment_kg, 0.0);
 }
 
+TEST(Cutter, ACompositeOfThreeStrokesCollectsThreeIncrementsAndClosesItsBalance) {
+  CutterParams one = CoarseRun(), three = CoarseRun();
+  three.cuts = 3;
+  absl::StatusOr<CutterResult> a = RunCutter(one, {}), b = RunCutter(three, {});
+  ASSERT_TRUE(a.ok() && b.ok()) << a.status() << b.status();
+  EXPECT_TRUE(b->mass_balance_ok) << b->mass_balance_note;
+  EXPECT_EQ(b->cuts, 3);
+  // Three windows of the aperture over the same stream, forth, back and forth again.
+  EXPECT_NEAR(b->lot_window_s, 3.0 * a->lot_window_s, 1e-9);
+  // The stream is steady, so the lot and the sample each hold about three increments'
+  // mass, and the composite's ideal increment is three times one stroke's.
+  EXPECT_NEAR(b->lot_mass_kg / a->lot_mass_kg, 3.0, 0.6);
+  EXPECT_NEAR(b->sample_mass_kg / a->sample_mass_kg, 3.0, 0.6);
+  EXPECT_NEAR(b->ideal_increment_kg / a->ideal_increment_kg, 3.0, 0.6);
+  // A correct cutter at constant speed takes Q W / V each stroke, either way.
+  EXPECT_NEAR(b->sample_mass_kg / b->ideal_increment_kg, 1.0, 0.15);
+  for (const GroupTally& g : b->groups) {
+    EXPECT_EQ(g.inserted_count, g.sample_count + g.reject_count + g.left_count + g.in_flight_count);
+  }
+  CutterParams bad = CoarseRun();
+  bad.cuts = 0;
+  EXPECT_NE(ValidateCutter(bad).message().find("cuts=0 must be in [1, 50]"), std::string::npos);
+}
+
 TEST(Cutter, TalliesDoNotDependOnTheThreadCount) {
   CutterParams one = CoarseRun(), two = CoarseRun();
   two.threads = 2;

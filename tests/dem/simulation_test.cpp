@@ -29,7 +29,8 @@ constexpr const char* kModel =
     "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.5) body=gravity";
 
 TEST(TimeStep, IsComputedFromTheStiffestLightestPair) {
-  auto sim = Simulation::Create(Config(kModel), {Sphere(Vec3::Zero(), 1.25e-3), Sphere(Vec3(0.01, 0, 0), 7.5e-3)});
+  auto sim = Simulation::Create(Config(kModel),
+                                {Sphere(Vec3::Zero(), 1.25e-3), Sphere(Vec3(0.01, 0, 0), 7.5e-3)});
   ASSERT_TRUE(sim.ok()) << sim.status();
   const TimeStepReport& ts = (*sim)->time_step();
   // 2.5 mm pair: Knl = E d / 2, m* = m / 2: unloading stage e (pi/2) sqrt(m*/Knl).
@@ -66,11 +67,13 @@ TEST(MeshWalls, SphereOnAFinelyMeshedFloorFeelsOneContactWhereverItRests) {
                                              Vec3(0, 0.04, 0), 0, 20, 20)};
     ASSERT_NEAR(0.04 / 20, cell, 1e-12);
     const double settled = SphereMass(r, 2830.0) * 9.81 / (1e7 * r);
-    auto sim = Simulation::Create(Config(kModel, walls), {Sphere(spot + Vec3(0, 0, r - settled), r)});
+    auto sim =
+        Simulation::Create(Config(kModel, walls), {Sphere(spot + Vec3(0, 0, r - settled), r)});
     ASSERT_TRUE(sim.ok()) << sim.status();
     ASSERT_TRUE((*sim)->Run(20000).ok());
     EXPECT_EQ((*sim)->contacts().particle_wall, 1) << "at " << spot.transpose();
-    EXPECT_NEAR((*sim)->particles().position[0].z(), r - settled, 1e-7) << "at " << spot.transpose();
+    EXPECT_NEAR((*sim)->particles().position[0].z(), r - settled, 1e-7)
+        << "at " << spot.transpose();
     EXPECT_LT((*sim)->particles().velocity[0].norm(), 1e-4);
   }
 }
@@ -110,6 +113,30 @@ TEST(Motion, TranslationProfileAcceleratesCruisesAndStopsAfterItsDistance) {
   EXPECT_NEAR(m.Rate(t_end + 1.0), 0.0, 1e-9);
 }
 
+TEST(Motion, ShuttleGoesForthAndBackWithADwellBetweenStrokes) {
+  Motion m;
+  m.kind = Motion::Kind::kTranslation;
+  m.speed = 0.5;
+  m.acceleration = 5.0;
+  m.deceleration = 5.0;
+  m.distance = 0.4;
+  m.start_time = 1.0;
+  m.passes = 3;
+  m.dwell = 0.05;
+  // One stroke: 0.1 s up to speed (0.025 m), 0.35 m at 0.5 m/s (0.7 s), 0.1 s down.
+  EXPECT_NEAR(m.LegDuration(), 0.9, 1e-12);
+  const double period = 0.95;
+  EXPECT_NEAR(m.Progress(1.0 + 0.9), 0.4, 1e-12);    // end of stroke 1
+  EXPECT_NEAR(m.Progress(1.0 + 0.925), 0.4, 1e-12);  // dwelling
+  EXPECT_NEAR(m.Rate(1.0 + 0.925), 0.0, 1e-9);
+  EXPECT_NEAR(m.Rate(1.0 + period + 0.5), -0.5, 1e-6);  // stroke 2 cruises back
+  EXPECT_NEAR(m.Progress(1.0 + period + 0.1), 0.4 - 0.025, 1e-12);
+  EXPECT_NEAR(m.Progress(1.0 + period + 0.9), 0.0, 1e-12);      // back where it started
+  EXPECT_NEAR(m.Rate(1.0 + 2 * period + 0.5), 0.5, 1e-6);       // stroke 3 forth again
+  EXPECT_NEAR(m.Progress(1.0 + 3 * period + 1.0), 0.4, 1e-12);  // parked at the far end
+  EXPECT_NEAR(m.Rate(1.0 + 3 * period + 1.0), 0.0, 1e-9);
+}
+
 TEST(Motion, RotatingMeshMovesItsVerticesAboutTheAxis) {
   Wall flap = MakeRectangle("flap", Vec3(0, 0, 0), Vec3(0.1, 0, 0), Vec3(0, 0.1, 0), 0);
   flap.motion.kind = Motion::Kind::kRotation;
@@ -131,9 +158,10 @@ TEST(ContactHistory, SurvivesNeighbourListRebuilds) {
   // A locked sphere sticking on a 20 degree slope: its tangential spring holds it. With a
   // skin so small that the list is rebuilt every few steps, it must hold it all the same.
   const double r = 5e-3, b = 20.0 * kPi / 180.0;
-  const std::string model = "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.5) "
-                            "body=gravity(gx=" + std::to_string(9.81 * std::sin(b)) +
-                            ",gz=" + std::to_string(-9.81 * std::cos(b)) + ")";
+  const std::string model =
+      "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.5) "
+      "body=gravity(gx=" +
+      std::to_string(9.81 * std::sin(b)) + ",gz=" + std::to_string(-9.81 * std::cos(b)) + ")";
   const double settled = SphereMass(r, 2830.0) * 9.81 * std::cos(b) / (1e7 * r);
   double travelled[2];
   int64_t builds[2];
@@ -156,7 +184,8 @@ TEST(ContactHistory, SurvivesNeighbourListRebuilds) {
 TEST(Domain, ParticlesLeavingItAreRemovedAndReported) {
   SimulationConfig config = Config(kModel);
   config.domain = {{Vec3(-1, -1, -0.01), Vec3(1, 1, 1)}};
-  auto sim = Simulation::Create(config, {Sphere(Vec3(0, 0, 0.0), 1e-3), Sphere(Vec3(0.5, 0, 0.5), 1e-3)});
+  auto sim =
+      Simulation::Create(config, {Sphere(Vec3(0, 0, 0.0), 1e-3), Sphere(Vec3(0.5, 0, 0.5), 1e-3)});
   ASSERT_TRUE(sim.ok());
   ASSERT_TRUE((*sim)->Run(static_cast<int64_t>(0.1 / (*sim)->time_step().time_step)).ok());
   ASSERT_EQ((*sim)->removed().size(), 1u);
@@ -168,8 +197,10 @@ TEST(Domain, ParticlesLeavingItAreRemovedAndReported) {
 TEST(Stl, AsciiFileLoadsWithSharedVertices) {
   const auto path = std::filesystem::temp_directory_path() / "crosscut_square.stl";
   std::ofstream(path) << "solid square\n"
-                         "facet normal 0 0 1\n outer loop\n vertex 0 0 0\n vertex 10 0 0\n vertex 10 10 0\n endloop\nendfacet\n"
-                         "facet normal 0 0 1\n outer loop\n vertex 0 0 0\n vertex 10 10 0\n vertex 0 10 0\n endloop\nendfacet\n"
+                         "facet normal 0 0 1\n outer loop\n vertex 0 0 0\n vertex 10 0 0\n vertex "
+                         "10 10 0\n endloop\nendfacet\n"
+                         "facet normal 0 0 1\n outer loop\n vertex 0 0 0\n vertex 10 10 0\n vertex "
+                         "0 10 0\n endloop\nendfacet\n"
                          "endsolid square\n";
   absl::StatusOr<Wall> wall = LoadStl(path.string(), "square", 0, 0.001);
   ASSERT_TRUE(wall.ok()) << wall.status();
@@ -207,7 +238,8 @@ TEST(Materials, InteractionPairsCarryTheirOwnCoefficients) {
   config.overrides = {{0, 1, "mu_s", 11.0}};
   auto bad = Simulation::Create(config, {p});
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(std::string(bad.status().message()).find("mu_s=11 must be in [0, 10]"), std::string::npos)
+  EXPECT_NE(std::string(bad.status().message()).find("mu_s=11 must be in [0, 10]"),
+            std::string::npos)
       << bad.status();
 }
 
