@@ -83,20 +83,28 @@ absl::StatusOr<std::string> PlanYaml(const CalibrateCommands& c) {
   if (!runs.ok()) return runs.status();
   const std::vector<std::string> tests = Split(c.tests);
   if (tests.empty()) return absl::InvalidArgumentError("--tests: name at least one lab test");
+  // Paired seeds give every point of a replicate the same fill, so the effects are
+  // differences of like with like. A point the design repeats (centre points) would then
+  // be the same run again and tell nothing; such a design takes distinct seeds.
+  std::set<std::vector<double>> distinct_points(runs->begin(), runs->end());
+  const bool repeats = distinct_points.size() < runs->size();
   std::string yaml = fmt::format(
       "# crosscut calibrate plan: {} design over {} factors, {} runs x {} replicates in {}\n"
+      "{}"
       "name: calibration ({} design, {})\n"
       "scenario: [{}]\n"
       "scale: {}\n"
       "replicates: {}\n"
-      "seeds: {{policy: paired, first: {}}}\n"
+      "seeds: {{policy: {}, first: {}}}\n"
       "design:\n  kind: list\n  points:\n",
-      c.design, factors->size(), runs->size(), c.replicates, c.tests, c.design, c.scale,
-      fmt::join(tests, ", "), c.scale, c.replicates, c.seed);
+      c.design, factors->size(), runs->size(), c.replicates, c.tests,
+      repeats ? "# the design repeats points (centre points): every run has its own seed\n" : "",
+      c.design, c.scale, fmt::join(tests, ", "), c.scale, c.replicates,
+      repeats ? "distinct" : "paired", c.seed);
   for (const std::vector<double>& x : *runs) {
     std::vector<std::string> values;
     for (size_t f = 0; f < x.size(); ++f)
-      values.push_back(fmt::format("{}: {}", (*factors)[f].name, x[f]));
+      values.push_back(fmt::format("{}: {:.12g}", (*factors)[f].name, x[f]));
     yaml += fmt::format("    - {{{}}}\n", fmt::join(values, ", "));
   }
   return yaml;
@@ -203,8 +211,25 @@ int Fit(CalibrateCommands& c) {
     terms = *parsed;
   }
   // Goals for the written equations: those of the same responses in the goals file.
-  absl::StatusOr<CalibrationProblem> goals =
-      analysis::LoadCalibrationProblem(c.goals_path.empty() ? kPaperEquations : c.goals_path);
+  absl::StatusOr<std::vector<analysis::Goal>> goals =
+      analysis::LoadGoals(c.goals_path.empty() ? kPaperEquations : c.goals_path);
+  if (!goals.ok() && !c.goals_path.empty()) {
+    std::cerr << "calibrate fit: " << goals.status().message() << "\n";
+    return 2;
+  }
+  if (goals.ok() && !c.goals_path.empty()) {
+    for (size_t k = 0; k < goals->size(); ++k) {
+      if (o->y.count((*goals)[k].response) == 0) {
+        std::string known;
+        for (const auto& [response, ys] : o->y) known += (known.empty() ? "" : ", ") + response;
+        std::cerr << fmt::format(
+            "calibrate fit: --goals {}: responses[{}].name={} is not a response of sweep {} (its "
+            "responses: {})\n",
+            c.goals_path, k, (*goals)[k].response, c.sweep_id, known);
+        return 2;
+      }
+    }
+  }
   Table coefficients, summary;
   coefficients.columns = {"response", "term", "coefficient", "std_error", "t", "p"};
   summary.columns = {"response",      "runs",           "r_squared",
@@ -250,14 +275,17 @@ int Fit(CalibrateCommands& c) {
       p.coefficients.push_back(k.estimable ? k.value : 0.0);
     const analysis::Goal* goal = nullptr;
     if (goals.ok()) {
-      for (const analysis::CalibrationResponse& r : goals->responses) {
-        if (r.name == response) goal = &r.goal;
+      for (const analysis::Goal& g : *goals) {
+        if (g.response == response) goal = &g;
       }
     }
     written += fmt::format("  - name: {}\n    equation: \"{}\"\n", response, p.ToString(symbols));
     if (goal != nullptr) {
-      written += fmt::format("    low: {}\n    target: {}\n    high: {}\n", goal->low, goal->target,
-                             goal->high);
+      written += fmt::format(
+          "    low: {}\n    target: {}\n    high: {}\n    shape_below: {}\n    shape_above: "
+          "{}\n    importance: {}\n",
+          goal->low, goal->target, goal->high, goal->shape_below, goal->shape_above,
+          goal->importance);
     } else {
       written += "    # no goal for this response in the goals file: give low, target, high\n";
     }
@@ -430,7 +458,8 @@ void AddCalibrateCommands(CLI::App& app, CalibrateCommands& c) {
       ->capture_default_str();
   c.plan->add_option("--tests", c.tests, "lab tests, comma separated")->capture_default_str();
   c.plan->add_option("--scale", c.scale, "smoke, standard or paper")->capture_default_str();
-  c.plan->add_option("--seed", c.seed, "first seed (paired over the design)")
+  c.plan->add_option("--seed", c.seed,
+                    "first seed (paired over the design; distinct when it repeats points)")
       ->capture_default_str();
   c.plan->add_flag("--print", c.print_only, "print the sweep spec instead of submitting it");
   connection(c.plan);
@@ -442,7 +471,8 @@ void AddCalibrateCommands(CLI::App& app, CalibrateCommands& c) {
   c.fit->add_option("--model", c.model_form,
                     "model form, e.g. \"A + B + C + A*B\" (default: every interaction)");
   c.fit->add_option("--goals", c.goals_path,
-                    "equations file whose targets and limits the written file takes (default: the "
+                    "goals file (responses: name, low, target, high; an equations file also "
+                    "serves) whose targets and limits the written file takes (default: the "
                     "paper's Table 5)");
   c.fit->add_option("--write", c.write_path,
                     "write the fitted equations with their goals, for optimize");

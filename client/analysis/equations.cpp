@@ -147,7 +147,73 @@ absl::StatusOr<std::string> Text(const YAML::Node& node, const std::string& fiel
   return node.Scalar();
 }
 
+// The goal fields of responses[k]: low, target, high and the optional shapes and importance.
+absl::StatusOr<Goal> ReadGoal(const YAML::Node& r, const std::string& where,
+                              const std::string& name) {
+  Goal goal;
+  goal.response = name;
+  absl::StatusOr<double> low = Number(r["low"], where + ".low");
+  absl::StatusOr<double> target = Number(r["target"], where + ".target");
+  absl::StatusOr<double> high = Number(r["high"], where + ".high");
+  for (const absl::Status& s : {low.status(), target.status(), high.status()}) {
+    if (!s.ok()) return s;
+  }
+  goal.low = *low;
+  goal.target = *target;
+  goal.high = *high;
+  for (const auto& [key, field] : {std::pair{"shape_below", &goal.shape_below},
+                                   std::pair{"shape_above", &goal.shape_above},
+                                   std::pair{"importance", &goal.importance}}) {
+    if (!r[key]) continue;
+    absl::StatusOr<double> v = Number(r[key], where + "." + key);
+    if (!v.ok()) return v.status();
+    *field = *v;
+  }
+  if (absl::Status s = ValidateGoal(goal); !s.ok()) {
+    return absl::InvalidArgumentError(where + " (" + name + "): " + std::string(s.message()));
+  }
+  return goal;
+}
+
+absl::StatusOr<std::string> ReadFile(const std::string& path, const std::string& option) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrFormat("%s=%s: cannot read the file", option, path));
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 }  // namespace
+
+absl::StatusOr<std::vector<Goal>> ParseGoals(const std::string& yaml) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("goals: line %d: not valid YAML: %s", e.mark.line + 1, e.msg));
+  }
+  if (!root["responses"] || !root["responses"].IsSequence() || root["responses"].size() == 0) {
+    return absl::InvalidArgumentError(
+        "goals: responses: a list of {name, low, target, high} is required");
+  }
+  std::vector<Goal> goals;
+  for (size_t k = 0; k < root["responses"].size(); ++k) {
+    const std::string where = absl::StrFormat("responses[%d]", k);
+    absl::StatusOr<std::string> name = Text(root["responses"][k]["name"], where + ".name");
+    if (!name.ok()) return name.status();
+    absl::StatusOr<Goal> goal = ReadGoal(root["responses"][k], where, *name);
+    if (!goal.ok()) return goal.status();
+    goals.push_back(*goal);
+  }
+  return goals;
+}
+
+absl::StatusOr<std::vector<Goal>> LoadGoals(const std::string& path) {
+  absl::StatusOr<std::string> text = ReadFile(path, "--goals");
+  if (!text.ok()) return text.status();
+  return ParseGoals(*text);
+}
 
 absl::StatusOr<CalibrationProblem> ParseCalibrationProblem(const std::string& yaml) {
   YAML::Node root;
@@ -196,39 +262,18 @@ absl::StatusOr<CalibrationProblem> ParseCalibrationProblem(const std::string& ya
     absl::StatusOr<Polynomial> p = ParsePolynomial(*equation, symbols, where + " (" + *name + ")");
     if (!p.ok()) return p.status();
     response.equation = *p;
-    response.goal.response = *name;
-    absl::StatusOr<double> low = Number(r["low"], where + ".low");
-    absl::StatusOr<double> target = Number(r["target"], where + ".target");
-    absl::StatusOr<double> high = Number(r["high"], where + ".high");
-    for (const absl::Status& s : {low.status(), target.status(), high.status()}) {
-      if (!s.ok()) return s;
-    }
-    response.goal.low = *low;
-    response.goal.target = *target;
-    response.goal.high = *high;
-    for (const auto& [key, field] : {std::pair{"shape_below", &response.goal.shape_below},
-                                     std::pair{"shape_above", &response.goal.shape_above},
-                                     std::pair{"importance", &response.goal.importance}}) {
-      if (!r[key]) continue;
-      absl::StatusOr<double> v = Number(r[key], where + "." + key);
-      if (!v.ok()) return v.status();
-      *field = *v;
-    }
-    if (absl::Status s = ValidateGoal(response.goal); !s.ok()) {
-      return absl::InvalidArgumentError(where + ": " + std::string(s.message()));
-    }
+    absl::StatusOr<Goal> goal = ReadGoal(r, where, *name);
+    if (!goal.ok()) return goal.status();
+    response.goal = *goal;
     problem.responses.push_back(response);
   }
   return problem;
 }
 
 absl::StatusOr<CalibrationProblem> LoadCalibrationProblem(const std::string& path) {
-  std::ifstream in(path);
-  if (!in)
-    return absl::NotFoundError(absl::StrFormat("--equations=%s: cannot read the file", path));
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseCalibrationProblem(text.str());
+  absl::StatusOr<std::string> text = ReadFile(path, "--equations");
+  if (!text.ok()) return text.status();
+  return ParseCalibrationProblem(*text);
 }
 
 }  // namespace crosscut::analysis

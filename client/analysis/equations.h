@@ -47,5 +47,10 @@ struct CalibrationProblem {
 
 absl::StatusOr<CalibrationProblem> ParseCalibrationProblem(const std::string& yaml);
 absl::StatusOr<CalibrationProblem> LoadCalibrationProblem(const std::string& path);
+// Goals alone (the measured targets of an ore): `responses:` with name, low, target, high
+// and the optional shape_below, shape_above and importance. An equations file is also a
+// goals file; its factors and equations are not read.
+absl::StatusOr<std::vector<Goal>> ParseGoals(const std::string& yaml);
+absl::StatusOr<std::vector<Goal>> LoadGoals(const std::string& path);
 
 }  // namespace crosscut::analysis
