@@ -70,7 +70,7 @@ v1::JobResult FiveGroups() {
 Fixture* g_fixture = nullptr;
 
 void LeaseAndReport(benchmark::State& state) {
-  auto stub = v1::Workers::NewStub(
+  auto workers_api = v1::Workers::NewStub(
       grpc::CreateChannel(g_fixture->server->address(), grpc::InsecureChannelCredentials()));
   const v1::JobResult result = FiveGroups();
   for (auto _ : state) {
@@ -78,7 +78,7 @@ void LeaseAndReport(benchmark::State& state) {
     lease_request.set_worker("bench");
     v1::LeaseResponse lease;
     grpc::ClientContext c1;
-    if (!stub->LeaseJob(&c1, lease_request, &lease).ok() || !lease.granted()) {
+    if (!workers_api->LeaseJob(&c1, lease_request, &lease).ok() || !lease.granted()) {
       state.SkipWithError("lease failed");
       break;
     }
@@ -88,7 +88,7 @@ void LeaseAndReport(benchmark::State& state) {
     *report.mutable_result() = result;
     v1::ReportResponse response;
     grpc::ClientContext c2;
-    if (!stub->ReportResult(&c2, report, &response).ok() || !response.accepted()) {
+    if (!workers_api->ReportResult(&c2, report, &response).ok() || !response.accepted()) {
       state.SkipWithError("report failed");
       break;
     }

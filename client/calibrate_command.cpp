@@ -144,7 +144,7 @@ absl::StatusOr<Observations> Collect(Client& client, int64_t sweep_id) {
   v1::SweepRef ref;
   ref.set_sweep_id(sweep_id);
   v1::JobList jobs;
-  grpc::Status s = client.stub().ListJobs(client.Context().get(), ref, &jobs);
+  grpc::Status s = client.sweeps().ListJobs(client.Context().get(), ref, &jobs);
   if (!s.ok()) return absl::UnavailableError(fmt::format("calibrate fit: {}", s.error_message()));
   Observations o;
   // The factors are the parameters the design varies, in the order the level names them.
@@ -390,12 +390,18 @@ int Verify(CalibrateCommands& c) {
   v1::SweepRef ref;
   ref.set_sweep_id(id);
   v1::JobList jobs;
-  grpc::Status s = client->stub().ListJobs(client->Context().get(), ref, &jobs);
+  grpc::Status s = client->sweeps().ListJobs(client->Context().get(), ref, &jobs);
   if (!s.ok()) return Fail("calibrate verify", s);
   Table t;
-  t.columns = {"solution", "response", "target", "predicted", "simulated", "sd", "n", "flowed"};
+  t.columns = {"solution",  "parameters", "response", "target", "predicted",
+               "simulated", "sd",         "n",        "flowed"};
   for (size_t k = 0; k < solutions->size(); ++k) {
     const analysis::Solution& sol = (*solutions)[k];
+    std::vector<std::string> settings;
+    for (size_t f = 0; f < sol.x.size(); ++f)
+      settings.push_back(
+          fmt::format("{}={:g}", problem.factors[f].name, std::round(sol.x[f] * 1000) / 1000));
+    const std::string parameters = fmt::format("{}", fmt::join(settings, " "));
     for (size_t r = 0; r < problem.responses.size(); ++r) {
       const std::string& name = problem.responses[r].name;
       const std::string test = name.substr(0, name.find('.'));
@@ -418,9 +424,9 @@ int Verify(CalibrateCommands& c) {
       for (double v : values) mean += v / values.size();
       for (double v : values) sd += (v - mean) * (v - mean);
       sd = values.size() > 1 ? std::sqrt(sd / (values.size() - 1)) : std::nan("");
-      t.rows.push_back({int64_t(k + 1), name, problem.responses[r].goal.target, sol.predicted[r],
-                        values.empty() ? std::nan("") : mean, sd, int64_t(values.size()),
-                        std::string(flowed ? "yes" : "NO: did not flow")});
+      t.rows.push_back({int64_t(k + 1), parameters, name, problem.responses[r].goal.target,
+                        sol.predicted[r], values.empty() ? std::nan("") : mean, sd,
+                        int64_t(values.size()), std::string(flowed ? "yes" : "NO: did not flow")});
     }
   }
   if (c.format == Format::kTable)
@@ -458,8 +464,9 @@ void AddCalibrateCommands(CLI::App& app, CalibrateCommands& c) {
       ->capture_default_str();
   c.plan->add_option("--tests", c.tests, "lab tests, comma separated")->capture_default_str();
   c.plan->add_option("--scale", c.scale, "smoke, standard or paper")->capture_default_str();
-  c.plan->add_option("--seed", c.seed,
-                    "first seed (paired over the design; distinct when it repeats points)")
+  c.plan
+      ->add_option("--seed", c.seed,
+                   "first seed (paired over the design; distinct when it repeats points)")
       ->capture_default_str();
   c.plan->add_flag("--print", c.print_only, "print the sweep spec instead of submitting it");
   connection(c.plan);

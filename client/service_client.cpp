@@ -38,7 +38,7 @@ absl::StatusOr<Client> Client::Connect(const Connection& c) {
     ssl.pem_root_certs = *pem;
     credentials = grpc::SslCredentials(ssl);
   }
-  client.stub_ = v1::Sweeps::NewStub(grpc::CreateChannel(c.server, credentials));
+  client.sweeps_ = v1::Sweeps::NewStub(grpc::CreateChannel(c.server, credentials));
   return client;
 }
 
@@ -61,7 +61,7 @@ int SubmitYaml(Client& client, const std::string& spec, int64_t* sweep_id) {
   v1::SubmitSweepRequest request;
   request.set_spec_yaml(spec);
   v1::SubmitSweepResponse response;
-  grpc::Status s = client.stub().SubmitSweep(client.Context().get(), request, &response);
+  grpc::Status s = client.sweeps().SubmitSweep(client.Context().get(), request, &response);
   if (!s.ok()) return Fail("submit", s);
   *sweep_id = response.sweep_id();
   std::cerr << fmt::format("submit: sweep {} queued, {} jobs (spec {})\n", response.sweep_id(),
@@ -97,7 +97,7 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
     // An hour per stream; a longer sweep is followed by opening a new one.
     auto context = client.Context(3600.0);
     std::unique_ptr<grpc::ClientReader<v1::SweepStatus>> reader =
-        client.stub().WatchSweep(context.get(), ref);
+        client.sweeps().WatchSweep(context.get(), ref);
     v1::SweepStatus status;
     bool got_any = false;
     while (reader->Read(&status)) {

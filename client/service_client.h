@@ -19,15 +19,18 @@ struct Connection {
 
 absl::StatusOr<std::string> ReadText(const std::string& path, const std::string& option);
 
+// The generated client of the Sweeps service.
+using SweepsService = decltype(v1::Sweeps::NewStub(nullptr))::element_type;
+
 class Client {
  public:
   static absl::StatusOr<Client> Connect(const Connection& c);
   // A context with the deadline (0 = the connection's) and the token.
   std::unique_ptr<grpc::ClientContext> Context(double deadline_s = 0.0) const;
-  v1::Sweeps::Stub& stub() { return *stub_; }
+  SweepsService& sweeps() { return *sweeps_; }
 
  private:
-  std::unique_ptr<v1::Sweeps::Stub> stub_;
+  std::unique_ptr<SweepsService> sweeps_;
   std::string token_;
   double deadline_s_ = 30.0;
 };

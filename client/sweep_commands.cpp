@@ -58,7 +58,7 @@ int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostrea
   v1::SweepRef ref;
   ref.set_sweep_id(sweep_id);
   v1::ExtractionTable table;
-  grpc::Status s = client.stub().GetExtraction(client.Context().get(), ref, &table);
+  grpc::Status s = client.sweeps().GetExtraction(client.Context().get(), ref, &table);
   if (!s.ok()) return Fail("table extraction", s);
   Table t;
   if (format != Format::kTable) {
@@ -103,7 +103,7 @@ int PrintBias(Client& client, int64_t sweep_id, Format format, std::ostream& out
   v1::SweepRef ref;
   ref.set_sweep_id(sweep_id);
   v1::BiasTable table;
-  grpc::Status s = client.stub().GetBias(client.Context().get(), ref, &table);
+  grpc::Status s = client.sweeps().GetBias(client.Context().get(), ref, &table);
   if (!s.ok()) return Fail("table bias", s);
   Table t;
   t.columns = {"parameter",        "level",         "lot_grade_g_t",
@@ -149,7 +149,7 @@ absl::StatusOr<v1::JobList> FetchJobs(Client& client, int64_t sweep_id, grpc::St
   v1::SweepRef ref;
   ref.set_sweep_id(sweep_id);
   v1::JobList jobs;
-  *s = client.stub().ListJobs(client.Context().get(), ref, &jobs);
+  *s = client.sweeps().ListJobs(client.Context().get(), ref, &jobs);
   if (!s->ok()) return absl::UnavailableError(s->error_message());
   return jobs;
 }
@@ -253,7 +253,7 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
 int Status(Client& client, Format format) {
   v1::ListSweepsResponse response;
   grpc::Status s =
-      client.stub().ListSweeps(client.Context().get(), v1::ListSweepsRequest(), &response);
+      client.sweeps().ListSweeps(client.Context().get(), v1::ListSweepsRequest(), &response);
   if (!s.ok()) return Fail("status", s);
   Table t;
   t.columns = {"sweep",  "name",    "scenario", "scale",     "jobs",       "done",
@@ -463,7 +463,7 @@ int RunSweepCommand(SweepCommands& c) {
     v1::SweepRef ref;
     ref.set_sweep_id(c.sweep_id);
     v1::SweepStatus status;
-    grpc::Status s = client->stub().CancelSweep(client->Context().get(), ref, &status);
+    grpc::Status s = client->sweeps().CancelSweep(client->Context().get(), ref, &status);
     if (!s.ok()) return Fail("cancel", s);
     std::cerr << fmt::format("cancel: sweep {}: {} done, {} cancelled, {} failed\n", c.sweep_id,
                              status.done(), status.cancelled(), status.failed());

@@ -99,7 +99,7 @@ absl::Status Worker::Run(const std::atomic<bool>& stop) {
 }
 
 void Worker::Slot(int slot, const std::atomic<bool>& stop) {
-  auto stub = v1::Workers::NewStub(channel_);
+  auto server = v1::Workers::NewStub(channel_);
   const std::string me = absl::StrFormat("%s:%d", options_.name, slot);
   auto context_for = [this](double seconds) {
     auto context = std::make_unique<grpc::ClientContext>();
@@ -118,7 +118,7 @@ void Worker::Slot(int slot, const std::atomic<bool>& stop) {
     v1::LeaseRequest lease_request;
     lease_request.set_worker(me);
     v1::LeaseResponse lease;
-    grpc::Status status = stub->LeaseJob(context_for(10).get(), lease_request, &lease);
+    grpc::Status status = server->LeaseJob(context_for(10).get(), lease_request, &lease);
     if (!status.ok()) {
       if (!Transient(status)) {
         spdlog::error("worker {}: the server refuses us: {} ({})", me, status.error_message(),
@@ -150,7 +150,7 @@ void Worker::Slot(int slot, const std::atomic<bool>& stop) {
     bool finished = false;
     const double beat = std::clamp(lease.lease_seconds() / 4.0, 0.05, 5.0);
     std::thread heartbeat([&] {
-      auto hb_stub = v1::Workers::NewStub(channel_);
+      auto heartbeat_server = v1::Workers::NewStub(channel_);
       std::unique_lock lock(m);
       while (!finished_cv.wait_for(lock, std::chrono::duration<double>(beat),
                                    [&] { return finished; })) {
@@ -160,7 +160,7 @@ void Worker::Slot(int slot, const std::atomic<bool>& stop) {
         request.set_attempt_token(lease.attempt_token());
         request.set_progress(std::clamp(progress.load(), 0.0, 1.0));
         v1::HeartbeatResponse response;
-        grpc::Status s = hb_stub->Heartbeat(context_for(5).get(), request, &response);
+        grpc::Status s = heartbeat_server->Heartbeat(context_for(5).get(), request, &response);
         if (s.ok() && !response.keep_running()) {
           spdlog::warn("worker {}: job {} stopped: {}", me, lease.job_id(), response.reason());
           lease_lost = true;
@@ -198,7 +198,7 @@ void Worker::Slot(int slot, const std::atomic<bool>& stop) {
         request.set_attempt_token(lease.attempt_token());
         request.set_reason(abort_reason);
         v1::ReturnResponse response;
-        grpc::Status s = stub->ReturnLease(context_for(5).get(), request, &response);
+        grpc::Status s = server->ReturnLease(context_for(5).get(), request, &response);
         ++stats_.returned;
         spdlog::info("worker {}: job {} returned to the queue{}", me, lease.job_id(),
                      s.ok() ? "" : " (server away: its lease will expire)");
@@ -222,7 +222,7 @@ void Worker::Slot(int slot, const std::atomic<bool>& stop) {
     double report_backoff = 0.1;
     while (true) {
       v1::ReportResponse response;
-      grpc::Status s = stub->ReportResult(context_for(10).get(), report, &response);
+      grpc::Status s = server->ReportResult(context_for(10).get(), report, &response);
       if (s.ok()) {
         if (!response.accepted()) {
           ++stats_.ignored;

@@ -523,7 +523,7 @@ absl::Status SceneParser::ParseMotion(const Field& f, Motion* motion) {
   absl::Status s;
   if (type == "translation") {
     if (s = Keys(n, p, {"type", "direction", "speed", "acceleration", "deceleration", "distance",
-                        "start_time"});
+                        "passes", "dwell", "start_time"});
         !s.ok()) {
       return s;
     }
@@ -534,6 +534,15 @@ absl::Status SceneParser::ParseMotion(const Field& f, Motion* motion) {
     if (s = Number(Get(n, p, "acceleration"), acceleration_range, &m.acceleration, false); !s.ok()) return s;
     if (s = Number(Get(n, p, "deceleration"), acceleration_range, &m.deceleration, false); !s.ok()) return s;
     if (s = Number(Get(n, p, "distance"), distance_range, &m.distance, false); !s.ok()) return s;
+    int64_t passes = 1;
+    if (s = Integer(Get(n, p, "passes"), 1, 1000, &passes, false); !s.ok()) return s;
+    m.passes = static_cast<int>(passes);
+    if (s = Number(Get(n, p, "dwell"), Closed(0, 1e6, "s"), &m.dwell, false); !s.ok()) return s;
+    if (m.passes > 1 && !std::isfinite(m.distance)) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "%s.passes=%d needs a finite %s.distance: a shuttle turns back at the end of each pass",
+          p, m.passes, p));
+    }
   } else if (type == "rotation") {
     if (s = Keys(n, p, {"type", "axis_point", "axis_direction", "angular_speed", "angle",
                         "start_time"});

@@ -197,7 +197,7 @@ walls:
   - {type: box, name: bin, material: steel, min: [0, 0, 0], max: [1, 1, 1], open_top: true,
      motion: {type: rotation, axis_point: [0, 0, 0], axis_direction: [0, 0, 3], angular_speed: 2, angle: 1}}
   - {type: cylinder, base_centre: [0, 0, 0], radius: 0.5, height: 1, segments: 12,
-     motion: {type: translation, direction: [0, 2, 0], speed: 1, acceleration: 2, deceleration: 3, distance: 0.5}}
+     motion: {type: translation, direction: [0, 2, 0], speed: 1, acceleration: 2, deceleration: 3, distance: 0.5, passes: 3, dwell: 0.1}}
   - {type: stl, file: meshes/tri.stl, scale: 0.001}
 )", "walls.yaml", dir);
   ASSERT_TRUE(scene.ok()) << scene.status();
@@ -219,9 +219,18 @@ walls:
   EXPECT_EQ(w[3].triangles.size(), 24u);
   EXPECT_EQ(w[3].motion.direction, Vec3::UnitY());
   EXPECT_EQ(w[3].motion.distance, 0.5);
+  EXPECT_EQ(w[3].motion.passes, 3);
+  EXPECT_EQ(w[3].motion.dwell, 0.1);
   ASSERT_EQ(w[4].triangles.size(), 1u);
   EXPECT_NEAR(w[4].reference_vertices[1].x(), 1.0, 1e-12);
 
+  const std::string endless_shuttle = SceneError(std::string(kHead) + R"(
+walls: [{type: rectangle, origin: [0, 0, 0], u: [1, 0, 0], v: [0, 1, 0],
+         motion: {type: translation, direction: [1, 0, 0], speed: 1, passes: 2}}]
+)");
+  EXPECT_NE(endless_shuttle.find("walls[0].motion.passes=2 needs a finite walls[0].motion.distance"),
+            std::string::npos)
+      << endless_shuttle;
   const std::string plane_motion = SceneError(std::string(kHead) + R"(
 walls: [{type: plane, point: [0, 0, 0], normal: [0, 0, 1], motion: {type: lift, speed: 1}}]
 )");
