@@ -1,5 +1,6 @@
 #include "client/calibrate_command.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -12,6 +13,9 @@
 #include "client/analysis/equations.h"
 #include "client/analysis/regression.h"
 #include "client/format_option.h"
+#include "dem/model_spec.h"
+#include "dem/scenarios/catalog.h"
+#include "dem/scenarios/lab_tests.h"
 #include "fmt/format.h"
 
 #ifndef CROSSCUT_DATA_DIR
@@ -67,6 +71,8 @@ std::vector<std::string> Split(const std::string& text) {
 
 std::string Symbol(size_t k) { return std::string(1, static_cast<char>('A' + k)); }
 
+}  // namespace
+
 // The plan as a sweep spec: a list design over the factors, in every lab test.
 absl::StatusOr<std::string> PlanYaml(const CalibrateCommands& c) {
   absl::StatusOr<std::vector<FactorRange>> factors = ParseFactors(c.factors);
@@ -83,21 +89,96 @@ absl::StatusOr<std::string> PlanYaml(const CalibrateCommands& c) {
   if (!runs.ok()) return runs.status();
   const std::vector<std::string> tests = Split(c.tests);
   if (tests.empty()) return absl::InvalidArgumentError("--tests: name at least one lab test");
+  const std::vector<std::string> lab_tests = {"lifting_cylinder", "shear_box", "draw_down"};
+  for (const std::string& test : tests) {
+    if (!dem::scenario::ParseLabTest(test).ok()) {
+      const std::string closest = dem::ClosestName(test, lab_tests);
+      return absl::InvalidArgumentError(
+          fmt::format("--tests: {} is not a lab test{} (lab tests: {})", test,
+                      closest.empty() ? "" : fmt::format("; did you mean {}?", closest),
+                      fmt::join(lab_tests, ", ")));
+    }
+    absl::StatusOr<std::vector<dem::scenario::ScenarioParameter>> parameters =
+        dem::scenario::ScenarioParameters(test);
+    std::vector<std::string> names;
+    for (const auto& parameter : *parameters) names.push_back(parameter.name);
+    for (const FactorRange& f : *factors) {
+      if (std::find(names.begin(), names.end(), f.name) == names.end()) {
+        const std::string closest = dem::ClosestName(f.name, names);
+        return absl::InvalidArgumentError(fmt::format(
+            "--factors: {} is not a parameter of {}{} (crosscut scenarios lists them)", f.name,
+            test, closest.empty() ? "" : fmt::format("; did you mean {}?", closest)));
+      }
+    }
+  }
+  // Responses: angles one of the tests measures (the fit takes every angle; this checks
+  // the ones the user means to calibrate against are there).
+  std::vector<std::string> responses = Split(c.responses);
+  if (responses.empty()) {
+    for (const std::string& test : tests)
+      for (const std::string& angle :
+           dem::scenario::LabTestAngleNames(*dem::scenario::ParseLabTest(test)))
+        responses.push_back(test + "." + angle + "_deg");
+  }
+  for (const std::string& response : responses) {
+    const size_t dot = response.find('.');
+    const std::string test = response.substr(0, dot);
+    if (dot == std::string::npos || std::find(tests.begin(), tests.end(), test) == tests.end()) {
+      return absl::InvalidArgumentError(
+          fmt::format("--responses: {} must read test.observable with the test among --tests ({})",
+                      response, fmt::join(tests, ", ")));
+    }
+    const std::vector<std::string> observed = *dem::scenario::ScenarioObservables(test);
+    if (std::find(observed.begin(), observed.end(), response.substr(dot + 1)) == observed.end()) {
+      return absl::InvalidArgumentError(
+          fmt::format("--responses: {}: {} reports {}", response, test, fmt::join(observed, ", ")));
+    }
+  }
+  // The model the fit will take: the design must have a distinct point per term.
+  std::vector<std::string> symbols;
+  for (size_t k = 0; k < factors->size(); ++k) symbols.push_back(Symbol(k));
+  std::vector<analysis::Term> terms =
+      analysis::FullInteractionModel(static_cast<int>(factors->size()));
+  if (!c.model_form.empty()) {
+    absl::StatusOr<std::vector<analysis::Term>> parsed =
+        analysis::ParseModelForm(c.model_form, symbols);
+    if (!parsed.ok()) return parsed.status();
+    terms = *parsed;
+  }
+  std::set<std::vector<double>> distinct_points(runs->begin(), runs->end());
+  std::vector<std::string> term_names;
+  for (const analysis::Term& t : terms) term_names.push_back(t.Name(symbols));
+  if (distinct_points.size() < terms.size()) {
+    return absl::InvalidArgumentError(fmt::format(
+        "--design {}: {} distinct points cannot estimate the {} terms of the model ({}); add "
+        "--centre-points or levels, or name a smaller --model",
+        c.design, distinct_points.size(), terms.size(), fmt::join(term_names, ", ")));
+  }
+  // What the fit will say of this design, replicates and all, before anything runs.
+  std::vector<std::vector<double>> all_runs;
+  for (int r = 0; r < c.replicates; ++r)
+    all_runs.insert(all_runs.end(), runs->begin(), runs->end());
+  absl::StatusOr<analysis::Fit> probe = analysis::FitLeastSquares(
+      all_runs, std::vector<double>(all_runs.size(), 0.0), terms, symbols);
+  std::string warnings;
+  if (probe.ok()) {
+    for (const std::string& w : probe->warnings) warnings += "# warning: " + w + "\n";
+  }
   // Paired seeds give every point of a replicate the same fill, so the effects are
   // differences of like with like. A point the design repeats (centre points) would then
   // be the same run again and tell nothing; such a design takes distinct seeds.
-  std::set<std::vector<double>> distinct_points(runs->begin(), runs->end());
   const bool repeats = distinct_points.size() < runs->size();
   std::string yaml = fmt::format(
       "# crosscut calibrate plan: {} design over {} factors, {} runs x {} replicates in {}\n"
-      "{}"
+      "# responses: {}\n# model: {}\n{}{}"
       "name: calibration ({} design, {})\n"
       "scenario: [{}]\n"
       "scale: {}\n"
       "replicates: {}\n"
       "seeds: {{policy: {}, first: {}}}\n"
       "design:\n  kind: list\n  points:\n",
-      c.design, factors->size(), runs->size(), c.replicates, c.tests,
+      c.design, factors->size(), runs->size(), c.replicates, c.tests, fmt::join(responses, ", "),
+      fmt::join(term_names, " + "), warnings,
       repeats ? "# the design repeats points (centre points): every run has its own seed\n" : "",
       c.design, c.scale, fmt::join(tests, ", "), c.scale, c.replicates,
       repeats ? "distinct" : "paired", c.seed);
@@ -109,6 +190,8 @@ absl::StatusOr<std::string> PlanYaml(const CalibrateCommands& c) {
   }
   return yaml;
 }
+
+namespace {
 
 int Plan(CalibrateCommands& c) {
   absl::StatusOr<std::string> yaml = PlanYaml(c);
@@ -463,6 +546,12 @@ void AddCalibrateCommands(CLI::App& app, CalibrateCommands& c) {
   c.plan->add_option("--replicates", c.replicates, "replicates of every run")
       ->capture_default_str();
   c.plan->add_option("--tests", c.tests, "lab tests, comma separated")->capture_default_str();
+  c.plan->add_option("--responses", c.responses,
+                     "test.observable,... to calibrate against (default: every angle the tests "
+                     "measure, the paper's Table 3)");
+  c.plan->add_option("--model", c.model_form,
+                     "the model the fit will take, checked against the design (default: every "
+                     "interaction)");
   c.plan->add_option("--scale", c.scale, "smoke, standard or paper")->capture_default_str();
   c.plan
       ->add_option("--seed", c.seed,

@@ -19,12 +19,13 @@ struct CalibrateCommands {
   std::string design = "full";
   int fraction = 1, centre_points = 0, samples = 10, replicates = 2;
   std::string tests = "lifting_cylinder,shear_box,draw_down";
+  std::string responses;  // test.observable,...; empty = every angle the tests measure
   std::string scale = "smoke";
   uint64_t seed = 1;
   bool print_only = false;
   // fit
   int64_t sweep_id = 0;
-  std::string model_form;  // empty = every interaction
+  std::string model_form;  // fit's model, and plan's check of its design; empty = every interaction
   std::string goals_path;  // goals (Table 5) from an equations file; default the paper's
   std::string write_path;  // write the fitted equations with the goals, for optimize
   // optimize / verify
@@ -36,6 +37,9 @@ struct CalibrateCommands {
 };
 
 void AddCalibrateCommands(CLI::App& app, CalibrateCommands& commands);
+// The plan's sweep spec (YAML), checked whole: factor ranges and names, tests, responses,
+// and that the design can estimate the model. Errors name the option and the value.
+absl::StatusOr<std::string> PlanYaml(const CalibrateCommands& commands);
 // The exit code of the calibrate command parsed, or -1 if none was.
 int RunCalibrateCommand(CalibrateCommands& commands);
 

@@ -340,6 +340,26 @@ absl::StatusOr<std::vector<ScenarioParameter>> ScenarioParameters(const std::str
                       JoinNames(ScenarioNames())));
 }
 
+absl::StatusOr<std::vector<std::string>> ScenarioObservables(const std::string& scenario) {
+  if (absl::StatusOr<std::vector<ScenarioParameter>> known = ScenarioParameters(scenario);
+      !known.ok()) {
+    return known.status();
+  }
+  if (scenario == "cutter") return std::vector<std::string>{};
+  if (scenario == "sphere_drop") {
+    return std::vector<std::string>{"impact_speed_m_s", "rebound_height_m", "rebound_ratio",
+                                    "restitution"};
+  }
+  std::vector<std::string> names;
+  for (const std::string& angle : LabTestAngleNames(*ParseLabTest(scenario))) {
+    names.push_back(angle + "_deg");
+    names.push_back(angle + "_spread_deg");
+  }
+  names.push_back("bulk_density_kg_m3");
+  names.push_back("fill_mass_kg");
+  return names;
+}
+
 absl::Status ValidateScenarioRun(const ScenarioRun& run) {
   if (absl::StatusOr<std::vector<ScenarioParameter>> known = ScenarioParameters(run.scenario);
       !known.ok()) {

@@ -54,6 +54,8 @@ const std::vector<std::string>& ScenarioNames();
 // The parameters a scenario takes by name, with units and defaults; NotFound with the
 // known names for an unknown scenario.
 absl::StatusOr<std::vector<ScenarioParameter>> ScenarioParameters(const std::string& scenario);
+// The named observables a scenario reports (the cutter reports tallies instead: none).
+absl::StatusOr<std::vector<std::string>> ScenarioObservables(const std::string& scenario);
 // Checks the scenario, every parameter name ("did you mean") and value range, the model
 // spec and the caps, without running anything.
 absl::Status ValidateScenarioRun(const ScenarioRun& run);

@@ -103,9 +103,12 @@ Apparatus ShearBox(const LabTestParams& p, double width, double d_max, double wa
   Apparatus a;
   const double l = p.shear_box_length_m, hw = width / 2.0;
   a.walls.push_back(MakeRectangle("floor", {0, -hw, 0}, {l, 0, 0}, {0, width, 0}, kSteel));
-  a.walls.push_back(MakeRectangle("back_wall", {0, -hw, 0}, {0, width, 0}, {0, 0, wall_height}, kSteel));
-  a.walls.push_back(MakeRectangle("side_left", {0, -hw, 0}, {l, 0, 0}, {0, 0, wall_height}, kSteel));
-  a.walls.push_back(MakeRectangle("side_right", {0, hw, 0}, {l, 0, 0}, {0, 0, wall_height}, kSteel));
+  a.walls.push_back(
+      MakeRectangle("back_wall", {0, -hw, 0}, {0, width, 0}, {0, 0, wall_height}, kSteel));
+  a.walls.push_back(
+      MakeRectangle("side_left", {0, -hw, 0}, {l, 0, 0}, {0, 0, wall_height}, kSteel));
+  a.walls.push_back(
+      MakeRectangle("side_right", {0, hw, 0}, {l, 0, 0}, {0, 0, wall_height}, kSteel));
   a.walls.push_back(MakeRectangle("flap", {l, -hw, 0}, {0, width, 0}, {0, 0, wall_height}, kSteel));
   a.moving_wall = 4;
   a.fill_top_z = p.fill_fraction * p.shear_box_height_m;
@@ -129,13 +132,15 @@ Apparatus DrawDown(const LabTestParams& p, double width, double wall_height) {
   const double l = p.upper_box_length_m, hw = width / 2.0, zu = p.lower_box_height_m;
   const double slot = p.opening_fraction * l / 2.0;  // half width of the opening
   // A narrowed upper box stands on a lower box narrowed in proportion.
-  const double l2 = p.lower_box_length_m, hw2 = width * p.lower_box_width_m / p.upper_box_width_m / 2.0;
+  const double l2 = p.lower_box_length_m,
+               hw2 = width * p.lower_box_width_m / p.upper_box_width_m / 2.0;
   a.lower_half_width = hw2;
   const double top = zu + wall_height;
   a.walls.push_back(MakeBox("lower_box", {-l2 / 2, -hw2, 0}, {l2 / 2, hw2, zu}, kSteel, true));
-  Wall upper = MakeRectangle("upper_box", {-l / 2, -hw, zu}, {l / 2 - slot, 0, 0}, {0, width, 0},
-                             kSteel);
-  AppendMesh(upper, MakeRectangle("", {slot, -hw, zu}, {l / 2 - slot, 0, 0}, {0, width, 0}, kSteel));
+  Wall upper =
+      MakeRectangle("upper_box", {-l / 2, -hw, zu}, {l / 2 - slot, 0, 0}, {0, width, 0}, kSteel);
+  AppendMesh(upper,
+             MakeRectangle("", {slot, -hw, zu}, {l / 2 - slot, 0, 0}, {0, width, 0}, kSteel));
   AppendMesh(upper, MakeRectangle("", {-l / 2, -hw, zu}, {0, width, 0}, {0, 0, top - zu}, kSteel));
   AppendMesh(upper, MakeRectangle("", {l / 2, -hw, zu}, {0, width, 0}, {0, 0, top - zu}, kSteel));
   AppendMesh(upper, MakeRectangle("", {-l / 2, -hw, zu}, {l, 0, 0}, {0, 0, top - zu}, kSteel));
@@ -248,6 +253,18 @@ absl::StatusOr<LabTest> ParseLabTest(const std::string& name) {
       "test=\"%s\" is not a lab test; allowed: lifting_cylinder, shear_box, draw_down", name));
 }
 
+std::vector<std::string> LabTestAngleNames(LabTest test) {
+  switch (test) {
+    case LabTest::kLiftingCylinder:
+      return {"repose_angle"};
+    case LabTest::kShearBox:
+      return {"internal_friction_angle"};
+    case LabTest::kDrawDown:
+      return {"internal_friction_angle", "repose_angle"};
+  }
+  return {};
+}
+
 absl::Status ValidateLabTest(const LabTestParams& p) {
   const std::tuple<const char*, double, double, double, const char*> checks[] = {
       {"cylinder_diameter_m", p.cylinder_diameter_m, 0.01, 2.0, "m"},
@@ -289,8 +306,7 @@ absl::Status ValidateLabTest(const LabTestParams& p) {
         "lower box %g x %g m must be at least as long and wide as the upper box %g x %g m",
         p.lower_box_length_m, p.lower_box_width_m, p.upper_box_length_m, p.upper_box_width_m));
   }
-  const double box_width =
-      p.test == LabTest::kShearBox ? p.shear_box_width_m : p.upper_box_width_m;
+  const double box_width = p.test == LabTest::kShearBox ? p.shear_box_width_m : p.upper_box_width_m;
   if (p.simulated_width_m > box_width) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "simulated_width_m=%g must not exceed the box width %g m", p.simulated_width_m, box_width));
@@ -306,8 +322,7 @@ absl::Status ValidateLabTest(const LabTestParams& p) {
         "the %s is %g m across, less than 3 largest particle diameters (%g m): it would arch",
         p.test == LabTest::kLiftingCylinder ? "cylinder" : "box", narrowest, 3.0 * d_max));
   }
-  if (p.test == LabTest::kDrawDown &&
-      p.opening_fraction * p.upper_box_length_m < 3.0 * d_max) {
+  if (p.test == LabTest::kDrawDown && p.opening_fraction * p.upper_box_length_m < 3.0 * d_max) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "opening_fraction=%g gives a %g m opening; the paper's rule is at least 3 largest "
         "diameters (%g m)",
@@ -326,17 +341,18 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
 
   // Presets (docs/lab-tests.md): the fines dominate the particle count (the paper's
   // 2.5 mm group is 25 % of the mass and 92 % of the particles) and set the time step.
-  const double finest = p.finest_diameter_mm > 0.0 ? p.finest_diameter_mm
-                        : p.scale == Scale::kSmoke  ? 10.0
+  const double finest = p.finest_diameter_mm > 0.0    ? p.finest_diameter_mm
+                        : p.scale == Scale::kSmoke    ? 10.0
                         : p.scale == Scale::kStandard ? 6.3
                                                       : 0.0;
   double original_smallest = 1e9;
-  for (const SizeGroup& g : p.ore.groups) original_smallest = std::min(original_smallest, g.diameter_mm);
+  for (const SizeGroup& g : p.ore.groups)
+    original_smallest = std::min(original_smallest, g.diameter_mm);
   for (SizeGroup& g : p.ore.groups) {
     if (g.diameter_mm < finest) {
-      result.preset_changes.push_back(fmt::format(
-          "size group {:g} mm ({:g} % of the mass) coarsened to {:g} mm", g.diameter_mm,
-          g.mass_percent, finest));
+      result.preset_changes.push_back(
+          fmt::format("size group {:g} mm ({:g} % of the mass) coarsened to {:g} mm", g.diameter_mm,
+                      g.mass_percent, finest));
       g.diameter_mm = finest;
     }
   }
@@ -358,9 +374,9 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   if (p.scale == Scale::kSmoke && p.ore.particle_youngs > 1e6) {
     // Quasi-static angles do not depend on the stiffness while overlaps stay small (here
     // below 0.3 % of a diameter); the time step grows as 1 / sqrt(E).
-    result.preset_changes.push_back(fmt::format(
-        "particle Young's modulus {:g} -> 1e+06 Pa (time step x {:.2f})", p.ore.particle_youngs,
-        std::sqrt(p.ore.particle_youngs / 1e6)));
+    result.preset_changes.push_back(
+        fmt::format("particle Young's modulus {:g} -> 1e+06 Pa (time step x {:.2f})",
+                    p.ore.particle_youngs, std::sqrt(p.ore.particle_youngs / 1e6)));
     p.ore.particle_youngs = 1e6;
   }
   if (p.scale == Scale::kSmoke && p.test == LabTest::kShearBox) {
@@ -387,8 +403,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
         fmt::format("static after {:g} s below {:g} mm/s (PHYSICS.md: 0.5 s)", p.static_hold_s,
                     p.static_speed_m_s * 1e3));
   }
-  const double box_width =
-      p.test == LabTest::kShearBox ? p.shear_box_width_m : p.upper_box_width_m;
+  const double box_width = p.test == LabTest::kShearBox ? p.shear_box_width_m : p.upper_box_width_m;
   double width = box_width;
   if (p.test != LabTest::kLiftingCylinder) {
     const double preset_width = p.scale == Scale::kSmoke      ? 6.0 * d_max
@@ -456,9 +471,9 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
       hi.z() = z0 + layer;
       Placement placed = PlaceSpheres(r, lo, hi, below, rng, 60, a.inside);
       if (placed.placed.empty()) {
-        return absl::InternalError(absl::StrFormat(
-            "fill: %d particles found no place in a %g m layer of the apparatus", unplaced.size(),
-            layer));
+        return absl::InternalError(
+            absl::StrFormat("fill: %d particles found no place in a %g m layer of the apparatus",
+                            unplaced.size(), layer));
       }
       std::vector<bool> done(unplaced.size(), false);
       below.clear();
@@ -483,7 +498,8 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   }
   // The walls must contain the placed fill.
   double placed_top = a.floor_z;
-  for (const ParticleInit& init : inits) placed_top = std::max(placed_top, init.position.z() + init.radius);
+  for (const ParticleInit& init : inits)
+    placed_top = std::max(placed_top, init.position.z() + init.radius);
   if (placed_top - a.floor_z + d_max > placement_height + 2.0 * d_max) {
     a = build(placed_top - a.floor_z + d_max);
   }
@@ -588,9 +604,10 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
     result.fill_count = static_cast<int64_t>(ps.size());
     result.bulk_density_kg_m3 = result.fill_mass_kg / a.fill_volume;
   }
-  spdlog::info("{}: fill {:.3f} kg in {} particles, bulk density {:.0f} kg/m^3, settled at {:.3f} s",
-               LabTestName(p.test), result.fill_mass_kg, result.fill_count,
-               result.bulk_density_kg_m3, sim.time());
+  spdlog::info(
+      "{}: fill {:.3f} kg in {} particles, bulk density {:.0f} kg/m^3, settled at {:.3f} s",
+      LabTestName(p.test), result.fill_mass_kg, result.fill_count, result.bulk_density_kg_m3,
+      sim.time());
 
   // Act, then settle until static.
   Motion action = a.action;
@@ -603,7 +620,8 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
     report();
   }
   const double settle_start = sim.time();
-  absl::StatusOr<bool> settled = settle(static_speed, p.static_speed_m_s, p.static_hold_s, p.max_settle_s);
+  absl::StatusOr<bool> settled =
+      settle(static_speed, p.static_speed_m_s, p.static_hold_s, p.max_settle_s);
   if (!settled.ok()) return settled.status();
   result.static_reached = *settled;
   result.settle_time_s = sim.time() - settle_start;
@@ -644,27 +662,29 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
       o.axis_point = Vec3::Zero();
       o.floor_z = 0.0;
       absl::StatusOr<AngleMeasurement> heap =
-          MeasureHeapAngle(Surface(ps, [&](const Vec3& x) { return x.z() < rim; }, moving), o);
+          MeasureHeapAngle(Surface(
+                               ps, [&](const Vec3& x) { return x.z() < rim; }, moving),
+                           o);
       if (!heap.ok()) return heap.status();
-      result.angles.push_back({"repose_angle", "heap on the base plate", *heap});
+      result.angles.push_back({LabTestAngleNames(p.test)[0], "heap on the base plate", *heap});
       break;
     }
     case LabTest::kShearBox: {
-      const std::vector<SurfaceParticle> surface =
-          Surface(ps, [&](const Vec3& x) { return x.x() < p.shear_box_length_m; }, moving);
+      const std::vector<SurfaceParticle> surface = Surface(
+          ps, [&](const Vec3& x) { return x.x() < p.shear_box_length_m; }, moving);
       absl::StatusOr<AngleMeasurement> slope =
           Slope(surface, Vec3::UnitX(), 0.0, p.shear_box_length_m, hw, 0.0, d_max);
       if (!slope.ok()) return slope.status();
-      result.angles.push_back({"internal_friction_angle", "slope left in the box", *slope});
+      result.angles.push_back({LabTestAngleNames(p.test)[0], "slope left in the box", *slope});
       break;
     }
     case LabTest::kDrawDown: {
       const double zu = a.floor_z, l = p.upper_box_length_m;
       const double slot = p.opening_fraction * l / 2.0;
-      const std::vector<SurfaceParticle> upper =
-          Surface(ps, [&](const Vec3& x) { return x.z() > zu; }, moving);
-      const std::vector<SurfaceParticle> lower =
-          Surface(ps, [&](const Vec3& x) { return x.z() < zu; }, moving);
+      const std::vector<SurfaceParticle> upper = Surface(
+          ps, [&](const Vec3& x) { return x.z() > zu; }, moving);
+      const std::vector<SurfaceParticle> lower = Surface(
+          ps, [&](const Vec3& x) { return x.z() < zu; }, moving);
       std::vector<AngleMeasurement> upper_parts, lower_parts;
       for (double side : {-1.0, 1.0}) {
         // Each slope descends towards the opening; along coordinates grow towards it.
@@ -677,16 +697,16 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
         upper_parts.push_back(*u);
         if (lower.empty()) continue;
         // The heap under the opening descends away from it.
-        absl::StatusOr<AngleMeasurement> b = Slope(lower, side * Vec3::UnitX(), 0.0,
-                                                   p.lower_box_length_m / 2.0, a.lower_half_width,
-                                                   0.0, d_max);
+        absl::StatusOr<AngleMeasurement> b =
+            Slope(lower, side * Vec3::UnitX(), 0.0, p.lower_box_length_m / 2.0, a.lower_half_width,
+                  0.0, d_max);
         if (b.ok()) lower_parts.push_back(*b);
       }
       result.angles.push_back(
-          {"internal_friction_angle", "slopes left in the upper box", Pool(upper_parts)});
+          {LabTestAngleNames(p.test)[0], "slopes left in the upper box", Pool(upper_parts)});
       AngleMeasurement heap = Pool(lower_parts);
       if (lower_parts.empty()) heap.note = "nothing reached the lower box";
-      result.angles.push_back({"repose_angle", "heap in the lower box", heap});
+      result.angles.push_back({LabTestAngleNames(p.test)[1], "heap in the lower box", heap});
       break;
     }
   }

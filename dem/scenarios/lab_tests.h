@@ -20,6 +20,9 @@ namespace dem::scenario {
 enum class LabTest { kLiftingCylinder, kShearBox, kDrawDown };
 const char* LabTestName(LabTest test);  // lifting_cylinder, shear_box, draw_down
 absl::StatusOr<LabTest> ParseLabTest(const std::string& name);
+// The angles a test measures, in the order its result lists them: repose_angle for the
+// cylinder, internal_friction_angle for the shear box, both for the draw-down.
+std::vector<std::string> LabTestAngleNames(LabTest test);
 
 struct LabTestParams {
   LabTest test = LabTest::kLiftingCylinder;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 namespace dem::scenario {
 namespace {
 
@@ -64,6 +66,21 @@ TEST(ScenarioCatalog, SphereDropReboundsToRestitutionSquared) {
   EXPECT_NEAR(outcome->observables.at("impact_speed_m_s"), std::sqrt(2 * 9.81 * 0.05), 0.01);
   EXPECT_NEAR(outcome->observables.at("rebound_ratio"), 0.09, 0.09 * 0.03);
   EXPECT_NEAR(outcome->observables.at("restitution"), 0.3, 0.005);
+}
+
+TEST(ScenarioCatalog, TheObservablesListedAreThoseARunReports) {
+  ScenarioRun run;
+  run.scenario = "sphere_drop";
+  absl::StatusOr<ScenarioOutcome> outcome = RunScenario(run, {});
+  ASSERT_TRUE(outcome.ok()) << outcome.status();
+  std::vector<std::string> reported;
+  for (const auto& [name, value] : outcome->observables) reported.push_back(name);
+  EXPECT_EQ(reported, *ScenarioObservables("sphere_drop"));
+  const std::vector<std::string> draw_down = *ScenarioObservables("draw_down");
+  EXPECT_EQ(draw_down.front(), "internal_friction_angle_deg");
+  EXPECT_NE(std::find(draw_down.begin(), draw_down.end(), "repose_angle_deg"), draw_down.end());
+  EXPECT_EQ(ScenarioObservables("lifting_cylinder")->front(), "repose_angle_deg");
+  EXPECT_FALSE(ScenarioObservables("shearbox").ok());
 }
 
 }  // namespace

@@ -66,13 +66,13 @@ TEST_F(ServiceTest, APlantedRollingFrictionIsRecoveredByPlanFitAndOptimize) {
   const std::string server = Address();
 
   // 1. The "lab": the lifting cylinder at the planted rolling friction, four fills.
-  const int64_t truth = Submit(WriteSpec(
-      "truth.yaml",
-      "name: planted truth\nscenario: lifting_cylinder\nscale: smoke\nreplicates: 4\n"
-      "seeds: {policy: distinct, first: 101}\nbase: {rolling_friction: 0.2}\n"));
+  const int64_t truth = Submit(
+      WriteSpec("truth.yaml",
+                "name: planted truth\nscenario: lifting_cylinder\nscale: smoke\nreplicates: 4\n"
+                "seeds: {policy: distinct, first: 101}\nbase: {rolling_friction: 0.2}\n"));
   Client({"watch", std::to_string(truth), "--server", server, "--quiet"});
-  const auto observed = ParseCsv(Client({"table", "observables", std::to_string(truth), "--server",
-                                         server, "--format", "csv"}));
+  const auto observed = ParseCsv(Client(
+      {"table", "observables", std::to_string(truth), "--server", server, "--format", "csv"}));
   const std::string target_text = Cell(observed, "observable", "repose_angle_deg", "mean");
   const std::string sd_text = Cell(observed, "observable", "repose_angle_deg", "sd");
   ASSERT_FALSE(target_text.empty()) << "no repose angle in the truth sweep";
@@ -98,10 +98,23 @@ TEST_F(ServiceTest, APlantedRollingFrictionIsRecoveredByPlanFitAndOptimize) {
   // Centre points are runs of their own, not copies of one another.
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE worker LIKE 'reused%'"), 0);
 
+  // A goal for a response the plan's test does not produce is refused, naming it.
+  std::ofstream(Path("wrong-goals.yaml"))
+      << "responses:\n  - {name: shear_box.internal_friction_angle_deg, low: 40, target: 59, "
+         "high: 80}\n";
+  Client({"calibrate", "fit", std::to_string(plan), "--server", server, "--goals",
+          Path("wrong-goals.yaml")},
+         2);
+  EXPECT_NE(ReadAll(Path("client.log"))
+                .find("responses[0].name=shear_box.internal_friction_angle_deg is not a response "
+                      "of sweep"),
+            std::string::npos)
+      << ReadAll(Path("client.log"));
+
   // 3. Fit: the curvature needs the square term.
-  const auto fit = ParseCsv(Client({"calibrate", "fit", std::to_string(plan), "--server", server,
-                                    "--model", "A + A*A", "--goals", Path("goals.yaml"), "--write",
-                                    Path("fitted.yaml"), "--format", "csv"}));
+  const auto fit = ParseCsv(
+      Client({"calibrate", "fit", std::to_string(plan), "--server", server, "--model", "A + A*A",
+              "--goals", Path("goals.yaml"), "--write", Path("fitted.yaml"), "--format", "csv"}));
   const std::string square = Cell(fit, "term", "A*A", "coefficient");
   ASSERT_FALSE(square.empty()) << ReadAll(Path("client.log"));
   EXPECT_LT(std::stod(square), 0.0) << "the rise must bend over";
@@ -115,10 +128,62 @@ TEST_F(ServiceTest, APlantedRollingFrictionIsRecoveredByPlanFitAndOptimize) {
   ASSERT_FALSE(recovered_text.empty()) << ReadAll(Path("client.log"));
   const double recovered = std::stod(recovered_text);
   const double desirability = std::stod(Cell(best, "", "", "composite_D"));
-  std::cout << "recovered rolling_friction " << recovered << " (truth " << kTruth
-            << ", tolerance " << kTolerance << "), D = " << desirability << "\n";
+  std::cout << "recovered rolling_friction " << recovered << " (truth " << kTruth << ", tolerance "
+            << kTolerance << "), D = " << desirability << "\n";
   EXPECT_NEAR(recovered, kTruth, kTolerance);
   EXPECT_GT(desirability, 0.99);  // the fitted curve reaches the target inside the box
+}
+
+// Bad input to the workflow is refused before anything is submitted, naming the option
+// or field, the value and what is allowed.
+TEST_F(ServiceTest, BadCalibrationInputIsRefusedNamingTheFieldAndTheValue) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {{"--factors", "rolling_friction=0.9:0.1"},
+       "--factors: rolling_friction: low=0.9 must be below high=0.1"},
+      {{"--factors", "rolling_frction=0.1:0.9"},
+       "--factors: rolling_frction is not a parameter of lifting_cylinder; did you mean "
+       "rolling_friction?"},
+      {{"--tests", "lifting_cylinder,shear_bx"},
+       "--tests: shear_bx is not a lab test; did you mean shear_box?"},
+      {{"--responses", "shear_box.repose_angle_deg"},
+       "--responses: shear_box.repose_angle_deg: shear_box reports internal_friction_angle_deg"},
+      {{"--tests", "lifting_cylinder", "--responses", "draw_down.repose_angle_deg"},
+       "--responses: draw_down.repose_angle_deg must read test.observable with the test among "
+       "--tests (lifting_cylinder)"},
+      {{"--design", "fractional"},
+       "--design fractional: 4 distinct points cannot estimate the 8 terms of the model"},
+      {{"--model", "A + D"},
+       "--model: term 'D' uses 'D', which is no factor symbol (known: A, B, C)"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"calibrate", "plan", "--print"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    std::filesystem::remove(Path("client.log"));
+    Client(args, 2);
+    const std::string log = ReadAll(Path("client.log"));
+    EXPECT_NE(log.find(c.message), std::string::npos) << c.args.front() << ": " << log;
+  }
+  // The fractional design with a model it can estimate is accepted.
+  const std::string spec =
+      Client({"calibrate", "plan", "--print", "--design", "fractional", "--model", "A + B + C"});
+  EXPECT_NE(spec.find("# model: 1 + A + B + C"), std::string::npos) << spec;
+
+  // A target outside its limits, in an equations file.
+  std::ofstream(Path("bad.yaml"))
+      << "factors:\n  - {name: rolling_friction, symbol: A, low: 0.1, "
+         "high: 0.9}\nresponses:\n  - name: "
+         "lifting_cylinder.repose_angle_deg\n    equation: \"10 + 20*A\"\n"
+         "    low: 12\n    target: 40\n    high: 34\n";
+  std::filesystem::remove(Path("client.log"));
+  Client({"calibrate", "optimize", "--equations", Path("bad.yaml")}, 2);
+  EXPECT_NE(ReadAll(Path("client.log")).find("responses[0]"), std::string::npos)
+      << ReadAll(Path("client.log"));
+  EXPECT_NE(ReadAll(Path("client.log")).find("target=40"), std::string::npos)
+      << ReadAll(Path("client.log"));
 }
 
 }  // namespace
