@@ -175,6 +175,15 @@ absl::StatusOr<Goal> ReadGoal(const YAML::Node& r, const std::string& where,
   return goal;
 }
 
+absl::StatusOr<YAML::Node> LoadYaml(const std::string& text, const std::string& what) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("%s: line %d: not valid YAML: %s", what, e.mark.line + 1, e.msg));
+  }
+}
+
 absl::StatusOr<std::string> ReadFile(const std::string& path, const std::string& option) {
   std::ifstream in(path);
   if (!in) return absl::NotFoundError(absl::StrFormat("%s=%s: cannot read the file", option, path));
@@ -186,13 +195,9 @@ absl::StatusOr<std::string> ReadFile(const std::string& path, const std::string&
 }  // namespace
 
 absl::StatusOr<std::vector<Goal>> ParseGoals(const std::string& yaml) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("goals: line %d: not valid YAML: %s", e.mark.line + 1, e.msg));
-  }
+  absl::StatusOr<YAML::Node> parsed = LoadYaml(yaml, "goals");
+  if (!parsed.ok()) return parsed.status();
+  const YAML::Node root = *parsed;
   if (!root["responses"] || !root["responses"].IsSequence() || root["responses"].size() == 0) {
     return absl::InvalidArgumentError(
         "goals: responses: a list of {name, low, target, high} is required");
@@ -216,13 +221,9 @@ absl::StatusOr<std::vector<Goal>> LoadGoals(const std::string& path) {
 }
 
 absl::StatusOr<CalibrationProblem> ParseCalibrationProblem(const std::string& yaml) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("equations: line %d: not valid YAML: %s", e.mark.line + 1, e.msg));
-  }
+  absl::StatusOr<YAML::Node> parsed = LoadYaml(yaml, "equations");
+  if (!parsed.ok()) return parsed.status();
+  const YAML::Node root = *parsed;
   CalibrationProblem problem;
   if (!root["factors"] || !root["factors"].IsSequence() || root["factors"].size() == 0) {
     return absl::InvalidArgumentError(

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "absl/strings/str_format.h"
 #include "dem/io/particle_output.h"
@@ -356,7 +357,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   Motion motion;
   std::vector<std::pair<double, double>> pilot_x;  // (x, mass)
   double pilot_vz_sum = 0.0, pilot_mass = 0.0;
-  double fill_top_at_cut_end = -1e300;
+  double fill_top_at_cut_end = -std::numeric_limits<double>::infinity();
   double peak_riding = 0.0;  // kg held on the lips or over the slot during the cut
   double riding_sum = 0.0;
   int64_t riding_samples = 0;
@@ -442,7 +443,6 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
     if (windows_closed < windows.size() && t >= windows[windows_closed].second) {
       // The settled fill at the end of each stroke; overflow is judged on the highest.
       ++windows_closed;
-      fill_top_at_cut_end = std::max(fill_top_at_cut_end, -1e299);
       for (size_t k = 0; k < ps.size(); ++k) {
         if (fate[ps.id[k]] == Fate::kActive && in_body(ps.position[k], ps.radius[k], xc) &&
             ps.velocity[k].norm() < 0.1) {
