@@ -73,7 +73,8 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
       ->capture_default_str();
   app->add_option(
          "--particle-scale", p.particle_scale,
-         "multiply particle diameters and the aperture by this (0 = the preset's: smoke 4, else 1)")
+         "multiply particle diameters and the aperture by this (0 = the preset's: smoke 4, standard 2, "
+         "paper 1; 1 runs the paper's sizes)")
       ->capture_default_str();
   app->add_option("--drop-height", p.drop_height_m,
                   "belt surface above the lip plane, m (assumption)")

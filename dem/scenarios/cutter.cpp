@@ -37,6 +37,23 @@ double PresetWidth(Scale scale, double stream_width, double largest_diameter) {
   return stream_width;
 }
 
+// Factor on every particle diameter and on the aperture, so that aperture / d_max, the size
+// ratios and the Bond number f of the adhesion are all kept. At a kept mass flux a factor s
+// divides the particle count by s^3 (s^2 in a stream s times wider) and multiplies the time
+// step by s; the coarsest group's count per increment falls only as 1 / s, so composite
+// strokes buy its statistics back far cheaper than the real sizes would (docs/cutter.md).
+double PresetParticleScale(Scale scale) {
+  switch (scale) {
+    case Scale::kSmoke:
+      return 4.0;
+    case Scale::kStandard:
+      return 2.0;
+    case Scale::kPaper:
+      return 1.0;
+  }
+  return 1.0;
+}
+
 // The cutter body in its own frame: aperture centred on x = 0, lip plane z = 0, slot
 // along y; the bottom falls towards -y at the cutter angle into the receptacle.
 struct CutterShape {
@@ -157,14 +174,30 @@ absl::Status ValidateCutter(const CutterParams& p) {
   return BindOreModel(p.ore).status();
 }
 
+CutterPreset ResolveCutterPreset(const CutterParams& params) {
+  CutterPreset preset;
+  preset.particle_scale =
+      params.particle_scale > 0.0 ? params.particle_scale : PresetParticleScale(params.scale);
+  preset.aperture_mm = params.aperture_mm * preset.particle_scale;
+  for (const SizeGroup& g : params.ore.groups) {
+    preset.largest_diameter_mm =
+        std::max(preset.largest_diameter_mm, g.diameter_mm * preset.particle_scale);
+  }
+  preset.simulated_width_m =
+      params.simulated_width_m > 0.0
+          ? params.simulated_width_m
+          : PresetWidth(params.scale, params.stream_width_m, preset.largest_diameter_mm * 1e-3);
+  preset.simulated_feed_kg_s =
+      params.feed_t_h / 3.6 / params.stream_width_m * preset.simulated_width_m;
+  return preset;
+}
+
 absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
                                        const std::function<void(double)>& progress) {
   if (absl::Status s = ValidateCutter(params); !s.ok()) return s;
-  // The smoke preset coarsens every particle (and the aperture with them): at a kept mass
-  // flux the particle count falls as the cube of the factor and the time step grows with it.
+  const CutterPreset preset = ResolveCutterPreset(params);
   CutterParams p = params;
-  const double particle_scale =
-      p.particle_scale > 0.0 ? p.particle_scale : (p.scale == Scale::kSmoke ? 4.0 : 1.0);
+  const double particle_scale = preset.particle_scale;
   for (SizeGroup& g : p.ore.groups) g.diameter_mm *= particle_scale;
   p.aperture_mm *= particle_scale;
   if (p.drain_time_s == 0.0) p.drain_time_s = p.scale == Scale::kSmoke ? 0.3 : 1.0;
@@ -181,12 +214,9 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   CutterResult result;
   result.model_spec = bound->model.ToString();
 
-  // What the preset simulates of the plant stream.
-  const double width = p.simulated_width_m > 0.0 ? p.simulated_width_m
-                                                 : PresetWidth(p.scale, p.stream_width_m, d_max);
-  const double plant_feed = p.feed_t_h / 3.6;         // kg/s
-  const double flux = plant_feed / p.stream_width_m;  // kg/s per m of stream width
-  const double feed = flux * width;
+  const double width = preset.simulated_width_m;
+  const double flux = p.feed_t_h / 3.6 / p.stream_width_m;  // kg/s per m of stream width
+  const double feed = preset.simulated_feed_kg_s;
   result.simulated_width_m = width;
   result.simulated_feed_kg_s = feed;
   if (particle_scale != 1.0) {

@@ -49,7 +49,7 @@ struct CutterParams {
   Scale scale = Scale::kStandard;
   double simulated_width_m = 0.0;
   // Every particle diameter and the aperture times this (so aperture / largest diameter
-  // is kept); 0 = the preset's (smoke 4, otherwise 1).
+  // is kept); 0 = the preset's (smoke 4, standard 2, paper 1).
   double particle_scale = 0.0;
 
   OreModel ore;
@@ -110,6 +110,16 @@ struct CutterResult {
   std::string model_spec;
   std::vector<std::string> files_written;
 };
+
+// What a run simulates of the plant stream, from the scale preset and its overrides.
+struct CutterPreset {
+  double particle_scale = 1.0;         // on every diameter and on the aperture
+  double aperture_mm = 0.0;            // simulated
+  double largest_diameter_mm = 0.0;    // simulated
+  double simulated_width_m = 0.0;
+  double simulated_feed_kg_s = 0.0;    // at the plant's mass flux per unit stream width
+};
+CutterPreset ResolveCutterPreset(const CutterParams& params);
 
 // Checks every parameter (name, value and allowed range in the error).
 absl::Status ValidateCutter(const CutterParams& params);

@@ -61,6 +61,35 @@ TEST(CutterParams, OutOfRangeValuesAreRefusedWithNameValueAndRange) {
   EXPECT_TRUE(ValidateCutter(CutterParams()).ok());
 }
 
+// Every preset must keep what decides extraction (the list): aperture / d_max,
+// the mass flux per unit stream width and the size ratios; it may coarsen and narrow.
+TEST(CutterPreset, EachPresetKeepsApertureToLargestDiameterAndTheMassFluxPerWidth) {
+  CutterParams plant;  // the paper's baseline: A 60 mm, 73 t/h on a 0.5 m load
+  const double flux = plant.feed_t_h / 3.6 / plant.stream_width_m;
+  struct Expected {
+    Scale scale;
+    double particle_scale, width_m;
+  };
+  for (const Expected& e : {Expected{Scale::kSmoke, 4.0, 0.12}, Expected{Scale::kStandard, 2.0, 0.12},
+                            Expected{Scale::kPaper, 1.0, 0.5}}) {
+    CutterParams p = plant;
+    p.scale = e.scale;
+    const CutterPreset preset = ResolveCutterPreset(p);
+    SCOPED_TRACE(ScaleName(e.scale));
+    EXPECT_DOUBLE_EQ(preset.particle_scale, e.particle_scale);
+    EXPECT_DOUBLE_EQ(preset.largest_diameter_mm, 15.0 * e.particle_scale);
+    EXPECT_DOUBLE_EQ(preset.aperture_mm / preset.largest_diameter_mm, 4.0);
+    EXPECT_NEAR(preset.simulated_width_m, e.width_m, 1e-12);
+    EXPECT_NEAR(preset.simulated_feed_kg_s / preset.simulated_width_m, flux, 1e-9);
+  }
+  // The overrides win: the paper's sizes in a standard run narrow the stream to 4 x 15 mm.
+  CutterParams real = plant;
+  real.particle_scale = 1.0;
+  EXPECT_NEAR(ResolveCutterPreset(real).simulated_width_m, 0.06, 1e-12);
+  real.simulated_width_m = 0.2;
+  EXPECT_NEAR(ResolveCutterPreset(real).simulated_feed_kg_s, flux * 0.2, 1e-9);
+}
+
 TEST(StratifiedFeed, FedMassFollowsTheDistributionToOneParticlePerGroup) {
   const std::vector<SizeGroup> groups = PaperSizeGroups();
   StratifiedFeed feed(groups, 2830.0);
