@@ -118,13 +118,15 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
         "    {{\"diameter_mm\": {}, \"lot_mass_kg\": {}, \"lot_count\": {}, \"sample_mass_kg\": "
         "{}, "
         "\"sample_count\": {}, \"lot_pct\": {}, \"sample_pct\": {}, \"extraction_pct\": {}, "
-        "\"absolute_extraction_pct\": {}, \"grade_g_t\": {}, \"inserted_count\": {}, "
+        "\"absolute_extraction_pct\": {}, \"delimited_count\": {}, \"delimitation_pct\": {}, "
+        "\"retention_pct\": {}, \"grade_g_t\": {}, \"inserted_count\": {}, "
         "\"reject_count\": {}, "
         "\"left_count\": {}, \"in_flight_count\": {}, \"held_in_cutter_count\": {}, "
         "\"on_lips_count\": {}}}{}\n",
         t.diameter_mm, JsonNumber(t.lot_mass_kg), t.lot_count, JsonNumber(t.sample_mass_kg), t.sample_count,
         JsonNumber(t.lot_percent), JsonNumber(t.sample_percent), JsonNumber(t.extraction_pct),
-        JsonNumber(t.absolute_extraction_pct), t.grade_g_t, t.inserted_count, t.reject_count,
+        JsonNumber(t.absolute_extraction_pct), t.delimited_count, JsonNumber(t.delimitation_pct),
+        JsonNumber(t.retention_pct), t.grade_g_t, t.inserted_count, t.reject_count,
         t.left_count, t.in_flight_count, t.sample_held_count, t.on_lips_count,
         g + 1 < r.groups.size() ? "," : "");
   }
@@ -177,20 +179,45 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
                     "extraction_pct_sd",
                     "absolute_pct_mean",
                     "absolute_pct_sd",
-                    "sample_count_mean"};
+                    "sample_count_mean",
+                    "delimitation_pct_mean",
+                    "retention_pct_mean",
+                    "lot_count_total",
+                    "sample_count_total",
+                    "pooled_extraction_pct"};
+  // Eq. 1 of the runs' summed tallies: for a group of a few particles per run the mean of
+  // the runs' ratios is dominated by the runs that took one particle more or less.
+  double lot_all_kg = 0.0, sample_all_kg = 0.0;
+  for (const auto& r : runs) {
+    lot_all_kg += r.lot_mass_kg;
+    sample_all_kg += r.sample_mass_kg;
+  }
   for (size_t g = 0; g < n_groups; ++g) {
-    std::vector<double> lot, sample, extraction, absolute, count;
+    std::vector<double> lot, sample, extraction, absolute, count, delimitation, retention;
+    int64_t lot_count = 0, sample_count = 0;
+    double lot_kg = 0.0, sample_kg = 0.0;
     for (const auto& r : runs) {
-      lot.push_back(r.groups[g].lot_percent);
-      sample.push_back(r.groups[g].sample_percent);
-      extraction.push_back(r.groups[g].extraction_pct);
-      absolute.push_back(r.groups[g].absolute_extraction_pct);
-      count.push_back(static_cast<double>(r.groups[g].sample_count));
+      const auto& t = r.groups[g];
+      lot.push_back(t.lot_percent);
+      sample.push_back(t.sample_percent);
+      extraction.push_back(t.extraction_pct);
+      absolute.push_back(t.absolute_extraction_pct);
+      count.push_back(static_cast<double>(t.sample_count));
+      delimitation.push_back(t.delimitation_pct);
+      retention.push_back(t.retention_pct);
+      lot_count += t.lot_count;
+      sample_count += t.sample_count;
+      lot_kg += t.lot_mass_kg;
+      sample_kg += t.sample_mass_kg;
     }
+    const double pooled = lot_kg > 0 && sample_all_kg > 0
+                              ? 100.0 * (sample_kg / sample_all_kg) / (lot_kg / lot_all_kg)
+                              : 0.0;
     const MeanSd e = Summarise(extraction), a = Summarise(absolute);
     groups.rows.push_back({runs.front().groups[g].diameter_mm, static_cast<int64_t>(runs.size()),
                            Summarise(lot).mean, Summarise(sample).mean, e.mean, e.sd, a.mean, a.sd,
-                           Summarise(count).mean});
+                           Summarise(count).mean, Summarise(delimitation).mean,
+                           Summarise(retention).mean, lot_count, sample_count, pooled});
   }
   std::vector<double> lot_grade, sample_grade, bias;
   int obstructed = 0, overflowed = 0;
@@ -283,11 +310,12 @@ int RunCutterCommand(CutterCommand& c) {
   }
   Table groups;
   groups.columns = {"size_mm",   "lot_count",  "lot_kg",         "lot_pct",     "sample_count",
-                    "sample_kg", "sample_pct", "extraction_pct", "absolute_pct"};
+                    "sample_kg", "sample_pct", "extraction_pct", "absolute_pct",
+                    "delimited_pct", "retained_pct"};
   for (const auto& t : r.groups) {
     groups.rows.push_back({t.diameter_mm, t.lot_count, t.lot_mass_kg, t.lot_percent, t.sample_count,
                            t.sample_mass_kg, t.sample_percent, t.extraction_pct,
-                           t.absolute_extraction_pct});
+                           t.absolute_extraction_pct, t.delimitation_pct, t.retention_pct});
   }
   Table summary;
   summary.columns = {"quantity", "value", "unit"};

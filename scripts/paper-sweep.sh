@@ -5,6 +5,9 @@
 # markdown table per parameter: mean extraction (paper Eq. 1) per size group, the
 # grade bias and how many replicates were obstructed.
 #   bash scripts/paper-sweep.sh [SCALE=smoke] [REPLICATES=3] [OUTDIR=out/paper-sweep] [THREADS=1]
+# PARAMETERS="cutter-angle velocity" runs only those parameters (two such runs with
+# different parameters share OUTDIR on a 2-core machine). The baseline level is run once,
+# into OUTDIR/baseline.csv, and shared by every parameter's table.
 # Until the sweep service (crosscut run) lands, this is how docs/paper-comparison.md
 # is made; every row there names the command of its level.
 set -euo pipefail
@@ -23,11 +26,13 @@ declare -A levels=(
   [velocity]="45 60 75 90 105"
   [feed]="60 73 90 105 120"
 )
-order="aperture cutter-angle edge-angle velocity feed"
+order=${PARAMETERS:-"aperture cutter-angle edge-angle velocity feed"}
+declare -A baseline=([aperture]=60 [cutter-angle]=60 [edge-angle]=70 [velocity]=45 [feed]=73)
 
 for parameter in $order; do
   for level in ${levels[$parameter]}; do
     file="$outdir/$parameter-$level.csv"
+    [[ "$level" == "${baseline[$parameter]}" ]] && file="$outdir/baseline.csv"
     [[ -s "$file" ]] && continue
     echo "sweep: --$parameter $level ($scale, $replicates replicates)" >&2
     "$crosscut" --log-level warn sim cutter --scale "$scale" --threads "$threads" --seed 1 \
@@ -44,6 +49,8 @@ for parameter in $order; do
   echo
   first=1
   for level in ${levels[$parameter]}; do
+    file="$outdir/$parameter-$level.csv"
+    [[ "$level" == "${baseline[$parameter]}" ]] && file="$outdir/baseline.csv"
     awk -F, -v level="$level" -v param="$parameter" -v scale="$scale" -v reps="$replicates" -v first="$first" '
       /^seed,/ { table = "runs"; next }
       /^size_mm,/ { table = "groups"; next }
@@ -60,7 +67,7 @@ for parameter in $order; do
         }
         printf "| %s |", level; for (k = 1; k <= g; ++k) printf " %s |", cell[k];
         printf " %+.2f | %d/%d | `crosscut sim cutter --scale %s --replicates %s --%s %s` |\n", bias, obstructed, runs, scale, reps, param, level;
-      }' "$outdir/$parameter-$level.csv"
+      }' "$file"
     first=0
   done
 done

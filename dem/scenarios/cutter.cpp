@@ -365,7 +365,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   std::vector<float> last_z;
   for (const ParticleInit& init : first) last_z.push_back(static_cast<float>(init.position.z()));
   std::vector<int64_t> lot(groups.size(), 0), sample(groups.size(), 0), reject(groups.size(), 0),
-      left(groups.size(), 0), held(groups.size(), 0);
+      left(groups.size(), 0), held(groups.size(), 0), delimited(groups.size(), 0);
 
   // Timeline: feed; first arrivals at the lip plane; a pilot window that locates the
   // stream; the cutter's pass; the feed stops so that the stream stays steady to the end
@@ -419,18 +419,23 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       if (fate[id] != Fate::kActive) continue;
       const Vec3& x = ps.position[k];
       const uint8_t g = ps.size_group[k];
-      if (!crossed[id] && last_z[id] > 0.0f && x.z() <= 0.0) {
+      const bool down_through_lip_plane = last_z[id] > 0.0f && x.z() <= 0.0;
+      if (down_through_lip_plane && !crossed[id]) {
         crossed[id] = 1;
         if (first_arrival < 0.0) first_arrival = t;
         if (in_window(t)) ++lot[g];
-        if (std::abs(x.x() - xc) < shape.half_aperture && std::abs(x.y()) < shape.half_length) {
-          entered[id] = 1;
-        }
         if (t >= pilot_start && t < pilot_end && pilot_start >= 0.0) {
           pilot_x.push_back({x.x(), ps.mass[k]});
           pilot_vz_sum += -ps.velocity[k].z() * ps.mass[k];
           pilot_mass += ps.mass[k];
         }
+      }
+      // Any passage between the lips delimits: a particle that first crossed on a lip face
+      // and bounced back over the slot is taken through it all the same.
+      if (down_through_lip_plane && !entered[id] && std::abs(x.x() - xc) < shape.half_aperture &&
+          std::abs(x.y()) < shape.half_length) {
+        entered[id] = 1;
+        ++delimited[g];
       }
       last_z[id] = static_cast<float>(x.z());
       max_speed_sq = std::max(max_speed_sq, ps.velocity[k].squaredNorm());
@@ -644,6 +649,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
     t.inserted_count = inserted[g];
     t.lot_count = lot[g];
     t.sample_count = sample[g];
+    t.delimited_count = delimited[g];
     t.sample_held_count = held[g];
     t.reject_count = reject[g];
     t.left_count = left[g];
@@ -679,6 +685,9 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
     t.extraction_pct = t.lot_percent > 0 ? 100.0 * t.sample_percent / t.lot_percent : 0.0;
     const double ideal = window > 0 ? t.lot_mass_kg / window * ideal_per_kg_s : 0.0;
     t.absolute_extraction_pct = ideal > 0 ? 100.0 * t.sample_mass_kg / ideal : 0.0;
+    const double delimited_kg = t.delimited_count * t.particle_mass_kg;
+    t.delimitation_pct = ideal > 0 ? 100.0 * delimited_kg / ideal : 0.0;
+    t.retention_pct = delimited_kg > 0 ? 100.0 * t.sample_mass_kg / delimited_kg : 0.0;
   }
   result.lot_grade_g_t = lot_total > 0 ? lot_grade / lot_total : 0.0;
   result.sample_grade_g_t = sample_total > 0 ? sample_grade / sample_total : 0.0;

@@ -68,6 +68,8 @@ struct GroupTally {
   int64_t inserted_count = 0;
   int64_t lot_count = 0;          // crossed the lip plane (downwards, first time) during the cut
   int64_t sample_count = 0;       // ended in the cutter or its receptacle
+  // Gy's delimited increment: passed the lip plane between the lips (centre inside).
+  int64_t delimited_count = 0;
   int64_t sample_held_count = 0;  // part of the sample at rest in the cutter body at the end
   int64_t reject_count = 0;       // fell past the cutter
   int64_t left_count = 0;         // left the domain elsewhere (spilled over the belt or flap)
@@ -77,6 +79,10 @@ struct GroupTally {
   double lot_percent = 0.0, sample_percent = 0.0;
   double extraction_pct = 0.0;           // paper Eq. 1
   double absolute_extraction_pct = 0.0;  // sample mass / (Q_i W / V)
+  // absolute = delimitation x retention: how much of the ideal increment passed between
+  // the lips, and how much of that the cutter kept (the rest bounced or spilled out).
+  double delimitation_pct = 0.0;  // delimited mass / (Q_i W / V)
+  double retention_pct = 0.0;     // sample mass / delimited mass
 };
 
 struct CutterResult {

@@ -155,11 +155,20 @@ TEST(Cutter, ACompositeOfThreeStrokesCollectsThreeIncrementsAndClosesItsBalance)
   EXPECT_NEAR(b->lot_mass_kg / a->lot_mass_kg, 3.0, 0.6);
   EXPECT_NEAR(b->sample_mass_kg / a->sample_mass_kg, 3.0, 0.6);
   EXPECT_NEAR(b->ideal_increment_kg / a->ideal_increment_kg, 3.0, 0.6);
-  // A correct cutter at constant speed takes Q W / V each stroke, either way.
+  // A correct cutter at constant speed takes Q W / V each stroke, either way. Gy's terms:
+  // it delimits Q W / V (the particles whose centres cross the lip plane between the lips)
+  // and, as nothing bounces or spills out of it, keeps all it delimits. Absolute
+  // extraction = delimitation x retention tells a user which of the two a design breaks.
   EXPECT_NEAR(b->sample_mass_kg / b->ideal_increment_kg, 1.0, 0.15);
+  double delimited_kg = 0.0;
   for (const GroupTally& g : b->groups) {
     EXPECT_EQ(g.inserted_count, g.sample_count + g.reject_count + g.left_count + g.in_flight_count);
+    EXPECT_LE(g.sample_count, g.delimited_count) << g.diameter_mm << " mm";
+    EXPECT_NEAR(g.absolute_extraction_pct, g.delimitation_pct * g.retention_pct / 100.0, 1e-9);
+    delimited_kg += g.delimited_count * g.particle_mass_kg;
   }
+  EXPECT_NEAR(delimited_kg / b->ideal_increment_kg, 1.0, 0.15);
+  EXPECT_GT(b->sample_mass_kg / delimited_kg, 0.95);
   CutterParams bad = CoarseRun();
   bad.cuts = 0;
   EXPECT_NE(ValidateCutter(bad).message().find("cuts=0 must be in [1, 50]"), std::string::npos);
@@ -212,7 +221,7 @@ TEST(Cutter, KnifeEdgedSlotOfOneLargestDiameterStillTakesTheCoarsestGroup) {
   // falls between them, whatever its size, because a lip edge it strikes with its centre
   // inside the slot pushes it towards the middle. So even a slot exactly one largest
   // diameter wide takes the coarsest group at about 100 % (Eq. 1), where the paper (whose
-  // blades are not knife edges) reports 42.9 %. The paper's ore puts 0.4 to 3 coarse
+  // cutter obstructed at 1 D, its Figure 7) reports 42.9 %. The paper's ore puts 0.4 to 3 coarse
   // particles in an affordable increment; a coarse-rich ore (60 % at 15 mm, 40 % at 10 mm)
   // in a 60 mm slice of the stream gives the claim enough of them.
   for (uint64_t seed : {1, 2}) {
