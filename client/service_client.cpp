@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "fmt/format.h"
+#include "proto/bearer_token.h"
 
 namespace crosscut {
 
@@ -24,11 +25,9 @@ absl::StatusOr<Client> Client::Connect(const Connection& c) {
   Client client;
   client.deadline_s_ = c.deadline_s;
   if (!c.token_file.empty()) {
-    absl::StatusOr<std::string> token = ReadText(c.token_file, "--token-file");
+    absl::StatusOr<std::string> token = crosscut::ReadBearerTokenFile(c.token_file);
     if (!token.ok()) return token.status();
-    std::string line = *token;
-    line.erase(line.find_last_not_of(" \n\r\t") + 1);
-    client.token_ = line;
+    client.token_ = *token;
   }
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
   if (!c.tls_ca.empty()) {
@@ -47,7 +46,7 @@ std::unique_ptr<grpc::ClientContext> Client::Context(double deadline_s) const {
   const double seconds = deadline_s > 0 ? deadline_s : deadline_s_;
   context->set_deadline(std::chrono::system_clock::now() +
                         std::chrono::milliseconds(static_cast<int64_t>(1000 * seconds)));
-  if (!token_.empty()) context->AddMetadata("authorization", "Bearer " + token_);
+  if (!token_.empty()) context->AddMetadata(kAuthorizationMetadataKey, BearerMetadataValue(token_));
   return context;
 }
 

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "CLI/CLI.hpp"
+#include "proto/bearer_token.h"
 #include "server/sweep_server.h"
 #include "spdlog/spdlog.h"
 
@@ -43,17 +44,12 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));
   if (!token_file.empty()) {
-    std::ifstream in(token_file);
-    if (!in) {
-      std::cerr << "crosscut-server: --token-file=" << token_file << ": cannot read\n";
+    absl::StatusOr<std::string> token = crosscut::ReadBearerTokenFile(token_file);
+    if (!token.ok()) {
+      std::cerr << "crosscut-server: " << token.status().message() << "\n";
       return 2;
     }
-    std::getline(in, options.token);
-    if (options.token.size() < 16) {
-      std::cerr << "crosscut-server: --token-file=" << token_file
-                << ": the token must be at least 16 characters\n";
-      return 2;
-    }
+    options.token = *token;
   }
   if (options.limits.max_jobs < 1 || options.limits.max_particles < 1) {
     std::cerr << "crosscut-server: --max-jobs-per-sweep and --max-particles-per-job must be >= 1\n";

@@ -10,6 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "crosscut.grpc.pb.h"
 #include "dem/scenarios/catalog.h"
+#include "proto/bearer_token.h"
 #include "server/convert.h"
 #include "spdlog/spdlog.h"
 
@@ -52,13 +53,14 @@ bool SameToken(const std::string& a, const std::string& b) {
 grpc::Status Authorize(const grpc::ServerContext* context, const std::string& token) {
   if (token.empty()) return grpc::Status::OK;
   const auto& metadata = context->client_metadata();
-  const auto it = metadata.find("authorization");
+  const auto it = metadata.find(kAuthorizationMetadataKey);
   if (it == metadata.end()) {
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED,
                         "authorization: this server needs a bearer token (--token-file)");
   }
   const std::string value(it->second.data(), it->second.size());
-  if (value.rfind("Bearer ", 0) != 0 || !SameToken(value.substr(7), token)) {
+  const std::string expected = BearerMetadataValue(token);
+  if (!SameToken(value, expected)) {
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "authorization: wrong bearer token");
   }
   return grpc::Status::OK;

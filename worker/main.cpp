@@ -1,10 +1,10 @@
 // crosscut-worker: pulls sweep jobs from a crosscut-server, runs them, reports tallies.
 #include <csignal>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "CLI/CLI.hpp"
+#include "proto/bearer_token.h"
 #include "spdlog/spdlog.h"
 #include "worker/worker.h"
 
@@ -34,12 +34,12 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));
   if (!token_file.empty()) {
-    std::ifstream in(token_file);
-    if (!in) {
-      std::cerr << "crosscut-worker: --token-file=" << token_file << ": cannot read\n";
+    absl::StatusOr<std::string> token = crosscut::ReadBearerTokenFile(token_file);
+    if (!token.ok()) {
+      std::cerr << "crosscut-worker: " << token.status().message() << "\n";
       return 2;
     }
-    std::getline(in, options.token);
+    options.token = *token;
   }
   if (absl::Status s = crosscut::Worker::Validate(options); !s.ok()) {
     std::cerr << "crosscut-worker: " << s.message() << "\n";

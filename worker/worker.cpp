@@ -13,6 +13,7 @@
 
 #include "absl/strings/str_format.h"
 #include "crosscut.grpc.pb.h"
+#include "proto/bearer_token.h"
 #include "spdlog/spdlog.h"
 #include "worker/job_runner.h"
 
@@ -105,7 +106,7 @@ void Worker::Slot(int slot, const std::atomic<bool>& stop) {
     auto context = std::make_unique<grpc::ClientContext>();
     context->set_deadline(std::chrono::system_clock::now() +
                           std::chrono::microseconds(int64_t(seconds * 1e6)));
-    if (!options_.token.empty()) context->AddMetadata("authorization", "Bearer " + options_.token);
+    if (!options_.token.empty()) context->AddMetadata(kAuthorizationMetadataKey, BearerMetadataValue(options_.token));
     return context;
   };
   double backoff = 0.1;
