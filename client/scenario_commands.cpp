@@ -181,21 +181,19 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
                     "absolute_pct_sd",
                     "sample_count_mean",
                     "delimitation_pct_mean",
-                    "retention_pct_mean",
                     "lot_count_total",
+                    "delimited_count_total",
                     "sample_count_total",
-                    "pooled_extraction_pct"};
-  // Eq. 1 of the runs' summed tallies: for a group of a few particles per run the mean of
-  // the runs' ratios is dominated by the runs that took one particle more or less.
-  double lot_all_kg = 0.0, sample_all_kg = 0.0;
-  for (const auto& r : runs) {
-    lot_all_kg += r.lot_mass_kg;
-    sample_all_kg += r.sample_mass_kg;
+                    "pooled_extraction_pct",
+                    "pooled_retention_pct"};
+  absl::StatusOr<std::vector<dem::scenario::PooledGroupTally>> pooled =
+      dem::scenario::PoolCutterRuns(runs);
+  if (!pooled.ok()) {
+    std::cerr << "sim cutter: " << pooled.status().message() << "\n";
+    return 1;
   }
   for (size_t g = 0; g < n_groups; ++g) {
-    std::vector<double> lot, sample, extraction, absolute, count, delimitation, retention;
-    int64_t lot_count = 0, sample_count = 0;
-    double lot_kg = 0.0, sample_kg = 0.0;
+    std::vector<double> lot, sample, extraction, absolute, count, delimitation;
     for (const auto& r : runs) {
       const auto& t = r.groups[g];
       lot.push_back(t.lot_percent);
@@ -204,20 +202,14 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
       absolute.push_back(t.absolute_extraction_pct);
       count.push_back(static_cast<double>(t.sample_count));
       delimitation.push_back(t.delimitation_pct);
-      retention.push_back(t.retention_pct);
-      lot_count += t.lot_count;
-      sample_count += t.sample_count;
-      lot_kg += t.lot_mass_kg;
-      sample_kg += t.sample_mass_kg;
     }
-    const double pooled = lot_kg > 0 && sample_all_kg > 0
-                              ? 100.0 * (sample_kg / sample_all_kg) / (lot_kg / lot_all_kg)
-                              : 0.0;
+    const dem::scenario::PooledGroupTally& p = (*pooled)[g];
     const MeanSd e = Summarise(extraction), a = Summarise(absolute);
-    groups.rows.push_back({runs.front().groups[g].diameter_mm, static_cast<int64_t>(runs.size()),
-                           Summarise(lot).mean, Summarise(sample).mean, e.mean, e.sd, a.mean, a.sd,
-                           Summarise(count).mean, Summarise(delimitation).mean,
-                           Summarise(retention).mean, lot_count, sample_count, pooled});
+    groups.rows.push_back({p.diameter_mm, static_cast<int64_t>(runs.size()), Summarise(lot).mean,
+                           Summarise(sample).mean, e.mean, e.sd, a.mean, a.sd,
+                           Summarise(count).mean, Summarise(delimitation).mean, p.lot_count,
+                           p.delimited_count, p.sample_count, p.extraction_pct,
+                           p.retention_pct});
   }
   std::vector<double> lot_grade, sample_grade, bias;
   int obstructed = 0, overflowed = 0;

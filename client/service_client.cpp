@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "fmt/format.h"
-#include "proto/bearer_token.h"
+#include "proto/credentials.h"
 
 namespace crosscut {
 
@@ -31,7 +31,7 @@ absl::StatusOr<Client> Client::Connect(const Connection& c) {
   }
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
   if (!c.tls_ca.empty()) {
-    absl::StatusOr<std::string> pem = ReadText(c.tls_ca, "--tls-ca");
+    absl::StatusOr<std::string> pem = crosscut::ReadPemFile(c.tls_ca, "--tls-ca");
     if (!pem.ok()) return pem.status();
     grpc::SslCredentialsOptions ssl;
     ssl.pem_root_certs = *pem;

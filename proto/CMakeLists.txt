@@ -1,6 +1,6 @@
 # crosscut.proto -> C++ messages and gRPC stubs, and the bearer token every side reads
 # the same way, one static library.
-add_library(crosscut_proto STATIC crosscut.proto health.proto bearer_token.cpp)
+add_library(crosscut_proto STATIC crosscut.proto health.proto credentials.cpp)
 target_link_libraries(crosscut_proto PUBLIC protobuf::libprotobuf PkgConfig::GRPCPP absl::status
   absl::statusor absl::str_format)
 target_include_directories(crosscut_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -5,7 +5,7 @@
 #include <thread>
 
 #include "CLI/CLI.hpp"
-#include "proto/bearer_token.h"
+#include "proto/credentials.h"
 #include "server/sweep_server.h"
 #include "spdlog/spdlog.h"
 

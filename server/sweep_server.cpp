@@ -4,13 +4,11 @@
 #include <grpcpp/health_check_service_interface.h>
 
 #include <chrono>
-#include <fstream>
-#include <sstream>
 
 #include "absl/strings/str_format.h"
 #include "crosscut.grpc.pb.h"
 #include "dem/scenarios/catalog.h"
-#include "proto/bearer_token.h"
+#include "proto/credentials.h"
 #include "server/convert.h"
 #include "spdlog/spdlog.h"
 
@@ -64,14 +62,6 @@ grpc::Status Authorize(const grpc::ServerContext* context, const std::string& to
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "authorization: wrong bearer token");
   }
   return grpc::Status::OK;
-}
-
-absl::StatusOr<std::string> ReadFile(const std::string& path, const std::string& what) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrFormat("%s: cannot read %s", what, path));
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 grpc::Status CheckJobCall(int64_t job_id, const std::string& token) {
@@ -349,9 +339,9 @@ absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOpti
     if (options.tls_cert_path.empty() || options.tls_key_path.empty()) {
       return absl::InvalidArgumentError("--tls-cert and --tls-key: give both or neither");
     }
-    absl::StatusOr<std::string> cert = ReadFile(options.tls_cert_path, "--tls-cert");
+    absl::StatusOr<std::string> cert = crosscut::ReadPemFile(options.tls_cert_path, "--tls-cert");
     if (!cert.ok()) return cert.status();
-    absl::StatusOr<std::string> key = ReadFile(options.tls_key_path, "--tls-key");
+    absl::StatusOr<std::string> key = crosscut::ReadPemFile(options.tls_key_path, "--tls-key");
     if (!key.ok()) return key.status();
     grpc::SslServerCredentialsOptions ssl;
     ssl.pem_key_cert_pairs.push_back({*key, *cert});

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "CLI/CLI.hpp"
-#include "proto/bearer_token.h"
+#include "proto/credentials.h"
 #include "spdlog/spdlog.h"
 #include "worker/worker.h"
 

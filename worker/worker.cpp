@@ -13,7 +13,7 @@
 
 #include "absl/strings/str_format.h"
 #include "crosscut.grpc.pb.h"
-#include "proto/bearer_token.h"
+#include "proto/credentials.h"
 #include "spdlog/spdlog.h"
 #include "worker/job_runner.h"
 

@@ -687,7 +687,9 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
     t.absolute_extraction_pct = ideal > 0 ? 100.0 * t.sample_mass_kg / ideal : 0.0;
     const double delimited_kg = t.delimited_count * t.particle_mass_kg;
     t.delimitation_pct = ideal > 0 ? 100.0 * delimited_kg / ideal : 0.0;
-    t.retention_pct = delimited_kg > 0 ? 100.0 * t.sample_mass_kg / delimited_kg : 0.0;
+    // Undefined, not 0 %, when nothing was delimited: the cutter lost nothing it took.
+    t.retention_pct = delimited_kg > 0 ? 100.0 * t.sample_mass_kg / delimited_kg
+                                       : std::numeric_limits<double>::quiet_NaN();
   }
   result.lot_grade_g_t = lot_total > 0 ? lot_grade / lot_total : 0.0;
   result.sample_grade_g_t = sample_total > 0 ? sample_grade / sample_total : 0.0;
@@ -720,6 +722,47 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   result.files_written = std::move(*pvd_files);
   if (progress) progress(1.0);
   return result;
+}
+
+absl::StatusOr<std::vector<PooledGroupTally>> PoolCutterRuns(
+    const std::vector<CutterResult>& runs) {
+  std::vector<PooledGroupTally> pooled;
+  if (runs.empty()) return pooled;
+  const size_t n_groups = runs.front().groups.size();
+  pooled.resize(n_groups);
+  double lot_all_kg = 0.0, sample_all_kg = 0.0;
+  for (size_t k = 0; k < runs.size(); ++k) {
+    const CutterResult& run = runs[k];
+    if (run.groups.size() != n_groups)
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "pooling cutter runs: run %d has %d size groups, run 0 has %d", k, run.groups.size(),
+          n_groups));
+    for (size_t g = 0; g < n_groups; ++g) {
+      const GroupTally& t = run.groups[g];
+      PooledGroupTally& p = pooled[g];
+      if (k == 0) p.diameter_mm = t.diameter_mm;
+      if (t.diameter_mm != p.diameter_mm)
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "pooling cutter runs: group %d of run %d is %g mm, of run 0 %g mm", g, k,
+            t.diameter_mm, p.diameter_mm));
+      p.lot_count += t.lot_count;
+      p.delimited_count += t.delimited_count;
+      p.sample_count += t.sample_count;
+      p.lot_mass_kg += t.lot_mass_kg;
+      p.sample_mass_kg += t.sample_mass_kg;
+    }
+    lot_all_kg += run.lot_mass_kg;
+    sample_all_kg += run.sample_mass_kg;
+  }
+  for (PooledGroupTally& p : pooled) {
+    p.extraction_pct = p.lot_mass_kg > 0 && sample_all_kg > 0
+                           ? 100.0 * (p.sample_mass_kg / sample_all_kg) / (p.lot_mass_kg / lot_all_kg)
+                           : 0.0;
+    p.retention_pct = p.delimited_count > 0
+                          ? 100.0 * static_cast<double>(p.sample_count) / p.delimited_count
+                          : std::numeric_limits<double>::quiet_NaN();
+  }
+  return pooled;
 }
 
 }  // namespace dem::scenario

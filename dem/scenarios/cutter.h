@@ -82,7 +82,7 @@ struct GroupTally {
   // absolute = delimitation x retention: how much of the ideal increment passed between
   // the lips, and how much of that the cutter kept (the rest bounced or spilled out).
   double delimitation_pct = 0.0;  // delimited mass / (Q_i W / V)
-  double retention_pct = 0.0;     // sample mass / delimited mass
+  double retention_pct = 0.0;     // sample mass / delimited mass; NaN when none delimited
 };
 
 struct CutterResult {
@@ -116,6 +116,21 @@ struct CutterResult {
   std::string model_spec;
   std::vector<std::string> files_written;
 };
+
+// One size group over replicate runs, from their summed tallies. For a group of a few
+// particles a run, these are the figures to read: a mean of the runs' ratios swings by 50 %
+// on one particle, and a run that delimited none of the group has no retention at all.
+struct PooledGroupTally {
+  double diameter_mm = 0.0;
+  int64_t lot_count = 0, delimited_count = 0, sample_count = 0;
+  double lot_mass_kg = 0.0, sample_mass_kg = 0.0;
+  double extraction_pct = 0.0;  // paper Eq. 1 of the summed lot and sample
+  // summed sample / summed delimited; NaN when no run delimited a particle of the group
+  double retention_pct = 0.0;
+};
+// Runs must share one size distribution (same groups in the same order); empty gives empty.
+absl::StatusOr<std::vector<PooledGroupTally>> PoolCutterRuns(
+    const std::vector<CutterResult>& runs);
 
 // What a run simulates of the plant stream, from the scale preset and its overrides.
 struct CutterPreset {

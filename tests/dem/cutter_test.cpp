@@ -106,6 +106,61 @@ TEST(StratifiedFeed, FedMassFollowsTheDistributionToOneParticlePerGroup) {
   }
 }
 
+// Two runs of a coarse group of 1 g particles and a fine one of 0.1 g. Run 1 delimited
+// none of the coarse group; run 2 delimited 2 and kept 1.
+CutterResult TwoGroupRun(int64_t coarse_lot, int64_t coarse_delimited, int64_t coarse_sample,
+                         int64_t fine_lot, int64_t fine_delimited, int64_t fine_sample) {
+  CutterResult r;
+  r.groups.resize(2);
+  const int64_t lot[2] = {coarse_lot, fine_lot}, delimited[2] = {coarse_delimited, fine_delimited},
+                sample[2] = {coarse_sample, fine_sample};
+  const double mass_kg[2] = {1e-3, 1e-4}, diameter_mm[2] = {10.0, 5.0};
+  for (int g = 0; g < 2; ++g) {
+    GroupTally& t = r.groups[g];
+    t.diameter_mm = diameter_mm[g];
+    t.particle_mass_kg = mass_kg[g];
+    t.lot_count = lot[g];
+    t.delimited_count = delimited[g];
+    t.sample_count = sample[g];
+    t.lot_mass_kg = lot[g] * mass_kg[g];
+    t.sample_mass_kg = sample[g] * mass_kg[g];
+    r.lot_mass_kg += t.lot_mass_kg;
+    r.sample_mass_kg += t.sample_mass_kg;
+  }
+  return r;
+}
+
+TEST(PoolCutterRuns, PoolsTheSummedTalliesAndLeavesAnUndelimitedGroupsRetentionUndefined) {
+  const std::vector<CutterResult> runs = {TwoGroupRun(3, 0, 0, 100, 40, 40),
+                                          TwoGroupRun(5, 2, 1, 100, 50, 45)};
+  absl::StatusOr<std::vector<PooledGroupTally>> pooled = PoolCutterRuns(runs);
+  ASSERT_TRUE(pooled.ok()) << pooled.status();
+  ASSERT_EQ(pooled->size(), 2u);
+  const PooledGroupTally& coarse = (*pooled)[0];
+  const PooledGroupTally& fine = (*pooled)[1];
+  EXPECT_EQ(coarse.lot_count, 8);
+  EXPECT_EQ(coarse.delimited_count, 2);
+  EXPECT_EQ(coarse.sample_count, 1);
+  // Summed lot 8 g + 20 g, sample 1 g + 8.5 g: Eq. 1 = (1 / 9.5) / (8 / 28).
+  EXPECT_NEAR(coarse.extraction_pct, 100.0 * (1.0 / 9.5) / (8.0 / 28.0), 1e-9);
+  EXPECT_NEAR(fine.extraction_pct, 100.0 * (8.5 / 9.5) / (20.0 / 28.0), 1e-9);
+  // Retention over both runs is 1 of 2, not the mean of run 1's "nothing" and run 2's 50 %.
+  EXPECT_NEAR(coarse.retention_pct, 50.0, 1e-12);
+  EXPECT_NEAR(fine.retention_pct, 100.0 * 85.0 / 90.0, 1e-12);
+
+  const std::vector<CutterResult> none = {TwoGroupRun(3, 0, 0, 100, 40, 40)};
+  EXPECT_TRUE(std::isnan(PoolCutterRuns(none)->front().retention_pct));
+  EXPECT_TRUE(PoolCutterRuns({})->empty());
+
+  std::vector<CutterResult> mismatched = runs;
+  mismatched[1].groups[1].diameter_mm = 6.3;
+  absl::StatusOr<std::vector<PooledGroupTally>> refused = PoolCutterRuns(mismatched);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("group 1 of run 1 is 6.3 mm, of run 0 5 mm"),
+            std::string::npos)
+      << refused.status();
+}
+
 TEST(PlaceSpheres, PlacesWithoutOverlapInsideTheBox) {
   std::mt19937_64 rng(7);
   std::vector<double> radii(300, 0.002);
@@ -164,7 +219,12 @@ TEST(Cutter, ACompositeOfThreeStrokesCollectsThreeIncrementsAndClosesItsBalance)
   for (const GroupTally& g : b->groups) {
     EXPECT_EQ(g.inserted_count, g.sample_count + g.reject_count + g.left_count + g.in_flight_count);
     EXPECT_LE(g.sample_count, g.delimited_count) << g.diameter_mm << " mm";
-    EXPECT_NEAR(g.absolute_extraction_pct, g.delimitation_pct * g.retention_pct / 100.0, 1e-9);
+    if (g.delimited_count > 0) {
+      EXPECT_NEAR(g.absolute_extraction_pct, g.delimitation_pct * g.retention_pct / 100.0, 1e-9);
+    } else {
+      EXPECT_TRUE(std::isnan(g.retention_pct)) << g.diameter_mm << " mm";
+      EXPECT_EQ(g.absolute_extraction_pct, 0.0) << g.diameter_mm << " mm";
+    }
     delimited_kg += g.delimited_count * g.particle_mass_kg;
   }
   EXPECT_NEAR(delimited_kg / b->ideal_increment_kg, 1.0, 0.15);

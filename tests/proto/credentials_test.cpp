@@ -1,12 +1,11 @@
 // One reading of a --token-file for the server, the worker and the client: a file written
 // with CRLF line ends or a trailing blank must give all three the same token, or every
-// call fails as "wrong bearer token".
+// call fails as "wrong bearer token". One reading of the TLS PEM files for all three.
 
-#include "proto/bearer_token.h"
+#include "proto/credentials.h"
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -45,6 +44,22 @@ TEST(BearerToken, ShortBlankOrMissingTokensAreRefusedNamingTheFile) {
   absl::StatusOr<std::string> missing = ReadBearerTokenFile("/nonexistent/token", "--tok");
   ASSERT_FALSE(missing.ok());
   EXPECT_EQ(missing.status().message(), "--tok=/nonexistent/token: cannot read the file");
+}
+
+TEST(PemFile, IsReadWholeAndAFileWithoutAPemBlockIsRefusedNamingTheOption) {
+  const std::string pem =
+      "-----BEGIN CERTIFICATE-----\r\nMIIB\r\n-----END CERTIFICATE-----\r\n";
+  absl::StatusOr<std::string> read = ReadPemFile(WriteTokenFile("ca.pem", pem), "--tls-ca");
+  ASSERT_TRUE(read.ok()) << read.status();
+  EXPECT_EQ(*read, pem);
+  const std::string token_path = WriteTokenFile("not.pem", "0123456789abcdef0123\n");
+  absl::StatusOr<std::string> not_pem = ReadPemFile(token_path, "--tls-cert");
+  ASSERT_FALSE(not_pem.ok());
+  EXPECT_EQ(not_pem.status().message(),
+            "--tls-cert=" + token_path + ": not a PEM file (no \"-----BEGIN \" line)");
+  absl::StatusOr<std::string> missing = ReadPemFile("/nonexistent/key.pem", "--tls-key");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().message(), "--tls-key=/nonexistent/key.pem: cannot read the file");
 }
 
 }  // namespace

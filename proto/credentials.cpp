@@ -1,6 +1,7 @@
-#include "proto/bearer_token.h"
+#include "proto/credentials.h"
 
 #include <fstream>
+#include <sstream>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_format.h"
@@ -32,5 +33,20 @@ absl::StatusOr<std::string> ReadBearerTokenFile(const std::string& path,
 }
 
 std::string BearerMetadataValue(const std::string& token) { return "Bearer " + token; }
+
+absl::StatusOr<std::string> ReadPemFile(const std::string& path, const std::string& option) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    return absl::NotFoundError(absl::StrFormat("%s=%s: cannot read the file", option, path));
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  // gRPC reports a file without a PEM block only as a failed handshake, far from its cause.
+  if (text.str().find("-----BEGIN ") == std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s=%s: not a PEM file (no \"-----BEGIN \" line)", option, path));
+  }
+  return text.str();
+}
 
 }  // namespace crosscut

@@ -1,7 +1,8 @@
 #pragma once
-// The bearer token that guards the sweep service: one reading of a --token-file for the
-// server, the worker and the client, so that a file written on any system (a trailing
-// newline, CRLF line ends, a trailing blank) gives all three the same token.
+// The files that secure the sweep service, read one way by the server, the worker and the
+// client. The bearer token: a --token-file written on any system (a trailing newline, CRLF
+// line ends, a trailing blank) gives all three the same token. TLS: PEM certificates and
+// keys are passed to gRPC whole.
 
 #include <string>
 
@@ -20,5 +21,9 @@ absl::StatusOr<std::string> ReadBearerTokenFile(const std::string& path,
                                                 const std::string& option = "--token-file");
 
 std::string BearerMetadataValue(const std::string& token);
+
+// The whole text of a PEM file (--tls-cert, --tls-key, --tls-ca); refused, naming `option`
+// and the path, if it cannot be read or holds no PEM block.
+absl::StatusOr<std::string> ReadPemFile(const std::string& path, const std::string& option);
 
 }  // namespace crosscut
