@@ -1,6 +1,7 @@
 #include "client/scenario_commands.h"
 
 #include <iostream>
+#include <limits>
 
 #include "client/format_option.h"
 #include "client/progress_bar.h"
@@ -119,14 +120,17 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
         "{}, "
         "\"sample_count\": {}, \"lot_pct\": {}, \"sample_pct\": {}, \"extraction_pct\": {}, "
         "\"absolute_extraction_pct\": {}, \"delimited_count\": {}, \"delimitation_pct\": {}, "
-        "\"retention_pct\": {}, \"grade_g_t\": {}, \"inserted_count\": {}, "
+        "\"retention_pct\": {}, \"ballistic_count\": {}, \"turned_away_at_edges_count\": {}, "
+        "\"turned_away_in_clear_count\": {}, \"gained_count\": {}, "
+        "\"grade_g_t\": {}, \"inserted_count\": {}, "
         "\"reject_count\": {}, "
         "\"left_count\": {}, \"in_flight_count\": {}, \"held_in_cutter_count\": {}, "
         "\"on_lips_count\": {}}}{}\n",
         t.diameter_mm, JsonNumber(t.lot_mass_kg), t.lot_count, JsonNumber(t.sample_mass_kg), t.sample_count,
         JsonNumber(t.lot_percent), JsonNumber(t.sample_percent), JsonNumber(t.extraction_pct),
         JsonNumber(t.absolute_extraction_pct), t.delimited_count, JsonNumber(t.delimitation_pct),
-        JsonNumber(t.retention_pct), t.grade_g_t, t.inserted_count, t.reject_count,
+        JsonNumber(t.retention_pct), t.ballistic_count, t.turned_away_at_edges_count,
+        t.turned_away_in_clear_count, t.gained_count, t.grade_g_t, t.inserted_count, t.reject_count,
         t.left_count, t.in_flight_count, t.sample_held_count, t.on_lips_count,
         g + 1 < r.groups.size() ? "," : "");
   }
@@ -211,6 +215,18 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
                            p.delimited_count, p.sample_count, p.extraction_pct,
                            p.retention_pct});
   }
+  Table mouth;
+  mouth.columns = {"size_mm",         "ballistic_count_total", "delimited_count_total",
+                   "turned_away_edges_pct", "turned_away_clear_pct", "gained_pct"};
+  for (const dem::scenario::PooledGroupTally& p : *pooled) {
+    auto pct = [&](int64_t n) {
+      return p.ballistic_count > 0 ? 100.0 * static_cast<double>(n) / p.ballistic_count
+                                   : std::numeric_limits<double>::quiet_NaN();
+    };
+    mouth.rows.push_back({p.diameter_mm, p.ballistic_count, p.delimited_count,
+                          pct(p.turned_away_at_edges_count), pct(p.turned_away_in_clear_count),
+                          pct(p.gained_count)});
+  }
   std::vector<double> lot_grade, sample_grade, bias;
   int obstructed = 0, overflowed = 0;
   bool balance = true;
@@ -242,6 +258,11 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
   if (c.format == Format::kTable)
     std::cout << "\nextraction by size group over the replicates (paper Eq. 1)\n";
   groups.Print(std::cout, c.format);
+  if (c.format == Format::kTable) {
+    std::cout << "\nat the mouth over the replicates (of the ballistic count: heading between "
+                 "the lips in free fall from 2 d_max above them)\n";
+    mouth.Print(std::cout, c.format);
+  }
   if (c.format == Format::kTable) std::cout << "\ngrade bias over the replicates (paper Table 8)\n";
   summary.Print(std::cout, c.format);
   return balance ? 0 : 1;
@@ -309,6 +330,21 @@ int RunCutterCommand(CutterCommand& c) {
                            t.sample_mass_kg, t.sample_percent, t.extraction_pct,
                            t.absolute_extraction_pct, t.delimitation_pct, t.retention_pct});
   }
+  // Percentages of the ballistic count: of what was heading between the lips, how much the
+  // edges and the crowd above the slot turned away, and how much came in from outside.
+  Table mouth;
+  mouth.columns = {"size_mm",         "ballistic_count",   "delimited_count",
+                   "turned_away_edges_pct", "turned_away_clear_pct", "gained_pct"};
+  for (const auto& t : r.groups) {
+    const double ballistic = static_cast<double>(t.ballistic_count);
+    auto pct = [&](int64_t n) {
+      return ballistic > 0 ? 100.0 * static_cast<double>(n) / ballistic
+                           : std::numeric_limits<double>::quiet_NaN();
+    };
+    mouth.rows.push_back({t.diameter_mm, t.ballistic_count, t.delimited_count,
+                          pct(t.turned_away_at_edges_count), pct(t.turned_away_in_clear_count),
+                          pct(t.gained_count)});
+  }
   Table summary;
   summary.columns = {"quantity", "value", "unit"};
   summary.rows = {
@@ -346,6 +382,11 @@ int RunCutterCommand(CutterCommand& c) {
     std::cout << "\nextraction by size group (paper Eq. 1; absolute = sample / (Q_i W / V))\n";
   }
   groups.Print(std::cout, c.format);
+  if (c.format == Format::kTable) {
+    std::cout << "\nat the mouth (of the ballistic count: heading between the lips in free fall "
+                 "from 2 d_max above them)\n";
+    mouth.Print(std::cout, c.format);
+  }
   if (c.format == Format::kTable) std::cout << "\ngrade bias (paper Table 8) and diagnostics\n";
   summary.Print(std::cout, c.format);
   if (!r.mass_balance_ok) std::cerr << "mass balance: " << r.mass_balance_note << "\n";

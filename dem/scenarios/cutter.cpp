@@ -23,6 +23,11 @@ constexpr int kMaxCuts = 50;
 // Where a particle ended up; every inserted particle has exactly one of these at the end.
 enum class Fate : uint8_t { kActive, kSample, kReject, kLeft };
 
+// Where a particle was heading, judged in free fall from 2 d_max above the lips: outside
+// the aperture, inside it clear of the edges, or inside within one radius of an edge (a
+// sphere there strikes the edge on its way in).
+enum class MouthPrediction : uint8_t { kNone, kOutside, kInsideClear, kInsideEdgeBand };
+
 // Simulated width of the stream for each preset, in largest diameters: narrow enough to
 // be cheap, wide enough that the skirts do not decide the flow.
 double PresetWidth(Scale scale, double stream_width, double largest_diameter) {
@@ -366,6 +371,14 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   for (const ParticleInit& init : first) last_z.push_back(static_cast<float>(init.position.z()));
   std::vector<int64_t> lot(groups.size(), 0), sample(groups.size(), 0), reject(groups.size(), 0),
       left(groups.size(), 0), held(groups.size(), 0), delimited(groups.size(), 0);
+  // The mouth, as seen from a plane high enough above the lips that nothing has yet struck
+  // them or been thrown back by them (a rebound at restitution 0.3 rises well under
+  // 2 d_max): where each particle would cross the lip plane in free fall, against where
+  // the cutter will be then.
+  const double mouth_plane_z = 2.0 * d_max;
+  std::vector<MouthPrediction> mouth(first.size(), MouthPrediction::kNone);
+  std::vector<int64_t> ballistic(groups.size(), 0), turned_away_at_edges(groups.size(), 0),
+      turned_away_in_clear(groups.size(), 0), gained(groups.size(), 0);
 
   // Timeline: feed; first arrivals at the lip plane; a pilot window that locates the
   // stream; the cutter's pass; the feed stops so that the stream stays steady to the end
@@ -419,6 +432,29 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       if (fate[id] != Fate::kActive) continue;
       const Vec3& x = ps.position[k];
       const uint8_t g = ps.size_group[k];
+      if (mouth[id] == MouthPrediction::kNone && last_z[id] > mouth_plane_z &&
+          x.z() <= mouth_plane_z) {
+        const Vec3& v = ps.velocity[k];
+        const double g_half = 0.5 * kStandardGravity;
+        // z + vz tau - g tau^2 / 2 = 0, the root ahead (vz <= 0 while falling through).
+        const double tau =
+            (v.z() + std::sqrt(v.z() * v.z() + 4.0 * g_half * x.z())) / (2.0 * g_half);
+        const double offset = x.x() + v.x() * tau - cutter_x(t + tau);
+        const double y_at_lips = x.y() + v.y() * tau;
+        if (std::abs(offset) < shape.half_aperture && std::abs(y_at_lips) < shape.half_length) {
+          // Counted as turned away until it passes between the lips.
+          ++ballistic[g];
+          if (std::abs(offset) > shape.half_aperture - ps.radius[k]) {
+            mouth[id] = MouthPrediction::kInsideEdgeBand;
+            ++turned_away_at_edges[g];
+          } else {
+            mouth[id] = MouthPrediction::kInsideClear;
+            ++turned_away_in_clear[g];
+          }
+        } else {
+          mouth[id] = MouthPrediction::kOutside;
+        }
+      }
       const bool down_through_lip_plane = last_z[id] > 0.0f && x.z() <= 0.0;
       if (down_through_lip_plane && !crossed[id]) {
         crossed[id] = 1;
@@ -436,6 +472,18 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
           std::abs(x.y()) < shape.half_length) {
         entered[id] = 1;
         ++delimited[g];
+        switch (mouth[id]) {
+          case MouthPrediction::kInsideEdgeBand:
+            --turned_away_at_edges[g];
+            break;
+          case MouthPrediction::kInsideClear:
+            --turned_away_in_clear[g];
+            break;
+          case MouthPrediction::kOutside:
+          case MouthPrediction::kNone:  // fed below the mouth plane: not predicted
+            ++gained[g];
+            break;
+        }
       }
       last_z[id] = static_cast<float>(x.z());
       max_speed_sq = std::max(max_speed_sq, ps.velocity[k].squaredNorm());
@@ -577,6 +625,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
           fate.push_back(Fate::kActive);
           crossed.push_back(0);
           entered.push_back(0);
+          mouth.push_back(MouthPrediction::kNone);
           last_z.push_back(static_cast<float>(init.position.z()));
         }
         if (absl::Status s = sim.AddParticles(batch); !s.ok()) return s;
@@ -650,6 +699,10 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
     t.lot_count = lot[g];
     t.sample_count = sample[g];
     t.delimited_count = delimited[g];
+    t.ballistic_count = ballistic[g];
+    t.turned_away_at_edges_count = turned_away_at_edges[g];
+    t.turned_away_in_clear_count = turned_away_in_clear[g];
+    t.gained_count = gained[g];
     t.sample_held_count = held[g];
     t.reject_count = reject[g];
     t.left_count = left[g];
@@ -748,6 +801,10 @@ absl::StatusOr<std::vector<PooledGroupTally>> PoolCutterRuns(
       p.lot_count += t.lot_count;
       p.delimited_count += t.delimited_count;
       p.sample_count += t.sample_count;
+      p.ballistic_count += t.ballistic_count;
+      p.turned_away_at_edges_count += t.turned_away_at_edges_count;
+      p.turned_away_in_clear_count += t.turned_away_in_clear_count;
+      p.gained_count += t.gained_count;
       p.lot_mass_kg += t.lot_mass_kg;
       p.sample_mass_kg += t.sample_mass_kg;
     }

@@ -70,6 +70,16 @@ struct GroupTally {
   int64_t sample_count = 0;       // ended in the cutter or its receptacle
   // Gy's delimited increment: passed the lip plane between the lips (centre inside).
   int64_t delimited_count = 0;
+  // What decided delimitation at the mouth: delimited = ballistic - turned away + gained.
+  // Ballistic: heading between the lips in free fall from 2 d_max above them (the ideal
+  // delimitation, what Gy's rule of the centre of gravity takes). Turned away: heading in
+  // but never passed between the lips, split by where it was heading: within one radius
+  // of an edge (it struck the edge) or clear of both (something above the slot turned it:
+  // a rebound, a cluster, a bridge). Gained: heading outside but passed in all the same.
+  int64_t ballistic_count = 0;
+  int64_t turned_away_at_edges_count = 0;
+  int64_t turned_away_in_clear_count = 0;
+  int64_t gained_count = 0;
   int64_t sample_held_count = 0;  // part of the sample at rest in the cutter body at the end
   int64_t reject_count = 0;       // fell past the cutter
   int64_t left_count = 0;         // left the domain elsewhere (spilled over the belt or flap)
@@ -123,6 +133,8 @@ struct CutterResult {
 struct PooledGroupTally {
   double diameter_mm = 0.0;
   int64_t lot_count = 0, delimited_count = 0, sample_count = 0;
+  int64_t ballistic_count = 0, turned_away_at_edges_count = 0, turned_away_in_clear_count = 0,
+          gained_count = 0;  // the mouth's account, as in GroupTally
   double lot_mass_kg = 0.0, sample_mass_kg = 0.0;
   double extraction_pct = 0.0;  // paper Eq. 1 of the summed lot and sample
   // summed sample / summed delimited; NaN when no run delimited a particle of the group

@@ -122,6 +122,8 @@ CutterResult TwoGroupRun(int64_t coarse_lot, int64_t coarse_delimited, int64_t c
     t.lot_count = lot[g];
     t.delimited_count = delimited[g];
     t.sample_count = sample[g];
+    t.ballistic_count = 7 - g;
+    t.gained_count = 3 * g;
     t.lot_mass_kg = lot[g] * mass_kg[g];
     t.sample_mass_kg = sample[g] * mass_kg[g];
     r.lot_mass_kg += t.lot_mass_kg;
@@ -145,6 +147,8 @@ TEST(PoolCutterRuns, PoolsTheSummedTalliesAndLeavesAnUndelimitedGroupsRetentionU
   EXPECT_NEAR(coarse.extraction_pct, 100.0 * (1.0 / 9.5) / (8.0 / 28.0), 1e-9);
   EXPECT_NEAR(fine.extraction_pct, 100.0 * (8.5 / 9.5) / (20.0 / 28.0), 1e-9);
   // Retention over both runs is 1 of 2, not the mean of run 1's "nothing" and run 2's 50 %.
+  EXPECT_EQ(coarse.ballistic_count, 2 * 7);
+  EXPECT_EQ(fine.gained_count, 2 * 3);
   EXPECT_NEAR(coarse.retention_pct, 50.0, 1e-12);
   EXPECT_NEAR(fine.retention_pct, 100.0 * 85.0 / 90.0, 1e-12);
 
@@ -215,9 +219,16 @@ TEST(Cutter, ACompositeOfThreeStrokesCollectsThreeIncrementsAndClosesItsBalance)
   // and, as nothing bounces or spills out of it, keeps all it delimits. Absolute
   // extraction = delimitation x retention tells a user which of the two a design breaks.
   EXPECT_NEAR(b->sample_mass_kg / b->ideal_increment_kg, 1.0, 0.15);
-  double delimited_kg = 0.0;
+  double delimited_kg = 0.0, ballistic_kg = 0.0;
   for (const GroupTally& g : b->groups) {
     EXPECT_EQ(g.inserted_count, g.sample_count + g.reject_count + g.left_count + g.in_flight_count);
+    // Every particle is judged once at the mouth plane, so the mouth's account closes.
+    EXPECT_EQ(g.delimited_count, g.ballistic_count - g.turned_away_at_edges_count -
+                                     g.turned_away_in_clear_count + g.gained_count)
+        << g.diameter_mm << " mm";
+    EXPECT_GE(g.turned_away_at_edges_count, 0);
+    EXPECT_GE(g.turned_away_in_clear_count, 0);
+    ballistic_kg += g.ballistic_count * g.particle_mass_kg;
     EXPECT_LE(g.sample_count, g.delimited_count) << g.diameter_mm << " mm";
     if (g.delimited_count > 0) {
       EXPECT_NEAR(g.absolute_extraction_pct, g.delimitation_pct * g.retention_pct / 100.0, 1e-9);
@@ -228,6 +239,10 @@ TEST(Cutter, ACompositeOfThreeStrokesCollectsThreeIncrementsAndClosesItsBalance)
     delimited_kg += g.delimited_count * g.particle_mass_kg;
   }
   EXPECT_NEAR(delimited_kg / b->ideal_increment_kg, 1.0, 0.15);
+  // Free fall from 2 d_max carries the stream's particles to the lip plane, where a cutter
+  // at constant speed has Q W / V of them between its lips: the ballistic count is the
+  // ideal increment, predicted particle by particle instead of from the lot's flow rate.
+  EXPECT_NEAR(ballistic_kg / b->ideal_increment_kg, 1.0, 0.15);
   EXPECT_GT(b->sample_mass_kg / delimited_kg, 0.95);
   CutterParams bad = CoarseRun();
   bad.cuts = 0;
