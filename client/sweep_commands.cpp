@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <thread>
@@ -202,7 +203,10 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
   tallies.columns = {"job_id",         "parameter",   "level",
                      "replicate",      "diameter_mm", "simulated_diameter_mm",
                      "grade_g_t",      "lot_mass_kg", "lot_count",
-                     "sample_mass_kg", "sample_count"};
+                     "sample_mass_kg", "sample_count", "ideal_mass_kg",
+                     "delimited_mass_kg", "delimited_count", "ballistic_count",
+                     "turned_away_at_edges_count", "turned_away_in_clear_count", "gained_count",
+                     "delimitation_pct", "retention_pct"};
   observables.columns = {"job_id", "parameter", "level", "replicate", "name", "value"};
   for (const v1::JobRecord& j : jobs->jobs()) {
     const v1::Diagnostics& d = j.result().diagnostics();
@@ -216,6 +220,21 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
                               g.diameter_mm(), g.simulated_diameter_mm(), g.grade_g_t(),
                               g.lot_mass_kg(), g.lot_count(), g.sample_mass_kg(),
                               g.sample_count()});
+      // A lab test's groups, and results reported before delimitation was kept, have none.
+      constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+      auto& row = tallies.rows.back();
+      if (g.has_delimitation()) {
+        const v1::Delimitation& d = g.delimitation();
+        row.insert(row.end(),
+                   {d.ideal_mass_kg(), d.delimited_mass_kg(), d.delimited_count(),
+                    d.ballistic_count(), d.turned_away_at_edges_count(),
+                    d.turned_away_in_clear_count(), d.gained_count(),
+                    100.0 * d.delimited_mass_kg() / d.ideal_mass_kg(),
+                    d.delimited_mass_kg() > 0 ? 100.0 * g.sample_mass_kg() / d.delimited_mass_kg()
+                                              : kNone});
+      } else {
+        row.insert(row.end(), 9, Cell(kNone));
+      }
     }
     std::map<std::string, double> sorted(j.result().observables().begin(),
                                          j.result().observables().end());

@@ -149,6 +149,49 @@ SELECT s.id AS sweep_id, s.name, s.scenario, s.scale, s.created_at,
 FROM sweeps s LEFT JOIN jobs j ON j.sweep_id = s.id
 GROUP BY s.id;
 )sql"},
+      {2, "tallies: Gy's delimitation and the mouth's account; v_job_delimitation, v_delimitation",
+       R"sql(
+-- NULL for a lab test's rows, for a group absent from the lot, and for results reported
+-- before schema 2.
+ALTER TABLE tallies ADD COLUMN ideal_mass_kg REAL;               -- Q_i W / V
+ALTER TABLE tallies ADD COLUMN delimited_mass_kg REAL;           -- passed between the lips
+ALTER TABLE tallies ADD COLUMN delimited_count INTEGER;
+ALTER TABLE tallies ADD COLUMN ballistic_count INTEGER;          -- heading in from 2 d_max up
+ALTER TABLE tallies ADD COLUMN turned_away_at_edges_count INTEGER;
+ALTER TABLE tallies ADD COLUMN turned_away_in_clear_count INTEGER;
+ALTER TABLE tallies ADD COLUMN gained_count INTEGER;
+
+-- Gy's two stages per job and group: delimitation (what passed between the lips, of the
+-- ideal increment) and retention (what the cutter kept of that), in %; absolute
+-- extraction is their product.
+CREATE VIEW v_job_delimitation AS
+SELECT j.sweep_id, j.scenario, j.parameter, j.level, j.level_value, j.ordinal, j.replicate,
+       j.id AS job_id, t.group_index, t.diameter_mm,
+       t.ideal_mass_kg, t.delimited_mass_kg, t.sample_mass_kg,
+       t.ballistic_count, t.delimited_count, t.sample_count,
+       t.turned_away_at_edges_count, t.turned_away_in_clear_count, t.gained_count,
+       100.0 * t.delimited_mass_kg / t.ideal_mass_kg AS delimitation_pct,
+       CASE WHEN t.delimited_mass_kg > 0 THEN 100.0 * t.sample_mass_kg / t.delimited_mass_kg
+       END AS retention_pct
+FROM tallies t JOIN jobs j ON j.id = t.job_id
+WHERE j.state = 'done' AND t.ideal_mass_kg > 0;
+
+-- The same over the replicates of a level, pooled (sums, then ratios): a coarse group has
+-- a few particles a run, and a run that delimited none of it has no retention.
+CREATE VIEW v_delimitation AS
+SELECT sweep_id, parameter, level, diameter_mm, COUNT(*) AS n,
+       100.0 * SUM(delimited_mass_kg) / SUM(ideal_mass_kg) AS delimitation_pct,
+       CASE WHEN SUM(delimited_mass_kg) > 0
+            THEN 100.0 * SUM(sample_mass_kg) / SUM(delimited_mass_kg) END AS retention_pct,
+       SUM(ballistic_count) AS ballistic_count, SUM(delimited_count) AS delimited_count,
+       SUM(sample_count) AS sample_count,
+       SUM(turned_away_at_edges_count) AS turned_away_at_edges_count,
+       SUM(turned_away_in_clear_count) AS turned_away_in_clear_count,
+       SUM(gained_count) AS gained_count,
+       MIN(ordinal) AS first_ordinal, level_value, group_index
+FROM v_job_delimitation
+GROUP BY sweep_id, parameter, level, group_index;
+)sql"},
   };
   return migrations;
 }

@@ -219,9 +219,13 @@ absl::Status ResultsDb::CopyToTwins(int64_t source, const std::string& job_key) 
     if (absl::Status s = result.Run(); !s.ok()) return s;
     Statement tallies(db_,
                       "INSERT INTO tallies(job_id, group_index, diameter_mm, simulated_diameter_mm, "
-                      "grade_g_t, lot_mass_kg, lot_count, sample_mass_kg, sample_count) "
+                      "grade_g_t, lot_mass_kg, lot_count, sample_mass_kg, sample_count, "
+                      "ideal_mass_kg, delimited_mass_kg, delimited_count, ballistic_count, "
+                      "turned_away_at_edges_count, turned_away_in_clear_count, gained_count) "
                       "SELECT ?, group_index, diameter_mm, simulated_diameter_mm, grade_g_t, lot_mass_kg, "
-                      "lot_count, sample_mass_kg, sample_count FROM tallies WHERE job_id = ?");
+                      "lot_count, sample_mass_kg, sample_count, ideal_mass_kg, delimited_mass_kg, "
+                      "delimited_count, ballistic_count, turned_away_at_edges_count, "
+                      "turned_away_in_clear_count, gained_count FROM tallies WHERE job_id = ?");
     tallies.Bind(twin).Bind(source);
     if (absl::Status s = tallies.Run(); !s.ok()) return s;
     Statement observables(db_,
@@ -427,8 +431,10 @@ absl::StatusOr<Outcome> ResultsDb::ReportDone(int64_t job_id, const std::string&
   for (const GroupRow& g : r.groups) {
     Statement t(db_,
                 "INSERT INTO tallies(job_id, group_index, diameter_mm, simulated_diameter_mm, "
-                "grade_g_t, lot_mass_kg, lot_count, sample_mass_kg, sample_count) "
-                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                "grade_g_t, lot_mass_kg, lot_count, sample_mass_kg, sample_count, "
+                "ideal_mass_kg, delimited_mass_kg, delimited_count, ballistic_count, "
+                "turned_away_at_edges_count, turned_away_in_clear_count, gained_count) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
     t.Bind(job_id)
         .Bind(index++)
         .Bind(g.diameter_mm)
@@ -438,6 +444,17 @@ absl::StatusOr<Outcome> ResultsDb::ReportDone(int64_t job_id, const std::string&
         .Bind(g.lot_count)
         .Bind(g.sample_mass_kg)
         .Bind(g.sample_count);
+    if (const std::optional<DelimitationRow>& d = g.delimitation) {
+      t.Bind(d->ideal_mass_kg)
+          .Bind(d->delimited_mass_kg)
+          .Bind(d->delimited_count)
+          .Bind(d->ballistic_count)
+          .Bind(d->turned_away_at_edges_count)
+          .Bind(d->turned_away_in_clear_count)
+          .Bind(d->gained_count);
+    } else {
+      for (int column = 0; column < 7; ++column) t.BindNull();
+    }
     if (absl::Status s = t.Run(); !s.ok()) return s;
   }
   for (const auto& [name, value] : r.observables) {
@@ -662,11 +679,19 @@ absl::StatusOr<std::vector<JobRow>> ResultsDb::Jobs(int64_t sweep_id) {
     Statement t(
         db_,
         "SELECT diameter_mm, grade_g_t, lot_mass_kg, sample_mass_kg, lot_count, "
-        "sample_count, simulated_diameter_mm FROM tallies WHERE job_id = ? ORDER BY group_index");
+        "sample_count, simulated_diameter_mm, ideal_mass_kg, delimited_mass_kg, "
+        "delimited_count, ballistic_count, turned_away_at_edges_count, "
+        "turned_away_in_clear_count, gained_count FROM tallies WHERE job_id = ? "
+        "ORDER BY group_index");
     t.Bind(row.id);
     while (t.Step()) {
-      row.result->groups.push_back(
-          {t.Real(0), t.Real(1), t.Real(2), t.Real(3), t.Int(4), t.Int(5), t.Real(6)});
+      row.result->groups.push_back({t.Real(0), t.Real(1), t.Real(2), t.Real(3), t.Int(4),
+                                    t.Int(5), t.Real(6), std::nullopt});
+      if (!t.IsNull(7)) {
+        row.result->groups.back().delimitation =
+            DelimitationRow{t.Real(7), t.Real(8),  t.Int(9), t.Int(10),
+                            t.Int(11), t.Int(12), t.Int(13)};
+      }
     }
     Statement o(db_, "SELECT name, value FROM observables WHERE job_id = ? ORDER BY name");
     o.Bind(row.id);

@@ -43,10 +43,18 @@ struct Lease {
   double deadline = 0.0;
 };
 
+// A cutter group's delimitation (crosscut.v1.Delimitation says what each field means).
+struct DelimitationRow {
+  double ideal_mass_kg = 0, delimited_mass_kg = 0;
+  int64_t delimited_count = 0, ballistic_count = 0, turned_away_at_edges_count = 0,
+          turned_away_in_clear_count = 0, gained_count = 0;
+};
+
 struct GroupRow {
   double diameter_mm = 0, grade_g_t = 0, lot_mass_kg = 0, sample_mass_kg = 0;
   int64_t lot_count = 0, sample_count = 0;
   double simulated_diameter_mm = 0;
+  std::optional<DelimitationRow> delimitation;  // cutter jobs (schema 2 on); NULL columns else
 };
 
 struct ResultRow {

@@ -41,7 +41,33 @@ absl::StatusOr<db::ResultRow> ToResultRow(const v1::JobResult& result) {
           g.sample_count()));
     }
     row.groups.push_back({g.diameter_mm(), g.grade_g_t(), g.lot_mass_kg(), g.sample_mass_kg(),
-                          g.lot_count(), g.sample_count(), g.simulated_diameter_mm()});
+                          g.lot_count(), g.sample_count(), g.simulated_diameter_mm(),
+                          std::nullopt});
+    if (g.has_delimitation()) {
+      const v1::Delimitation& d = g.delimitation();
+      if (!(d.ideal_mass_kg() > 0 && d.delimited_mass_kg() >= 0 && d.delimited_count() >= 0 &&
+            d.ballistic_count() >= 0 && d.turned_away_at_edges_count() >= 0 &&
+            d.turned_away_in_clear_count() >= 0 && d.gained_count() >= 0)) {
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "result.groups[%d].delimitation: ideal_mass_kg=%g must be > 0 and "
+            "delimited_mass_kg=%g and every count (delimited %d, ballistic %d, turned away at "
+            "edges %d, in the clear %d, gained %d) must be >= 0",
+            k, d.ideal_mass_kg(), d.delimited_mass_kg(), d.delimited_count(), d.ballistic_count(),
+            d.turned_away_at_edges_count(), d.turned_away_in_clear_count(), d.gained_count()));
+      }
+      if (d.delimited_count() != d.ballistic_count() - d.turned_away_at_edges_count() -
+                                     d.turned_away_in_clear_count() + d.gained_count()) {
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "result.groups[%d].delimitation: delimited_count=%d must equal ballistic_count %d - "
+            "turned_away_at_edges_count %d - turned_away_in_clear_count %d + gained_count %d",
+            k, d.delimited_count(), d.ballistic_count(), d.turned_away_at_edges_count(),
+            d.turned_away_in_clear_count(), d.gained_count()));
+      }
+      row.groups.back().delimitation = db::DelimitationRow{
+          d.ideal_mass_kg(),   d.delimited_mass_kg(),          d.delimited_count(),
+          d.ballistic_count(), d.turned_away_at_edges_count(), d.turned_away_in_clear_count(),
+          d.gained_count()};
+    }
   }
   // Sorted by name, so a result reads back the same whatever map order the wire used.
   std::map<std::string, double> sorted(result.observables().begin(), result.observables().end());
@@ -73,6 +99,16 @@ v1::JobResult ToJobResult(const db::ResultRow& row) {
     t->set_sample_mass_kg(g.sample_mass_kg);
     t->set_sample_count(g.sample_count);
     t->set_simulated_diameter_mm(g.simulated_diameter_mm);
+    if (g.delimitation) {
+      v1::Delimitation* d = t->mutable_delimitation();
+      d->set_ideal_mass_kg(g.delimitation->ideal_mass_kg);
+      d->set_delimited_mass_kg(g.delimitation->delimited_mass_kg);
+      d->set_delimited_count(g.delimitation->delimited_count);
+      d->set_ballistic_count(g.delimitation->ballistic_count);
+      d->set_turned_away_at_edges_count(g.delimitation->turned_away_at_edges_count);
+      d->set_turned_away_in_clear_count(g.delimitation->turned_away_in_clear_count);
+      d->set_gained_count(g.delimitation->gained_count);
+    }
   }
   for (const auto& [name, value] : row.observables) (*result.mutable_observables())[name] = value;
   return result;

@@ -30,6 +30,16 @@ absl::StatusOr<v1::JobResult> RunJob(const v1::JobSpec& spec, int threads,
     t->set_lot_count(g.lot_count);
     t->set_sample_mass_kg(g.sample_mass_kg);
     t->set_sample_count(g.sample_count);
+    if (g.delimitation) {
+      v1::Delimitation* d = t->mutable_delimitation();
+      d->set_ideal_mass_kg(g.delimitation->ideal_mass_kg);
+      d->set_delimited_mass_kg(g.delimitation->delimited_mass_kg);
+      d->set_delimited_count(g.delimitation->delimited_count);
+      d->set_ballistic_count(g.delimitation->ballistic_count);
+      d->set_turned_away_at_edges_count(g.delimitation->turned_away_at_edges_count);
+      d->set_turned_away_in_clear_count(g.delimitation->turned_away_in_clear_count);
+      d->set_gained_count(g.delimitation->gained_count);
+    }
   }
   for (const auto& [name, value] : outcome->observables)
     (*result.mutable_observables())[name] = value;

@@ -383,7 +383,15 @@ absl::StatusOr<ScenarioOutcome> RunScenario(const ScenarioRun& run,
     for (size_t k = 0; k < r->groups.size(); ++k) {
       const GroupTally& g = r->groups[k];
       out.groups.push_back({params->ore.groups[k].diameter_mm, g.diameter_mm, g.grade_g_t,
-                            g.lot_mass_kg, g.sample_mass_kg, g.lot_count, g.sample_count});
+                            g.lot_mass_kg, g.sample_mass_kg, g.lot_count, g.sample_count,
+                            std::nullopt});
+      // A group absent from the lot has no ideal increment, so no delimitation.
+      if (g.ideal_mass_kg > 0) {
+        out.groups.back().delimitation = DelimitationOutcome{
+            g.ideal_mass_kg,   g.delimited_count * g.particle_mass_kg, g.delimited_count,
+            g.ballistic_count, g.turned_away_at_edges_count, g.turned_away_in_clear_count,
+            g.gained_count};
+      }
     }
     out.particles = r->particles_inserted;
     out.steps = r->steps;

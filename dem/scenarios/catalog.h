@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,12 +32,22 @@ struct ScenarioRun {
   int64_t max_particles = 0;  // 0 = no cap
 };
 
+// Gy's delimitation of one size group by a cutter run, and the mouth's account of it
+// (GroupTally in cutter.h says what each count means).
+struct DelimitationOutcome {
+  double ideal_mass_kg = 0.0;      // Q_i W / V
+  double delimited_mass_kg = 0.0;  // passed the lip plane between the lips
+  int64_t delimited_count = 0, ballistic_count = 0, turned_away_at_edges_count = 0,
+          turned_away_in_clear_count = 0, gained_count = 0;
+};
+
 struct GroupOutcome {
   // The ore's size group (as the user gave it), and the diameter the preset simulated
   // for it (smoke: 4 times larger).
   double diameter_mm = 0.0, simulated_diameter_mm = 0.0, grade_g_t = 0.0;
   double lot_mass_kg = 0.0, sample_mass_kg = 0.0;
   int64_t lot_count = 0, sample_count = 0;
+  std::optional<DelimitationOutcome> delimitation;  // cutter runs only
 };
 
 struct ScenarioOutcome {

@@ -737,6 +737,7 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
     t.sample_percent = sample_total > 0 ? 100.0 * t.sample_mass_kg / sample_total : 0.0;
     t.extraction_pct = t.lot_percent > 0 ? 100.0 * t.sample_percent / t.lot_percent : 0.0;
     const double ideal = window > 0 ? t.lot_mass_kg / window * ideal_per_kg_s : 0.0;
+    t.ideal_mass_kg = ideal;
     t.absolute_extraction_pct = ideal > 0 ? 100.0 * t.sample_mass_kg / ideal : 0.0;
     const double delimited_kg = t.delimited_count * t.particle_mass_kg;
     t.delimitation_pct = ideal > 0 ? 100.0 * delimited_kg / ideal : 0.0;

@@ -86,6 +86,7 @@ struct GroupTally {
   int64_t in_flight_count = 0;    // still in the domain at the end, outside the cutter
   int64_t on_lips_count = 0;      // part of in-flight: resting on the lips or bridging the slot
   double lot_mass_kg = 0.0, sample_mass_kg = 0.0;
+  double ideal_mass_kg = 0.0;  // the group's share of the ideal increment, Q_i W / V
   double lot_percent = 0.0, sample_percent = 0.0;
   double extraction_pct = 0.0;           // paper Eq. 1
   double absolute_extraction_pct = 0.0;  // sample mass / (Q_i W / V)

@@ -2,6 +2,8 @@
 // and the dashboard views against hand-computed numbers. Time is injected.
 #include "db/results_db.h"
 
+#include "db/migrations.h"
+
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
@@ -48,6 +50,28 @@ class ResultsDbTest : public ::testing::Test {
     sqlite3_close(raw);
     return n;
   }
+  double Real(const std::string& sql) {
+    sqlite3* raw = nullptr;
+    sqlite3_open(path_.string().c_str(), &raw);
+    sqlite3_stmt* stmt = nullptr;
+    sqlite3_prepare_v2(raw, sql.c_str(), -1, &stmt, nullptr);
+    double v = NAN;
+    if (sqlite3_step(stmt) == SQLITE_ROW && sqlite3_column_type(stmt, 0) != SQLITE_NULL)
+      v = sqlite3_column_double(stmt, 0);
+    sqlite3_finalize(stmt);
+    sqlite3_close(raw);
+    return v;
+  }
+  // Result() with the cutter's delimitation: the coarse group delimited `coarse_delimited`
+  // (1 g particles, ideal 0.1 kg), the fine group 60 particles of 5 g (ideal 0.3 kg).
+  static ResultRow CutterResult(double sample_coarse, int64_t coarse_delimited) {
+    ResultRow r = Result(3.0, 0.3, 1.0, sample_coarse);
+    r.groups[0].delimitation =
+        DelimitationRow{0.1, 1e-3 * coarse_delimited, coarse_delimited, 100, 20, 5,
+                        coarse_delimited - 75};
+    r.groups[1].delimitation = DelimitationRow{0.3, 0.3, 60, 64, 3, 2, 1};
+    return r;
+  }
   static ResultRow Result(double lot_fine, double sample_fine, double lot_coarse,
                           double sample_coarse) {
     ResultRow r;
@@ -63,12 +87,12 @@ class ResultsDbTest : public ::testing::Test {
 };
 
 TEST_F(ResultsDbTest, MigratesToTheLatestSchemaAndReopensWithoutChange) {
-  EXPECT_EQ(db_->schema_version(), 1);
+  EXPECT_EQ(db_->schema_version(), 2);
   Sweep(2);
   db_.reset();
   auto again = ResultsDb::Open(path_.string());
   ASSERT_TRUE(again.ok()) << again.status();
-  EXPECT_EQ((*again)->schema_version(), 1);
+  EXPECT_EQ((*again)->schema_version(), 2);
   EXPECT_EQ((*again)->GetSweep(1)->jobs, 2);
 }
 
@@ -196,6 +220,84 @@ TEST_F(ResultsDbTest, ExtractionAndBiasViewsMatchPaperEquationOneByHand) {
   EXPECT_EQ(bias[0].n, 2);
 }
 
+TEST_F(ResultsDbTest, AVersionOneDatabaseKeepsItsResultsAndGainsEmptyDelimitationColumns) {
+  db_.reset();
+  std::filesystem::remove(path_);
+  sqlite3* raw = nullptr;
+  sqlite3_open(path_.string().c_str(), &raw);
+  ASSERT_EQ(sqlite3_exec(raw, Migrations()[0].sql, nullptr, nullptr, nullptr), SQLITE_OK);
+  const char* v1_rows = R"sql(
+    PRAGMA user_version = 1;
+    INSERT INTO sweeps(id, name, scenario, scale, spec_yaml, spec_hash)
+      VALUES (1, 'old', 'cutter', 'smoke', 'scenario: cutter', 'abc');
+    INSERT INTO jobs(id, sweep_id, ordinal, scenario, parameter, level, replicate, seed, job_key,
+                     spec, state, updated_at)
+      VALUES (1, 1, 0, 'cutter', 'aperture_mm', '60', 1, 1, 'key', x'00', 'done', 0);
+    INSERT INTO results(job_id, attempt, kernel_version, spec_hash, job_key, seed, particles,
+                        steps, time_step_s, simulated_time_s, wall_seconds, obstructed,
+                        overflowed, held_mass_kg, mass_balance_ok, flowed, static_reached)
+      VALUES (1, 1, 'old', 'abc', 'key', 1, 10, 10, 1e-5, 1, 1, 0, 0, 0, 1, 1, 1);
+    INSERT INTO tallies VALUES (1, 0, 15, 60, 1.98, 1.0, 10, 0.1, 1);
+  )sql";
+  ASSERT_EQ(sqlite3_exec(raw, v1_rows, nullptr, nullptr, nullptr), SQLITE_OK)
+      << sqlite3_errmsg(raw);
+  sqlite3_close(raw);
+  auto db = ResultsDb::Open(path_.string());
+  ASSERT_TRUE(db.ok()) << db.status();
+  EXPECT_EQ((*db)->schema_version(), 2);
+  auto jobs = (*db)->Jobs(1);
+  ASSERT_TRUE(jobs.ok()) << jobs.status();
+  ASSERT_EQ(jobs->size(), 1u);
+  ASSERT_TRUE(jobs->front().result.has_value());
+  ASSERT_EQ(jobs->front().result->groups.size(), 1u);
+  EXPECT_EQ(jobs->front().result->groups[0].lot_mass_kg, 1.0);
+  EXPECT_FALSE(jobs->front().result->groups[0].delimitation.has_value());
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM v_job_extraction"), 1);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM v_delimitation"), 0);  // not recorded, not 0 %
+}
+
+TEST_F(ResultsDbTest, DelimitationViewsPoolTheReplicatesByHand) {
+  Sweep(2);
+  sqlite3* raw = nullptr;
+  sqlite3_open(path_.string().c_str(), &raw);
+  sqlite3_exec(raw, "UPDATE jobs SET level = '15', parameter = 'aperture_mm'", nullptr, nullptr,
+               nullptr);
+  sqlite3_close(raw);
+  // Coarse (1 g particles, ideal 0.1 kg a run): replicate 1 delimits 80 and keeps 50 of
+  // them (0.05 kg); replicate 2 delimits 75 and keeps none.
+  auto a = **db_->LeaseNext("w", policy_);
+  ASSERT_EQ(*db_->ReportDone(a.job_id, a.token, CutterResult(0.05, 80)), Outcome::kAccepted);
+  auto b = **db_->LeaseNext("w", policy_);
+  ASSERT_EQ(*db_->ReportDone(b.job_id, b.token, CutterResult(0.0, 75)), Outcome::kAccepted);
+  // Read back whole.
+  auto jobs = *db_->Jobs(1);
+  ASSERT_TRUE(jobs[0].result && jobs[0].result->groups[0].delimitation);
+  const DelimitationRow& d = *jobs[0].result->groups[0].delimitation;
+  EXPECT_EQ(d.ideal_mass_kg, 0.1);
+  EXPECT_EQ(d.delimited_count, 80);
+  EXPECT_EQ(d.ballistic_count, 100);
+  EXPECT_EQ(d.turned_away_at_edges_count, 20);
+  EXPECT_EQ(d.turned_away_in_clear_count, 5);
+  EXPECT_EQ(d.gained_count, 5);
+  // Replicate 1: delimitation 80 g of the 100 g ideal, 80 %; retention 50 g of 80 g, 62.5 %.
+  EXPECT_NEAR(Real("SELECT delimitation_pct FROM v_job_delimitation WHERE job_id = 1 AND "
+                   "group_index = 0"),
+              80.0, 1e-9);
+  EXPECT_NEAR(Real("SELECT retention_pct FROM v_job_delimitation WHERE job_id = 1 AND "
+                   "group_index = 0"),
+              62.5, 1e-9);
+  // Pooled over both: delimited 155 g of 200 g ideal, kept 50 g of 155 g.
+  EXPECT_NEAR(Real("SELECT delimitation_pct FROM v_delimitation WHERE group_index = 0"),
+              100.0 * 0.155 / 0.2, 1e-9);
+  EXPECT_NEAR(Real("SELECT retention_pct FROM v_delimitation WHERE group_index = 0"),
+              100.0 * 0.05 / 0.155, 1e-9);
+  EXPECT_EQ(Count("SELECT ballistic_count FROM v_delimitation WHERE group_index = 0"), 200);
+  EXPECT_EQ(Count("SELECT gained_count FROM v_delimitation WHERE group_index = 0"), 5);
+  EXPECT_EQ(Count("SELECT n FROM v_delimitation WHERE group_index = 1"), 2);
+  EXPECT_NEAR(Real("SELECT retention_pct FROM v_delimitation WHERE group_index = 1"), 100.0,
+              1e-9);
+}
+
 TEST_F(ResultsDbTest, IdenticalJobsWaitForTheirTwinAndTakeACopyOfItsResult) {
   db_->set_reuse_kernel("test");
   const int64_t first = Sweep(2);  // both jobs have the key "key": the same job twice
@@ -203,8 +305,12 @@ TEST_F(ResultsDbTest, IdenticalJobsWaitForTheirTwinAndTakeACopyOfItsResult) {
   auto blocked = db_->LeaseNext("w", policy_);
   ASSERT_TRUE(blocked.ok());
   EXPECT_FALSE(blocked->has_value());  // its twin is running: it waits
-  ASSERT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(3.0, 0.3, 1.0, 0.1)), Outcome::kAccepted);
+  ASSERT_EQ(*db_->ReportDone(lease.job_id, lease.token, CutterResult(0.1, 80)),
+            Outcome::kAccepted);
   EXPECT_EQ(db_->GetSweep(first)->done, 2);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM tallies WHERE job_id = 2 AND delimited_count = 80 AND "
+                  "ballistic_count = 100 AND gained_count = 5 AND ideal_mass_kg = 0.1"),
+            1);
   EXPECT_EQ(Count("SELECT COUNT(*) FROM results WHERE attempt = 0 AND worker = 'reused: job 1'"), 1);
   EXPECT_EQ(Count("SELECT COUNT(*) FROM tallies WHERE job_id = 2 AND lot_mass_kg = 3.0"), 1);
   // A later sweep of the same job is done at submission; another kernel's is not.

@@ -173,6 +173,26 @@ TEST_F(SweepServerTest, MalformedWorkerCallsAreRefusedByField) {
   s = workers_->ReportResult(Context().get(), report, &r);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(s.error_message().find("result.groups[0]"), std::string::npos) << s.error_message();
+  // A delimitation whose mouth account does not close is refused, naming every term.
+  v1::GroupTally* g = report.mutable_result()->mutable_groups(0);
+  g->set_lot_mass_kg(1.0);
+  g->set_diameter_mm(15.0);
+  v1::Delimitation* d = g->mutable_delimitation();
+  d->set_ideal_mass_kg(0.1);
+  d->set_delimited_count(9);
+  d->set_ballistic_count(10);
+  d->set_turned_away_at_edges_count(2);
+  s = workers_->ReportResult(Context().get(), report, &r);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find(
+                "result.groups[0].delimitation: delimited_count=9 must equal ballistic_count 10 "
+                "- turned_away_at_edges_count 2 - turned_away_in_clear_count 0 + gained_count 0"),
+            std::string::npos)
+      << s.error_message();
+  d->set_ideal_mass_kg(0.0);
+  s = workers_->ReportResult(Context().get(), report, &r);
+  EXPECT_NE(s.error_message().find("ideal_mass_kg=0 must be > 0"), std::string::npos)
+      << s.error_message();
 }
 
 TEST_F(SweepServerTest, TheStandardHealthServiceSaysServing) {

@@ -68,6 +68,19 @@ TEST_F(ServiceTest, AWorkerKilledMidJobLosesItsLeaseAndTheJobCompletesOnce) {
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 1);
   EXPECT_EQ(Query("SELECT attempts FROM jobs"), 2);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE worker LIKE 'worker-heir%'"), 1);
+  // Gy's delimitation travels from the kernel through worker and server into the DB for
+  // every group in the lot, with the mouth's account closed.
+  const int64_t groups_in_lot = Query("SELECT COUNT(*) FROM tallies WHERE lot_count > 0");
+  EXPECT_GE(groups_in_lot, 3);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM tallies WHERE ideal_mass_kg > 0 AND delimited_count = "
+                  "ballistic_count - turned_away_at_edges_count - turned_away_in_clear_count + "
+                  "gained_count"),
+            groups_in_lot);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM v_delimitation"), groups_in_lot);
+  // The baseline's 4 D slot delimits the fines (hundreds of particles) as Q W / V says.
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM v_delimitation WHERE diameter_mm = 2.5 AND "
+                  "delimitation_pct BETWEEN 80 AND 120"),
+            1);
 }
 
 TEST_F(ServiceTest, TheServerKilledMidSweepRestartsFromItsDbAndTheTablesEqualAnUninterruptedRun) {
