@@ -146,6 +146,67 @@ int PrintBias(Client& client, int64_t sweep_id, Format format, std::ostream& out
   return 0;
 }
 
+int PrintDelimitation(Client& client, int64_t sweep_id, Format format, std::ostream& out) {
+  v1::SweepRef ref;
+  ref.set_sweep_id(sweep_id);
+  v1::DelimitationTable table;
+  grpc::Status s = client.sweeps().GetDelimitation(client.Context().get(), ref, &table);
+  if (!s.ok()) return Fail("table delimitation", s);
+  auto share = [](int64_t part, int64_t whole) {
+    return whole > 0 ? 100.0 * static_cast<double>(part) / static_cast<double>(whole)
+                     : std::nan("");
+  };
+  Table t;
+  if (format != Format::kTable) {
+    t.columns = {"parameter",           "level",
+                 "diameter_mm",         "delimitation_pct",
+                 "retention_pct",       "ballistic_count",
+                 "delimited_count",     "turned_away_at_edges_pct",
+                 "turned_away_in_clear_pct", "gained_pct",
+                 "n"};
+    for (const v1::DelimitationCell& c : table.cells()) {
+      t.rows.push_back({c.parameter(), c.level(), c.diameter_mm(), c.delimitation_pct(),
+                        c.retention_pct(), c.ballistic_count(), c.delimited_count(),
+                        share(c.turned_away_at_edges_count(), c.ballistic_count()),
+                        share(c.turned_away_in_clear_count(), c.ballistic_count()),
+                        share(c.gained_count(), c.ballistic_count()), c.n()});
+    }
+    t.Print(out, format);
+    return 0;
+  }
+  // Rows parameter and level, columns size groups, a cell "delimited / retained".
+  std::vector<double> diameters;
+  std::vector<std::pair<std::string, std::string>> rows;
+  std::map<std::pair<std::string, std::string>, std::map<double, std::string>> cells;
+  std::map<std::pair<std::string, std::string>, int64_t> counts;
+  for (const v1::DelimitationCell& c : table.cells()) {
+    if (std::find(diameters.begin(), diameters.end(), c.diameter_mm()) == diameters.end())
+      diameters.push_back(c.diameter_mm());
+    const auto key = std::pair(c.parameter(), c.level());
+    if (!cells.count(key)) rows.push_back(key);
+    cells[key][c.diameter_mm()] =
+        std::isfinite(c.retention_pct())
+            ? fmt::format("{:.0f} / {:.0f}", c.delimitation_pct(), c.retention_pct())
+            : fmt::format("{:.0f} / -", c.delimitation_pct());
+    counts[key] = std::max(counts[key], c.n());
+  }
+  t.columns = {"parameter", "level"};
+  for (double d : diameters) t.columns.push_back(fmt::format("{:g} mm", d));
+  t.columns.push_back("n");
+  for (const auto& key : rows) {
+    std::vector<Cell> row = {key.first, key.second};
+    for (double d : diameters)
+      row.push_back(cells[key].count(d) ? cells[key][d] : std::string("-"));
+    row.push_back(counts[key]);
+    t.rows.push_back(row);
+  }
+  out << "Delimitation / retention (Gy), % per size group, pooled over the replicates: what "
+         "passed between the lips of the ideal increment Q W / V, and what the cutter kept of "
+         "that\n";
+  t.Print(out, format);
+  return 0;
+}
+
 absl::StatusOr<v1::JobList> FetchJobs(Client& client, int64_t sweep_id, grpc::Status* s) {
   v1::SweepRef ref;
   ref.set_sweep_id(sweep_id);
@@ -243,9 +304,10 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
           {j.job_id(), j.parameter(), j.level(), int64_t(j.replicate()), name, value});
     }
   }
-  std::ostringstream extraction, bias;
+  std::ostringstream extraction, bias, delimitation;
   if (int rc = PrintExtraction(client, sweep_id, Format::kCsv, extraction); rc != 0) return rc;
   if (int rc = PrintBias(client, sweep_id, Format::kCsv, bias); rc != 0) return rc;
+  if (int rc = PrintDelimitation(client, sweep_id, Format::kCsv, delimitation); rc != 0) return rc;
   std::vector<std::pair<std::string, std::string>> files;
   for (auto& [name, table] :
        std::vector<std::pair<std::string, Table*>>{{"jobs.csv", &job_table},
@@ -257,6 +319,7 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
   }
   files.emplace_back("extraction.csv", extraction.str());
   files.emplace_back("bias.csv", bias.str());
+  files.emplace_back("delimitation.csv", delimitation.str());
   for (const auto& [name, text] : files) {
     if (absl::Status w = WriteFile(std::filesystem::path(directory) / name, text); !w.ok()) {
       std::cerr << "export: " << w.message() << "\n";
@@ -429,12 +492,15 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   id_option(c.cancel);
   connection(c.cancel);
   c.table = app.add_subcommand(
-      "table", "a sweep's extraction (paper Eq. 1), bias (paper Table 8) or observables table");
+      "table",
+      "a sweep's extraction (paper Eq. 1), bias (paper Table 8), delimitation (Gy's two "
+      "stages) or observables table");
   c.table
       ->add_option("kind", c.table_kind,
-                   "extraction, bias (cutter sweeps) or observables (lab tests, any scenario)")
+                   "extraction, bias, delimitation (cutter sweeps) or observables (lab tests, "
+                   "any scenario)")
       ->required()
-      ->check(CLI::IsMember({"extraction", "bias", "observables"}));
+      ->check(CLI::IsMember({"extraction", "bias", "delimitation", "observables"}));
   id_option(c.table);
   connection(c.table);
   AddFormatOption(c.table, &c.format);
@@ -491,6 +557,8 @@ int RunSweepCommand(SweepCommands& c) {
   if (c.table->parsed()) {
     if (c.table_kind == "observables")
       return PrintObservables(*client, c.sweep_id, c.format, std::cout);
+    if (c.table_kind == "delimitation")
+      return PrintDelimitation(*client, c.sweep_id, c.format, std::cout);
     return c.table_kind == "extraction" ? PrintExtraction(*client, c.sweep_id, c.format, std::cout)
                                         : PrintBias(*client, c.sweep_id, c.format, std::cout);
   }

@@ -612,6 +612,24 @@ absl::StatusOr<std::vector<ExtractionRow>> ResultsDb::Extraction(int64_t sweep_i
   return rows;
 }
 
+absl::StatusOr<std::vector<DelimitationPoolRow>> ResultsDb::Delimitation(int64_t sweep_id) {
+  std::lock_guard lock(mutex_);
+  if (absl::Status s = SweepExists(sweep_id); !s.ok()) return s;
+  Statement q(db_,
+              "SELECT parameter, level, diameter_mm, delimitation_pct, retention_pct, "
+              "ballistic_count, delimited_count, turned_away_at_edges_count, "
+              "turned_away_in_clear_count, gained_count, n FROM v_delimitation "
+              "WHERE sweep_id = ? ORDER BY first_ordinal, group_index");
+  q.Bind(sweep_id);
+  std::vector<DelimitationPoolRow> rows;
+  while (q.Step()) {
+    rows.push_back({q.Text(0), q.Text(1), q.Real(2), q.Real(3), q.IsNull(4) ? NAN : q.Real(4),
+                    q.Int(5), q.Int(6), q.Int(7), q.Int(8), q.Int(9), q.Int(10)});
+  }
+  if (!q.status().ok()) return q.status();
+  return rows;
+}
+
 absl::StatusOr<std::vector<BiasRow>> ResultsDb::Bias(int64_t sweep_id) {
   std::lock_guard lock(mutex_);
   if (absl::Status s = SweepExists(sweep_id); !s.ok()) return s;

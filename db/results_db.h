@@ -87,6 +87,13 @@ struct ExtractionRow {
   int64_t n = 0;
 };
 
+struct DelimitationPoolRow {
+  std::string parameter, level;
+  double diameter_mm = 0, delimitation_pct = 0, retention_pct = 0;  // retention NaN: none
+  int64_t ballistic_count = 0, delimited_count = 0, turned_away_at_edges_count = 0,
+          turned_away_in_clear_count = 0, gained_count = 0, n = 0;
+};
+
 struct BiasRow {
   std::string parameter, level;
   double lot_grade_g_t = 0, sample_grade_g_t = 0, bias_mean_pct = 0, bias_sd_pct = 0;
@@ -152,6 +159,8 @@ class ResultsDb {
   absl::StatusOr<std::vector<SweepSummary>> ListSweeps();
   absl::StatusOr<std::vector<ExtractionRow>> Extraction(int64_t sweep_id);
   absl::StatusOr<std::vector<BiasRow>> Bias(int64_t sweep_id);
+  // v_delimitation: cutter groups with a recorded delimitation only.
+  absl::StatusOr<std::vector<DelimitationPoolRow>> Delimitation(int64_t sweep_id);
   absl::StatusOr<std::vector<JobRow>> Jobs(int64_t sweep_id);
 
  private:

@@ -185,6 +185,29 @@ class SweepServer::SweepsService final : public v1::Sweeps::Service {
     return grpc::Status::OK;
   }
 
+  grpc::Status GetDelimitation(grpc::ServerContext* context, const v1::SweepRef* request,
+                               v1::DelimitationTable* response) override {
+    if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;
+    absl::StatusOr<std::vector<db::DelimitationPoolRow>> rows =
+        server_.db_->Delimitation(request->sweep_id());
+    if (!rows.ok()) return ToGrpc(rows.status());
+    for (const db::DelimitationPoolRow& r : *rows) {
+      v1::DelimitationCell* c = response->add_cells();
+      c->set_parameter(r.parameter);
+      c->set_level(r.level);
+      c->set_diameter_mm(r.diameter_mm);
+      c->set_delimitation_pct(r.delimitation_pct);
+      c->set_retention_pct(r.retention_pct);
+      c->set_ballistic_count(r.ballistic_count);
+      c->set_delimited_count(r.delimited_count);
+      c->set_turned_away_at_edges_count(r.turned_away_at_edges_count);
+      c->set_turned_away_in_clear_count(r.turned_away_in_clear_count);
+      c->set_gained_count(r.gained_count);
+      c->set_n(r.n);
+    }
+    return grpc::Status::OK;
+  }
+
   grpc::Status GetBias(grpc::ServerContext* context, const v1::SweepRef* request,
                        v1::BiasTable* response) override {
     if (grpc::Status a = Authorize(context, server_.options_.token); !a.ok()) return a;

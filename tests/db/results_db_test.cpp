@@ -296,6 +296,20 @@ TEST_F(ResultsDbTest, DelimitationViewsPoolTheReplicatesByHand) {
   EXPECT_EQ(Count("SELECT n FROM v_delimitation WHERE group_index = 1"), 2);
   EXPECT_NEAR(Real("SELECT retention_pct FROM v_delimitation WHERE group_index = 1"), 100.0,
               1e-9);
+  // The accessor the server's GetDelimitation serves.
+  auto pooled = db_->Delimitation(1);
+  ASSERT_TRUE(pooled.ok()) << pooled.status();
+  ASSERT_EQ(pooled->size(), 2u);
+  EXPECT_EQ((*pooled)[0].parameter, "aperture_mm");
+  EXPECT_EQ((*pooled)[0].level, "15");
+  EXPECT_EQ((*pooled)[0].diameter_mm, 10.0);
+  EXPECT_NEAR((*pooled)[0].delimitation_pct, 77.5, 1e-9);
+  EXPECT_NEAR((*pooled)[0].retention_pct, 100.0 * 0.05 / 0.155, 1e-9);
+  EXPECT_EQ((*pooled)[0].ballistic_count, 200);
+  EXPECT_EQ((*pooled)[0].turned_away_at_edges_count, 40);
+  EXPECT_EQ((*pooled)[0].turned_away_in_clear_count, 10);
+  EXPECT_EQ((*pooled)[0].n, 2);
+  EXPECT_EQ(db_->Delimitation(99).status().code(), absl::StatusCode::kNotFound);
 }
 
 TEST_F(ResultsDbTest, IdenticalJobsWaitForTheirTwinAndTakeACopyOfItsResult) {

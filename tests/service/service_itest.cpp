@@ -49,6 +49,15 @@ TEST_F(ServiceTest, PaperPresetAtSmokeScaleRunsThroughServerTwoWorkersAndClient)
   EXPECT_NE(table.find("15 mm"), std::string::npos) << table;
   Client({"export", std::to_string(sweep), "--server", Address(), "--csv", Path("export")});
   EXPECT_EQ(Count(ReadAll(Path("export/tallies.csv")), "\n"), 1 + 75 * 5);
+  // Gy's two stages for every level and every size group that reached the lot.
+  const int64_t level_groups_in_lot = Query(
+      "SELECT COUNT(*) FROM (SELECT DISTINCT j.parameter, j.level, t.group_index FROM tallies t "
+      "JOIN jobs j ON j.id = t.job_id WHERE t.lot_count > 0)");
+  EXPECT_GE(level_groups_in_lot, 25 * 3);
+  EXPECT_EQ(Count(ReadAll(Path("export/delimitation.csv")), "\n"), 1 + level_groups_in_lot);
+  const std::string delimitation =
+      Client({"table", "delimitation", std::to_string(sweep), "--server", Address()});
+  EXPECT_NE(delimitation.find("Delimitation / retention"), std::string::npos) << delimitation;
 }
 
 TEST_F(ServiceTest, AWorkerKilledMidJobLosesItsLeaseAndTheJobCompletesOnce) {
