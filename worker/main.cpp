@@ -16,12 +16,12 @@ void OnSignal(int) { g_stop = true; }
 int main(int argc, char** argv) {
   CLI::App app{"crosscut-worker: runs sweep jobs leased from a crosscut-server"};
   crosscut::WorkerOptions options;
-  std::string token_file, log_level = "info";
+  std::string token_file, tls_ca_path, log_level = "info";
   app.add_option("--server", options.server, "server address, host:port")->capture_default_str();
   app.add_option("--jobs", options.jobs, "jobs run at once")->capture_default_str();
   app.add_option("--threads", options.threads, "TBB threads per job")->capture_default_str();
   app.add_option("--token-file", token_file, "file holding the server's bearer token");
-  app.add_option("--tls-ca", options.tls_root_path,
+  app.add_option("--tls-ca", tls_ca_path,
                  "PEM of the CA that signed the server's certificate (TLS on)");
   app.add_option("--name", options.name, "worker name in the jobs table (default host:pid)");
   app.add_option("--exit-when-idle", options.exit_when_idle_s,
@@ -40,6 +40,16 @@ int main(int argc, char** argv) {
       return 2;
     }
     options.token = *token;
+  }
+  // Read here so that a missing or wrong file stops the worker with its name, rather than
+  // every call failing later as an unexplained handshake error.
+  if (!tls_ca_path.empty()) {
+    absl::StatusOr<std::string> pem = crosscut::ReadPemFile(tls_ca_path, "--tls-ca");
+    if (!pem.ok()) {
+      std::cerr << "crosscut-worker: " << pem.status().message() << "\n";
+      return 2;
+    }
+    options.tls_root_pem = *pem;
   }
   if (absl::Status s = crosscut::Worker::Validate(options); !s.ok()) {
     std::cerr << "crosscut-worker: " << s.message() << "\n";

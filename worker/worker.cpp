@@ -69,12 +69,9 @@ Worker::Worker(WorkerOptions options) : options_(std::move(options)) {
     options_.name = absl::StrFormat("%s:%d", host, getpid());
   }
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
-  if (!options_.tls_root_path.empty()) {
-    std::ifstream in(options_.tls_root_path);
-    std::stringstream pem;
-    pem << in.rdbuf();
+  if (!options_.tls_root_pem.empty()) {
     grpc::SslCredentialsOptions ssl;
-    ssl.pem_root_certs = pem.str();
+    ssl.pem_root_certs = options_.tls_root_pem;
     credentials = grpc::SslCredentials(ssl);
   }
   grpc::ChannelArguments args;

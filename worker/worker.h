@@ -18,7 +18,7 @@ namespace crosscut {
 struct WorkerOptions {
   std::string server = "127.0.0.1:50051";
   std::string token;              // bearer token, if the server wants one
-  std::string tls_root_path;      // PEM of the server's CA: TLS on
+  std::string tls_root_pem;       // the server's CA certificate, PEM text: TLS on
   int jobs = 1;                   // concurrent jobs
   int threads = 1;                // TBB threads per job
   std::string name;               // default host:pid

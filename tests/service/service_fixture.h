@@ -44,12 +44,12 @@ class ServiceTest : public ::testing::Test {
     port_ = std::stoi(ReadAll(Path("port")));
   }
   std::string Address() const { return "127.0.0.1:" + std::to_string(port_); }
-  void StartWorker(const std::string& name, int jobs = 1) {
-    workers_.push_back(std::make_unique<Process>(
-        CROSSCUT_WORKER_BIN,
-        std::vector<std::string>{"--server", Address(), "--jobs", std::to_string(jobs), "--threads",
-                                 "1", "--name", name, "--log-level", "info"},
-        Path(name + ".log")));
+  void StartWorker(const std::string& name, int jobs = 1, std::vector<std::string> extra = {}) {
+    std::vector<std::string> args = {"--server", Address(), "--jobs", std::to_string(jobs),
+                                     "--threads", "1",       "--name", name,
+                                     "--log-level", "info"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    workers_.push_back(std::make_unique<Process>(CROSSCUT_WORKER_BIN, args, Path(name + ".log")));
   }
   // The client; its stdout.
   std::string Client(const std::vector<std::string>& args, int expected_code = 0) {

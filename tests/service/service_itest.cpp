@@ -5,6 +5,8 @@
 #include <sqlite3.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <fstream>
 #include <regex>
 
 #include "tests/service/service_fixture.h"
@@ -148,6 +150,59 @@ TEST_F(ServiceTest, AThousandShortJobsOverFourWorkersAreEachDoneExactlyOnce) {
   EXPECT_EQ(Query("SELECT COUNT(DISTINCT job_id) FROM observables"), 1000);
   EXPECT_EQ(DoneLines(), 1000);
   EXPECT_GE(Query("SELECT COUNT(DISTINCT substr(worker, 1, 8)) FROM results"), 2);
+}
+
+// The set-up a remote sweep needs: TLS with the bearer token, for the client and the
+// worker alike. The certificate is made here, self-signed for 127.0.0.1, with the
+// openssl that ca-certificates brings in (scripts/setup-debian.sh).
+TEST_F(ServiceTest, OverTlsWithATokenASweepRunsAndAPlaintextOrUntrustedClientIsRefused) {
+  const std::string cert = Path("server.pem"), key = Path("server.key");
+  const std::string make_cert =
+      "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
+      "-addext subjectAltName=IP:127.0.0.1,DNS:localhost -keyout '" + key + "' -out '" + cert +
+      "' > '" + Path("openssl.log") + "' 2>&1";
+  ASSERT_EQ(std::system(make_cert.c_str()), 0) << ReadAll(Path("openssl.log"));
+  std::ofstream(Path("token")) << "a-token-of-twenty-four-chars\n";
+  StartServer(0, {"--tls-cert", cert, "--tls-key", key, "--token-file", Path("token")});
+  EXPECT_NE(server_->Log().find("TLS"), std::string::npos) << server_->Log();
+  const std::vector<std::string> secure = {"--server", Address(), "--tls-ca", cert,
+                                           "--token-file", Path("token")};
+  const std::string spec = WriteSpec("drops.yaml",
+                                     "scenario: sphere_drop\nreplicates: 2\n"
+                                     "design: {factors: {drop_height_m: [0.001, 0.002]}}\n");
+  std::vector<std::string> submit = {"submit", spec};
+  submit.insert(submit.end(), secure.begin(), secure.end());
+  const std::string submitted = Client(submit);
+  EXPECT_NE(submitted.find("1"), std::string::npos) << submitted;
+  StartWorker("worker-tls", 1, {"--tls-ca", cert, "--token-file", Path("token")});
+  std::vector<std::string> watch = {"watch", "1", "--quiet"};
+  watch.insert(watch.end(), secure.begin(), secure.end());
+  Client(watch);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE worker LIKE 'worker-tls%'"), 4);
+  // Plaintext to a TLS port, and TLS that does not trust the server's certificate, reach
+  // nothing; neither changes the queue.
+  Client({"status", "--server", Address(), "--token-file", Path("token"), "--deadline", "3"}, 1);
+  const std::string other_cert = Path("other.pem"), other_key = Path("other.key");
+  const std::string make_other = "openssl req -x509 -newkey rsa:2048 -nodes -days 1 "
+                                 "-subj /CN=127.0.0.1 -keyout '" + other_key + "' -out '" +
+                                 other_cert + "' >> '" + Path("openssl.log") + "' 2>&1";
+  ASSERT_EQ(std::system(make_other.c_str()), 0) << ReadAll(Path("openssl.log"));
+  Client({"status", "--server", Address(), "--tls-ca", other_cert, "--token-file",
+          Path("token"), "--deadline", "3"},
+         1);
+  // A --tls-ca that is not a PEM file is refused before any call, naming it.
+  Client({"status", "--server", Address(), "--tls-ca", Path("token")}, 2);
+  EXPECT_NE(ReadAll(Path("client.log")).find("--tls-ca=" + Path("token") + ": not a PEM file"),
+            std::string::npos)
+      << ReadAll(Path("client.log"));
+  EXPECT_EQ(testing::RunCommand(CROSSCUT_WORKER_BIN,
+                                {"--server", Address(), "--tls-ca", Path("token")},
+                                Path("worker-bad.out"), Path("worker-bad.log")),
+            2);
+  EXPECT_NE(ReadAll(Path("worker-bad.log")).find("--tls-ca=" + Path("token") + ": not a PEM file"),
+            std::string::npos)
+      << ReadAll(Path("worker-bad.log"));
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM sweeps"), 1);
 }
 
 TEST_F(ServiceTest, AWorkerStoppedBySigtermReturnsItsLeaseAndExitsCleanly) {
