@@ -304,6 +304,10 @@ int RunCutterCommand(CutterCommand& c) {
           c.params.seed + c.replicates - 1, c.params.cuts, c.params.cuts == 1 ? "" : "s");
       for (const std::string& change : runs.front().preset_changes)
         std::cout << "preset: " << change << "\n";
+      for (size_t k = 0; k < runs.size(); ++k) {
+        for (const std::string& note : runs[k].run_notes)
+          std::cout << "note: seed " << c.params.seed + k << ": " << note << "\n";
+      }
     }
     return PrintReplicates(c, runs);
   }
@@ -379,6 +383,7 @@ int RunCutterCommand(CutterCommand& c) {
         c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed, c.params.cuts,
         c.params.cuts == 1 ? "" : "s");
     for (const std::string& change : r.preset_changes) std::cout << "preset: " << change << "\n";
+    for (const std::string& note : r.run_notes) std::cout << "note: " << note << "\n";
     std::cout << "\nextraction by size group (paper Eq. 1; absolute = sample / (Q_i W / V))\n";
   }
   groups.Print(std::cout, c.format);

@@ -197,9 +197,14 @@ CutterPreset ResolveCutterPreset(const CutterParams& params) {
   return preset;
 }
 
-absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
-                                       const std::function<void(double)>& progress) {
-  if (absl::Status s = ValidateCutter(params); !s.ok()) return s;
+namespace {
+
+// One run with the cutter parked `park_offset_m` further upstream than the flap's edge
+// suggests. If the pilot finds the stream too far upstream for the cutter to reach full
+// speed before it, the run stops there and says by how much (`*park_shortfall_m`).
+absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
+                                             const std::function<void(double)>& progress,
+                                             double park_offset_m, double* park_shortfall_m) {
   const CutterPreset preset = ResolveCutterPreset(params);
   CutterParams p = params;
   const double particle_scale = preset.particle_scale;
@@ -285,7 +290,8 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   // Parked upstream of the stream. The stream leaves the flap's face about one particle
   // radius upstream of its lower edge, and the largest particles bounce back off the flap
   // by about as much again: keep 1.5 largest diameters and 20 mm clear of the edge.
-  const double x_park = flap_bottom.x() - 0.02 - 1.5 * d_max - reach - accel_distance - clearance;
+  const double x_park =
+      flap_bottom.x() - 0.02 - 1.5 * d_max - reach - accel_distance - clearance - park_offset_m;
 
   SimulationConfig config;
   config.materials = bound->materials;
@@ -565,7 +571,8 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
       const double cruise_to = result.stream_x_max_m + clearance + reach;
       const double approach = cruise_from - x_park;
       if (approach < accel_distance) {
-        return absl::InternalError(absl::StrFormat(
+        *park_shortfall_m = accel_distance - approach;
+        return absl::FailedPreconditionError(absl::StrFormat(
             "the stream reaches x=%g m, upstream of where the cutter could be at full speed "
             "(x=%g m); move the flap (flap_distance_m=%g) downstream",
             result.stream_x_min_m, x_park + accel_distance + reach + clearance, p.flap_distance_m));
@@ -776,6 +783,31 @@ absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
   result.files_written = std::move(*pvd_files);
   if (progress) progress(1.0);
   return result;
+}
+
+}  // namespace
+
+absl::StatusOr<CutterResult> RunCutter(const CutterParams& params,
+                                       const std::function<void(double)>& progress) {
+  if (absl::Status s = ValidateCutter(params); !s.ok()) return s;
+  double shortfall = 0.0;
+  absl::StatusOr<CutterResult> first = RunCutterParked(params, progress, 0.0, &shortfall);
+  if (first.ok() || shortfall <= 0.0) return first;
+  // A thin stream (a low feed rate) leaves the flap further upstream than its edge, and
+  // the pilot only finds out once the cutter is built. Park it clear of what the pilot saw
+  // and run again: same seed, so the same stream.
+  const double offset = shortfall + 0.02;
+  spdlog::info("cutter: {}; parking the cutter {:.3f} m further upstream and starting again",
+               std::string(first.status().message()), offset);
+  double again = 0.0;
+  absl::StatusOr<CutterResult> second = RunCutterParked(params, progress, offset, &again);
+  if (second.ok()) {
+    second->run_notes.push_back(absl::StrFormat(
+        "the cutter was parked %.3f m further upstream than the flap's edge suggests: the "
+        "pilot found the stream at x=%.3f m",
+        offset, second->stream_x_min_m));
+  }
+  return second;
 }
 
 absl::StatusOr<std::vector<PooledGroupTally>> PoolCutterRuns(

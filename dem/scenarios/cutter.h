@@ -116,6 +116,7 @@ struct CutterResult {
   std::string mass_balance_note;
   // What the run simulated and how.
   std::vector<std::string> preset_changes;
+  std::vector<std::string> run_notes;  // what the run adapted on its own, and why
   double simulated_width_m = 0.0, simulated_feed_kg_s = 0.0;
   double stream_x_min_m = 0.0, stream_x_max_m = 0.0;  // 0.5 % and 99.5 % of the stream
   double cut_start_s = 0.0, cut_end_s = 0.0;  // first window's start, last window's end
