@@ -249,6 +249,24 @@ TEST(Cutter, ACompositeOfThreeStrokesCollectsThreeIncrementsAndClosesItsBalance)
   EXPECT_NE(ValidateCutter(bad).message().find("cuts=0 must be in [1, 50]"), std::string::npos);
 }
 
+TEST(Cutter, AStreamUpstreamOfTheFlapsEdgeIsMetByParkingTheCutterFurtherUpstream) {
+  // A slow belt drops the ore short of the flap: the stream falls upstream of the flap's
+  // lower edge, where the cutter was parked to reach full speed.
+  CutterParams slow = CoarseRun();
+  slow.belt_speed_m_s = 0.3;
+  absl::StatusOr<CutterResult> r = RunCutter(slow, {});
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->run_notes.size(), 1u);
+  EXPECT_NE(r->run_notes[0].find("parked"), std::string::npos) << r->run_notes[0];
+  EXPECT_TRUE(r->mass_balance_ok) << r->mass_balance_note;
+  // Still one full-speed pass over the whole stream: the ideal increment is taken.
+  EXPECT_NEAR(r->sample_mass_kg / r->ideal_increment_kg, 1.0, 0.2);
+  // At the default belt speed nothing is adapted.
+  absl::StatusOr<CutterResult> normal = RunCutter(CoarseRun(), {});
+  ASSERT_TRUE(normal.ok()) << normal.status();
+  EXPECT_TRUE(normal->run_notes.empty());
+}
+
 TEST(Cutter, TalliesDoNotDependOnTheThreadCount) {
   CutterParams one = CoarseRun(), two = CoarseRun();
   two.threads = 2;
