@@ -55,6 +55,37 @@ std::string MeanSdText(double mean, double sd, int64_t n) {
   return fmt::format("{:.1f} +/- {:.1f}", mean, sd);
 }
 
+// Rows parameter and level in the sweep's order, one column per size group, and the
+// largest replicate count of the row: the text tables of extraction and delimitation.
+template <class CellMessage, class TextOf>
+Table PivotBySizeGroup(const google::protobuf::RepeatedPtrField<CellMessage>& cells,
+                       TextOf text_of) {
+  std::vector<double> diameters;
+  std::vector<std::pair<std::string, std::string>> rows;
+  std::map<std::pair<std::string, std::string>, std::map<double, std::string>> texts;
+  std::map<std::pair<std::string, std::string>, int64_t> counts;
+  for (const CellMessage& c : cells) {
+    if (std::find(diameters.begin(), diameters.end(), c.diameter_mm()) == diameters.end())
+      diameters.push_back(c.diameter_mm());
+    const auto key = std::pair(c.parameter(), c.level());
+    if (!texts.count(key)) rows.push_back(key);
+    texts[key][c.diameter_mm()] = text_of(c);
+    counts[key] = std::max(counts[key], c.n());
+  }
+  Table t;
+  t.columns = {"parameter", "level"};
+  for (double d : diameters) t.columns.push_back(fmt::format("{:g} mm", d));
+  t.columns.push_back("n");
+  for (const auto& key : rows) {
+    std::vector<Cell> row = {key.first, key.second};
+    for (double d : diameters)
+      row.push_back(texts[key].count(d) ? texts[key][d] : std::string("-"));
+    row.push_back(counts[key]);
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
 int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostream& out) {
   v1::SweepRef ref;
   ref.set_sweep_id(sweep_id);
@@ -72,29 +103,10 @@ int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostrea
     t.Print(out, format);
     return 0;
   }
-  // Rows parameter and level, columns size groups: the paper's Figures 6 to 14 as numbers.
-  std::vector<double> diameters;
-  std::vector<std::pair<std::string, std::string>> rows;
-  std::map<std::pair<std::string, std::string>, std::map<double, std::string>> cells;
-  std::map<std::pair<std::string, std::string>, int64_t> counts;
-  for (const v1::ExtractionCell& c : table.cells()) {
-    if (std::find(diameters.begin(), diameters.end(), c.diameter_mm()) == diameters.end())
-      diameters.push_back(c.diameter_mm());
-    const auto key = std::pair(c.parameter(), c.level());
-    if (!cells.count(key)) rows.push_back(key);
-    cells[key][c.diameter_mm()] = MeanSdText(c.mean_pct(), c.sd_pct(), c.n());
-    counts[key] = std::max(counts[key], c.n());
-  }
-  t.columns = {"parameter", "level"};
-  for (double d : diameters) t.columns.push_back(fmt::format("{:g} mm", d));
-  t.columns.push_back("n");
-  for (const auto& key : rows) {
-    std::vector<Cell> row = {key.first, key.second};
-    for (double d : diameters)
-      row.push_back(cells[key].count(d) ? cells[key][d] : std::string("-"));
-    row.push_back(counts[key]);
-    t.rows.push_back(row);
-  }
+  // The paper's Figures 6 to 14 as numbers.
+  t = PivotBySizeGroup(table.cells(), [](const v1::ExtractionCell& c) {
+    return MeanSdText(c.mean_pct(), c.sd_pct(), c.n());
+  });
   out << "Extraction (paper Eq. 1), % per size group of the ore, mean +/- sd over the replicates\n";
   t.Print(out, format);
   return 0;
@@ -174,32 +186,11 @@ int PrintDelimitation(Client& client, int64_t sweep_id, Format format, std::ostr
     t.Print(out, format);
     return 0;
   }
-  // Rows parameter and level, columns size groups, a cell "delimited / retained".
-  std::vector<double> diameters;
-  std::vector<std::pair<std::string, std::string>> rows;
-  std::map<std::pair<std::string, std::string>, std::map<double, std::string>> cells;
-  std::map<std::pair<std::string, std::string>, int64_t> counts;
-  for (const v1::DelimitationCell& c : table.cells()) {
-    if (std::find(diameters.begin(), diameters.end(), c.diameter_mm()) == diameters.end())
-      diameters.push_back(c.diameter_mm());
-    const auto key = std::pair(c.parameter(), c.level());
-    if (!cells.count(key)) rows.push_back(key);
-    cells[key][c.diameter_mm()] =
-        std::isfinite(c.retention_pct())
-            ? fmt::format("{:.0f} / {:.0f}", c.delimitation_pct(), c.retention_pct())
-            : fmt::format("{:.0f} / -", c.delimitation_pct());
-    counts[key] = std::max(counts[key], c.n());
-  }
-  t.columns = {"parameter", "level"};
-  for (double d : diameters) t.columns.push_back(fmt::format("{:g} mm", d));
-  t.columns.push_back("n");
-  for (const auto& key : rows) {
-    std::vector<Cell> row = {key.first, key.second};
-    for (double d : diameters)
-      row.push_back(cells[key].count(d) ? cells[key][d] : std::string("-"));
-    row.push_back(counts[key]);
-    t.rows.push_back(row);
-  }
+  t = PivotBySizeGroup(table.cells(), [](const v1::DelimitationCell& c) {
+    return std::isfinite(c.retention_pct())
+               ? fmt::format("{:.0f} / {:.0f}", c.delimitation_pct(), c.retention_pct())
+               : fmt::format("{:.0f} / -", c.delimitation_pct());
+  });
   out << "Delimitation / retention (Gy), % per size group, pooled over the replicates: what "
          "passed between the lips of the ideal increment Q W / V, and what the cutter kept of "
          "that\n";
