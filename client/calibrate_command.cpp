@@ -13,10 +13,12 @@
 #include "client/analysis/equations.h"
 #include "client/analysis/regression.h"
 #include "client/format_option.h"
+#include "client/scenario_commands.h"
 #include "dem/model_spec.h"
 #include "dem/scenarios/catalog.h"
 #include "dem/scenarios/lab_tests.h"
 #include "fmt/format.h"
+#include "server/sweep_spec.h"
 
 #ifndef CROSSCUT_DATA_DIR
 #define CROSSCUT_DATA_DIR "data"
@@ -74,6 +76,18 @@ std::string Symbol(size_t k) { return std::string(1, static_cast<char>('A' + k))
 }  // namespace
 
 // The plan as a sweep spec: a list design over the factors, in every lab test.
+namespace {
+
+// The `ore:` block of a generated spec for --ore FILE; nothing for the paper's ore.
+absl::StatusOr<std::string> OreEntry(const CalibrateCommands& c) {
+  if (c.ore_path.empty()) return std::string();
+  absl::StatusOr<dem::scenario::Ore> ore = dem::scenario::LoadOreFile(c.ore_path);
+  if (!ore.ok()) return absl::InvalidArgumentError("--ore: " + std::string(ore.status().message()));
+  return OreSpecEntry(*ore);
+}
+
+}  // namespace
+
 absl::StatusOr<std::string> PlanYaml(const CalibrateCommands& c) {
   absl::StatusOr<std::vector<FactorRange>> factors = ParseFactors(c.factors);
   if (!factors.ok()) return factors.status();
@@ -188,10 +202,15 @@ absl::StatusOr<std::string> PlanYaml(const CalibrateCommands& c) {
       values.push_back(fmt::format("{}: {:.12g}", (*factors)[f].name, x[f]));
     yaml += fmt::format("    - {{{}}}\n", fmt::join(values, ", "));
   }
-  return yaml;
+  absl::StatusOr<std::string> ore = OreEntry(c);
+  if (!ore.ok()) return ore.status();
+  return yaml + *ore;
 }
 
 namespace {
+
+constexpr const char* kOreHelp =
+    "ore file the lab tests fill with (docs/ores.md; default: the paper's)";
 
 int Plan(CalibrateCommands& c) {
   absl::StatusOr<std::string> yaml = PlanYaml(c);
@@ -461,6 +480,12 @@ int Verify(CalibrateCommands& c) {
       values.push_back(fmt::format("{}: {:.3f}", problem.factors[f].name, s.x[f]));
     yaml += fmt::format("    - {{{}}}\n", fmt::join(values, ", "));
   }
+  absl::StatusOr<std::string> ore = OreEntry(c);
+  if (!ore.ok()) {
+    std::cerr << "calibrate verify: " << ore.status().message() << "\n";
+    return 2;
+  }
+  yaml += *ore;
   absl::StatusOr<Client> client = Client::Connect(c.connection);
   if (!client.ok()) {
     std::cerr << client.status().message() << "\n";
@@ -553,10 +578,9 @@ void AddCalibrateCommands(CLI::App& app, CalibrateCommands& c) {
                      "the model the fit will take, checked against the design (default: every "
                      "interaction)");
   c.plan->add_option("--scale", c.scale, "smoke, standard or paper")->capture_default_str();
-  c.plan
-      ->add_option("--seed", c.seed,
-                   "first seed (paired over the design; distinct when it repeats points)")
-      ->capture_default_str();
+  AddSeedOption(c.plan, &c.seed,
+                "first seed (paired over the design; distinct when it repeats points)");
+  c.plan->add_option("--ore", c.ore_path, kOreHelp)->type_name("FILE");
   c.plan->add_flag("--print", c.print_only, "print the sweep spec instead of submitting it");
   connection(c.plan);
   c.fit =
@@ -594,6 +618,7 @@ void AddCalibrateCommands(CLI::App& app, CalibrateCommands& c) {
   c.verify->add_option("--scale", c.scale, "smoke, standard or paper")->capture_default_str();
   c.verify->add_option("--replicates", c.replicates, "replicates per solution and test")
       ->capture_default_str();
+  c.verify->add_option("--ore", c.ore_path, kOreHelp)->type_name("FILE");
   connection(c.verify);
   AddFormatOption(c.verify, &c.format);
 }

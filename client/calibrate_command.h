@@ -22,6 +22,7 @@ struct CalibrateCommands {
   std::string responses;  // test.observable,...; empty = every angle the tests measure
   std::string scale = "smoke";
   uint64_t seed = 1;
+  std::string ore_path;  // plan and verify: the ore file the lab tests fill with
   bool print_only = false;
   // fit
   int64_t sweep_id = 0;

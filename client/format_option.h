@@ -12,7 +12,9 @@ inline void AddFormatOption(CLI::App* app, Format* format) {
   static const std::map<std::string, Format> kFormats = {
       {"table", Format::kTable}, {"csv", Format::kCsv}, {"json", Format::kJson}};
   app->add_option("--format", *format, "output format: table, csv or json")
-      ->transform(CLI::CheckedTransformer(kFormats, CLI::ignore_case))
+      // Without its own description CLI11 would print "ENUM:value in {csv->1,...}".
+      ->transform(CLI::CheckedTransformer(kFormats, CLI::ignore_case).description(""))
+      ->type_name("table|csv|json")
       ->default_str("table");
 }
 

@@ -12,10 +12,11 @@ namespace crosscut {
 void AddLabTestOptions(CLI::App* app, LabTestCommand& c) {
   dem::scenario::LabTestParams& p = c.params;
   app->add_option("--scale", c.scale,
-                  "smoke (seconds), standard (minutes) or paper (the paper's sizes and apparatus)")
+                  "smoke (a minute or two on one core), standard (the paper's Solution 2 lifting "
+                  "cylinder: 21 min on one core) or paper (the paper's sizes and apparatus; hours)")
       ->check(CLI::IsMember({"smoke", "standard", "paper"}))
       ->capture_default_str();
-  app->add_option("--seed", p.seed, "random seed of the fill")->capture_default_str();
+  AddSeedOption(app, &p.seed, "random seed of the fill");
   app->add_option("--replicates", c.replicates,
                   "runs with seeds seed, seed+1, ...; prints each angle's mean and sd over them")
       ->check(CLI::Range(1, 1000))

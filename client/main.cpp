@@ -7,6 +7,7 @@
 #include <regex>
 
 #include "CLI/CLI.hpp"
+#include "client/cli_parse.h"
 #include "client/bench_command.h"
 #include "client/format_option.h"
 #include "client/progress_bar.h"
@@ -121,7 +122,11 @@ int Effects(Format format) {
                               : !p.follows.empty() ? "= " + p.follows
                                                    : dem::FormatParamValue(p, p.default_value);
       crosscut::Cell lo = p.min, hi = p.max;
-      if (!p.choices.empty()) lo = hi = dem::JoinNames(p.choices);
+      // A choice has no range: its words stand in the min column, once.
+      if (!p.choices.empty()) {
+        lo = "one of " + dem::JoinNames(p.choices);
+        hi = std::string("-");
+      }
       table.rows.push_back({e.info.name, std::string(dem::SlotName(e.info.slot)), p.name, p.unit, def, lo, hi,
                             p.description});
     }
@@ -150,7 +155,10 @@ int main(int argc, char** argv) {
 
   std::string model_text;
   CLI::App* model = app.add_subcommand("model", "check a model spec and print it in canonical form");
-  model->add_option("spec", model_text, "e.g. \"normal=hysteretic_linear(restitution=0.3) body=gravity\"")->required();
+  model->add_option("spec", model_text,
+                    "a named model (paper, paper-solution-1, -2, -3) or a spec, e.g. "
+                    "\"normal=hysteretic_linear(restitution=0.3) body=gravity\"")
+      ->required();
 
   std::string scene_path;
   Format sim_format = Format::kTable;
@@ -204,7 +212,7 @@ int main(int argc, char** argv) {
   crosscut::CalibrateCommands calibrate_commands;
   crosscut::AddCalibrateCommands(app, calibrate_commands);
 
-  CLI11_PARSE(app, argc, argv);
+  if (std::optional<int> rc = crosscut::ParseCommandLine(app, "crosscut", argc, argv)) return *rc;
   // Logs and progress go to stderr: stdout carries only the tables (or the CSV / JSON).
   spdlog::set_default_logger(spdlog::stderr_color_mt("crosscut"));
   spdlog::set_level(spdlog::level::from_str(log_level));
@@ -213,7 +221,7 @@ int main(int argc, char** argv) {
   if (validate->parsed()) return Validate(validate_filter, validate_format);
   if (effects->parsed()) return Effects(effects_format);
   if (model->parsed()) {
-    absl::StatusOr<dem::ModelSpec> spec = dem::ParseModelSpec(model_text);
+    absl::StatusOr<dem::ModelSpec> spec = dem::scenario::ParseModelOrName(model_text);
     if (!spec.ok()) {
       std::cerr << spec.status().message() << "\n";
       return 2;

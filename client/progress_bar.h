@@ -36,8 +36,17 @@ class ProgressBar {
                              100 * fraction, elapsed, eta)
               << std::flush;
   }
+  // A run that ends early (the cutter's drain, a bed that came to rest) ends the bar there:
+  // say so, or its last line reads as a run stopped at 80 %.
   ~ProgressBar() {
-    if (tty_) std::cerr << "\n";
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    if (tty_) {
+      std::cerr << fmt::format("\r{}: ended after {:.0f} s{}\n", label_, elapsed,
+                               std::string(60, ' '));
+    } else {
+      spdlog::info("{}: ended after {:.0f} s", label_, elapsed);
+    }
   }
 
  private:

@@ -6,21 +6,43 @@
 #include "client/format_option.h"
 #include "client/progress_bar.h"
 #include "client/summary_stats.h"
+#include "dem/scenarios/ore.h"
 #include "fmt/format.h"
 #include "spdlog/spdlog.h"
 
 namespace crosscut {
 
+void AddSeedOption(CLI::App* app, uint64_t* seed, const std::string& help) {
+  // As a sweep spec's seeds.first: CLI11 would read -1 into an unsigned seed as 2^64 - 1.
+  app->add_option("--seed", *seed, help + " (1 to 2^40)")
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 40))
+      ->capture_default_str();
+}
+
 void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore) {
+  // Declared first: CLI11 applies options in declaration order, so --model and --density
+  // given beside --ore override the file's.
+  app->add_option_function<std::string>(
+         "--ore",
+         [&ore](const std::string& file) {
+           absl::StatusOr<dem::scenario::Ore> parsed = dem::scenario::LoadOreFile(file);
+           if (!parsed.ok()) throw CLI::ValidationError("--ore", std::string(parsed.status().message()));
+           dem::scenario::ApplyOre(*parsed, &ore, false);
+         },
+         "ore file: size groups, mass fractions, grades, density (docs/ores.md; default: the "
+         "paper's, data/ores/paper.yaml)")
+      ->type_name("FILE");
   app->add_option("--model", ore.model_spec,
-                  "contact model spec (crosscut effects; default: the paper's)")
-      ->default_str("paper Solution 2");
+                  "contact model: a named model (paper, paper-solution-1..3) or a spec (crosscut "
+                  "effects)")
+      ->default_str("paper");
   app->add_option("--rolling", ore.rolling_friction,
-                  "rolling friction coefficient mu_r, - (paper: 0.69)");
+                  "rolling friction coefficient mu_r, - (default: the model's; paper: 0.69)");
   app->add_option("--sliding", ore.sliding_friction,
-                  "particle-particle sliding friction mu_s, - (paper: 0.90)");
+                  "particle-particle sliding friction mu_s, - (default: the model's; paper: 0.90)");
   app->add_option("--adhesion", ore.attractive_force,
-                  "attractive force f, in weights of the lighter particle, - (paper: 0.58)");
+                  "attractive force f, in weights of the lighter particle, - (default: the "
+                  "model's; paper: 0.58)");
   app->add_option("--belt-friction", ore.belt_friction, "particle-belt friction, - (paper: 0.7)")
       ->capture_default_str();
   app->add_option("--wall-friction", ore.wall_friction,
@@ -54,10 +76,11 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
   app->add_option("--feed", p.feed_t_h, "solids feed rate of the plant stream, t/h")
       ->capture_default_str();
   app->add_option("--scale", c.scale,
-                  "smoke (seconds), standard (minutes) or paper (full stream width)")
+                  "smoke (8 to 30 s on one core, diameters x 4), standard (94 s a stroke on 2 "
+                  "threads, diameters x 2) or paper (the paper's sizes: about 20 min a stroke)")
       ->check(CLI::IsMember({"smoke", "standard", "paper"}))
       ->capture_default_str();
-  app->add_option("--seed", p.seed, "random seed of the feed")->capture_default_str();
+  AddSeedOption(app, &p.seed, "random seed of the feed");
   app->add_option("--replicates", c.replicates,
                   "runs with seeds seed, seed+1, ...; prints mean and sd per group and the bias "
                   "with a 95 % CI")
@@ -104,6 +127,16 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
 
 namespace {
 
+std::string FewParticlesNote(int64_t lot_count) {
+  return lot_count < kFewParticles ? fmt::format("few: {} < {} lot particles", lot_count, kFewParticles)
+                                   : std::string();
+}
+
+std::string OreLine(const dem::scenario::OreModel& ore) {
+  return fmt::format("ore: {}, {} size groups, {} kg/m^3, grades in {}\n", ore.ore_name,
+                     ore.groups.size(), ore.density, ore.grade_unit);
+}
+
 void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::CutterResult& r) {
   std::string out = "{\n";
   out += fmt::format(
@@ -116,7 +149,7 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
   for (size_t g = 0; g < r.groups.size(); ++g) {
     const auto& t = r.groups[g];
     out += fmt::format(
-        "    {{\"diameter_mm\": {}, \"lot_mass_kg\": {}, \"lot_count\": {}, \"sample_mass_kg\": "
+        "    {{\"ore_diameter_mm\": {}, \"simulated_diameter_mm\": {}, \"lot_mass_kg\": {}, \"lot_count\": {}, \"sample_mass_kg\": "
         "{}, "
         "\"sample_count\": {}, \"lot_pct\": {}, \"sample_pct\": {}, \"extraction_pct\": {}, "
         "\"absolute_extraction_pct\": {}, \"delimited_count\": {}, \"delimitation_pct\": {}, "
@@ -126,7 +159,7 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
         "\"reject_count\": {}, "
         "\"left_count\": {}, \"in_flight_count\": {}, \"held_in_cutter_count\": {}, "
         "\"on_lips_count\": {}}}{}\n",
-        t.diameter_mm, JsonNumber(t.lot_mass_kg), t.lot_count, JsonNumber(t.sample_mass_kg), t.sample_count,
+        t.ore_diameter_mm, t.simulated_diameter_mm, JsonNumber(t.lot_mass_kg), t.lot_count, JsonNumber(t.sample_mass_kg), t.sample_count,
         JsonNumber(t.lot_percent), JsonNumber(t.sample_percent), JsonNumber(t.extraction_pct),
         JsonNumber(t.absolute_extraction_pct), t.delimited_count, JsonNumber(t.delimitation_pct),
         JsonNumber(t.retention_pct), t.ballistic_count, t.turned_away_at_edges_count,
@@ -148,7 +181,8 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
       "\"cut_end_s\": {},\n  \"cuts\": {},\n  \"lot_window_s\": {},\n"
       "  \"particles_inserted\": {},\n  \"peak_particles\": {},\n  \"steps\": {},\n  "
       "\"time_step_s\": {},\n"
-      "  \"simulated_time_s\": {},\n  \"wall_seconds\": {},\n  \"model\": \"{}\"\n}}\n",
+      "  \"simulated_time_s\": {},\n  \"wall_seconds\": {},\n  \"model\": \"{}\",\n"
+      "  \"ore\": \"{}\",\n  \"grade_unit\": \"{}\"\n}}\n",
       JsonNumber(r.lot_mass_kg), JsonNumber(r.sample_mass_kg), JsonNumber(r.ideal_increment_kg),
       JsonNumber(r.lot_grade_g_t), JsonNumber(r.sample_grade_g_t), JsonNumber(r.grade_bias_pct), r.obstructed,
       r.overflowed, JsonNumber(r.held_mass_kg), JsonNumber(r.held_in_cutter_kg), JsonNumber(r.held_on_lips_kg),
@@ -157,7 +191,7 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
       r.stream_x_min_m, r.stream_x_max_m, r.stream_speed_m_s, r.cut_start_s, r.cut_end_s,
       r.cuts, r.lot_window_s,
       r.particles_inserted, r.peak_particles, r.steps, r.time_step_s, r.simulated_time_s,
-      r.wall_seconds, r.model_spec);
+      r.wall_seconds, r.model_spec, JsonEscape(p.ore.ore_name), JsonEscape(p.ore.grade_unit));
   std::cout << out;
 }
 
@@ -175,7 +209,8 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
                             r.mass_balance_ok, r.wall_seconds});
   }
   Table groups;
-  groups.columns = {"size_mm",
+  groups.columns = {"ore_size_mm",
+                    "simulated_size_mm",
                     "n",
                     "lot_pct",
                     "sample_pct",
@@ -189,7 +224,8 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
                     "delimited_count_total",
                     "sample_count_total",
                     "pooled_extraction_pct",
-                    "pooled_retention_pct"};
+                    "pooled_retention_pct",
+                    "note"};
   absl::StatusOr<std::vector<dem::scenario::PooledGroupTally>> pooled =
       dem::scenario::PoolCutterRuns(runs);
   if (!pooled.ok()) {
@@ -209,21 +245,22 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
     }
     const dem::scenario::PooledGroupTally& p = (*pooled)[g];
     const MeanSd e = Summarise(extraction), a = Summarise(absolute);
-    groups.rows.push_back({p.diameter_mm, static_cast<int64_t>(runs.size()), Summarise(lot).mean,
+    groups.rows.push_back({p.ore_diameter_mm, p.simulated_diameter_mm,
+                           static_cast<int64_t>(runs.size()), Summarise(lot).mean,
                            Summarise(sample).mean, e.mean, e.sd, a.mean, a.sd,
                            Summarise(count).mean, Summarise(delimitation).mean, p.lot_count,
                            p.delimited_count, p.sample_count, p.extraction_pct,
-                           p.retention_pct});
+                           p.retention_pct, FewParticlesNote(p.lot_count)});
   }
   Table mouth;
-  mouth.columns = {"size_mm",         "ballistic_count_total", "delimited_count_total",
+  mouth.columns = {"ore_size_mm",     "ballistic_count_total", "delimited_count_total",
                    "turned_away_edges_pct", "turned_away_clear_pct", "gained_pct"};
   for (const dem::scenario::PooledGroupTally& p : *pooled) {
     auto pct = [&](int64_t n) {
       return p.ballistic_count > 0 ? 100.0 * static_cast<double>(n) / p.ballistic_count
                                    : std::numeric_limits<double>::quiet_NaN();
     };
-    mouth.rows.push_back({p.diameter_mm, p.ballistic_count, p.delimited_count,
+    mouth.rows.push_back({p.ore_diameter_mm, p.ballistic_count, p.delimited_count,
                           pct(p.turned_away_at_edges_count), pct(p.turned_away_in_clear_count),
                           pct(p.gained_count)});
   }
@@ -243,8 +280,8 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
   Table summary;
   summary.columns = {"quantity", "value", "unit"};
   summary.rows = {
-      {std::string("lot_grade_mean"), Summarise(lot_grade).mean, std::string("g/t")},
-      {std::string("sample_grade_mean"), Summarise(sample_grade).mean, std::string("g/t")},
+      {std::string("lot_grade_mean"), Summarise(lot_grade).mean, c.params.ore.grade_unit},
+      {std::string("sample_grade_mean"), Summarise(sample_grade).mean, c.params.ore.grade_unit},
       {std::string("grade_bias_mean"), b.mean, std::string("%")},
       {std::string("grade_bias_sd"), b.sd, std::string("%")},
       {std::string("grade_bias_ci95_low"), b.mean - half_ci, std::string("%")},
@@ -302,6 +339,7 @@ int RunCutterCommand(CutterCommand& c) {
           c.params.aperture_mm, c.params.edge_angle_deg, c.params.cutter_angle_deg,
           c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed,
           c.params.seed + c.replicates - 1, c.params.cuts, c.params.cuts == 1 ? "" : "s");
+      std::cout << OreLine(c.params.ore);
       for (const std::string& change : runs.front().preset_changes)
         std::cout << "preset: " << change << "\n";
       for (size_t k = 0; k < runs.size(); ++k) {
@@ -326,18 +364,20 @@ int RunCutterCommand(CutterCommand& c) {
     return r.mass_balance_ok ? 0 : 1;
   }
   Table groups;
-  groups.columns = {"size_mm",   "lot_count",  "lot_kg",         "lot_pct",     "sample_count",
+  groups.columns = {"ore_size_mm", "simulated_size_mm", "lot_count", "lot_kg", "lot_pct",
+                    "sample_count",
                     "sample_kg", "sample_pct", "extraction_pct", "absolute_pct",
-                    "delimited_pct", "retained_pct"};
+                    "delimited_pct", "retained_pct", "note"};
   for (const auto& t : r.groups) {
-    groups.rows.push_back({t.diameter_mm, t.lot_count, t.lot_mass_kg, t.lot_percent, t.sample_count,
+    groups.rows.push_back({t.ore_diameter_mm, t.simulated_diameter_mm, t.lot_count, t.lot_mass_kg, t.lot_percent, t.sample_count,
                            t.sample_mass_kg, t.sample_percent, t.extraction_pct,
-                           t.absolute_extraction_pct, t.delimitation_pct, t.retention_pct});
+                           t.absolute_extraction_pct, t.delimitation_pct, t.retention_pct,
+                           FewParticlesNote(t.lot_count)});
   }
   // Percentages of the ballistic count: of what was heading between the lips, how much the
   // edges and the crowd above the slot turned away, and how much came in from outside.
   Table mouth;
-  mouth.columns = {"size_mm",         "ballistic_count",   "delimited_count",
+  mouth.columns = {"ore_size_mm",     "ballistic_count",   "delimited_count",
                    "turned_away_edges_pct", "turned_away_clear_pct", "gained_pct"};
   for (const auto& t : r.groups) {
     const double ballistic = static_cast<double>(t.ballistic_count);
@@ -345,15 +385,15 @@ int RunCutterCommand(CutterCommand& c) {
       return ballistic > 0 ? 100.0 * static_cast<double>(n) / ballistic
                            : std::numeric_limits<double>::quiet_NaN();
     };
-    mouth.rows.push_back({t.diameter_mm, t.ballistic_count, t.delimited_count,
+    mouth.rows.push_back({t.ore_diameter_mm, t.ballistic_count, t.delimited_count,
                           pct(t.turned_away_at_edges_count), pct(t.turned_away_in_clear_count),
                           pct(t.gained_count)});
   }
   Table summary;
   summary.columns = {"quantity", "value", "unit"};
   summary.rows = {
-      {std::string("lot_grade"), r.lot_grade_g_t, std::string("g/t")},
-      {std::string("sample_grade"), r.sample_grade_g_t, std::string("g/t")},
+      {std::string("lot_grade"), r.lot_grade_g_t, c.params.ore.grade_unit},
+      {std::string("sample_grade"), r.sample_grade_g_t, c.params.ore.grade_unit},
       {std::string("grade_bias"), r.grade_bias_pct, std::string("%")},
       {std::string("lot_mass"), r.lot_mass_kg, std::string("kg")},
       {std::string("sample_mass"), r.sample_mass_kg, std::string("kg")},
@@ -382,6 +422,7 @@ int RunCutterCommand(CutterCommand& c) {
         c.params.aperture_mm, c.params.edge_angle_deg, c.params.cutter_angle_deg,
         c.params.velocity_cm_s, c.params.feed_t_h, c.scale, c.params.seed, c.params.cuts,
         c.params.cuts == 1 ? "" : "s");
+    std::cout << OreLine(c.params.ore);
     for (const std::string& change : r.preset_changes) std::cout << "preset: " << change << "\n";
     for (const std::string& note : r.run_notes) std::cout << "note: " << note << "\n";
     std::cout << "\nextraction by size group (paper Eq. 1; absolute = sample / (Q_i W / V))\n";

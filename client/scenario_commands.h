@@ -10,13 +10,15 @@ namespace crosscut {
 
 struct CutterCommand {
   dem::scenario::CutterParams params;
-  std::string scale = "standard";
+  std::string scale = "smoke";  // a first look in seconds; standard and paper are slower
   int replicates = 1;  // seeds seed, seed + 1, ...: mean and spread per group
   Format format = Format::kTable;
 };
 // Declares the options of `sim cutter` on `app`.
 void AddCutterOptions(CLI::App* app, CutterCommand& command);
 void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore);
+// --seed, checked to [1, 2^40] as a sweep spec's seeds.
+void AddSeedOption(CLI::App* app, uint64_t* seed, const std::string& help);
 // --vtk, --vtk-interval, the ore and model options and --format, shared by every scenario.
 void AddScenarioOutputOptions(CLI::App* app, std::string& vtk_directory, double& vtk_interval_s,
                               dem::scenario::OreModel& ore, Format* format);
@@ -24,7 +26,7 @@ int RunCutterCommand(CutterCommand& command);
 
 struct LabTestCommand {
   dem::scenario::LabTestParams params;
-  std::string scale = "standard";
+  std::string scale = "smoke";  // a first look in seconds; standard and paper are slower
   int replicates = 1;  // seeds seed, seed + 1, ...: mean and spread of each angle
   Format format = Format::kTable;
 };

@@ -1,6 +1,7 @@
 #pragma once
 // Mean, sample standard deviation and the 95 % Student t quantile for replicate tables.
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,11 @@ inline double StudentT95(int n) {
   const int dof = n - 1;
   return dof < 1 ? 0.0 : dof <= 20 ? table[dof] : 1.96 + 2.4 / dof;
 }
+
+// Below this many lot particles behind a size group's extraction, one particle more or
+// less moves it by 10 % or more (a lot of one particle reads 133 %): tables mark such a
+// figure rather than hide it (docs/cutter.md).
+inline constexpr int64_t kFewParticles = 10;
 
 // A JSON number, or null for NaN and infinities.
 inline std::string JsonNumber(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }

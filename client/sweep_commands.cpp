@@ -32,7 +32,11 @@ absl::StatusOr<std::string> SpecText(const SweepCommands& c) {
   if (!c.spec_path.empty() && !c.preset.empty()) {
     return absl::InvalidArgumentError("give a SPEC.yaml or --preset, not both");
   }
-  if (!c.spec_path.empty()) return ReadText(c.spec_path, "SPEC");
+  if (!c.spec_path.empty()) {
+    absl::StatusOr<std::string> text = ReadText(c.spec_path, "SPEC");
+    if (!text.ok()) return text.status();
+    return InlineOreFile(*text, std::filesystem::path(c.spec_path).parent_path().string());
+  }
   if (c.preset.empty()) return absl::InvalidArgumentError("give a SPEC.yaml or --preset paper");
   return PresetYaml(c.preset, c.scale, c.replicates);
 }
@@ -94,21 +98,34 @@ int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostrea
   if (!s.ok()) return Fail("table extraction", s);
   Table t;
   if (format != Format::kTable) {
-    t.columns = {"parameter",         "level", "diameter_mm", "extraction_mean_pct",
-                 "extraction_sd_pct", "n"};
+    t.columns = {"parameter",         "level", "ore_diameter_mm", "extraction_mean_pct",
+                 "extraction_sd_pct", "n",     "lot_count",   "sample_count",
+                 "few_particles"};
     for (const v1::ExtractionCell& c : table.cells()) {
       t.rows.push_back({c.parameter(), c.level(), c.diameter_mm(), c.mean_pct(),
-                        std::isfinite(c.sd_pct()) ? Cell(c.sd_pct()) : Cell(std::nan("")), c.n()});
+                        std::isfinite(c.sd_pct()) ? Cell(c.sd_pct()) : Cell(std::nan("")), c.n(),
+                        c.lot_count(), c.sample_count(), c.lot_count() < kFewParticles});
     }
     t.Print(out, format);
     return 0;
   }
-  // The paper's Figures 6 to 14 as numbers.
-  t = PivotBySizeGroup(table.cells(), [](const v1::ExtractionCell& c) {
-    return MeanSdText(c.mean_pct(), c.sd_pct(), c.n());
+  // The paper's Figures 6 to 14 as numbers, each with the lot particles behind it.
+  bool any_few = false;
+  t = PivotBySizeGroup(table.cells(), [&](const v1::ExtractionCell& c) {
+    const bool few = c.lot_count() < kFewParticles;
+    any_few = any_few || few;
+    return fmt::format("{} [{}]{}", MeanSdText(c.mean_pct(), c.sd_pct(), c.n()), c.lot_count(),
+                       few ? "*" : "");
   });
-  out << "Extraction (paper Eq. 1), % per size group of the ore, mean +/- sd over the replicates\n";
+  out << "Extraction (paper Eq. 1), % per size group of the ore, mean +/- sd over the replicates "
+         "[lot particles behind it]\n";
   t.Print(out, format);
+  if (any_few) {
+    out << fmt::format(
+        "* fewer than {} lot particles: one particle more or less moves the figure by 10 % or "
+        "more\n",
+        kFewParticles);
+  }
   return 0;
 }
 
@@ -171,7 +188,7 @@ int PrintDelimitation(Client& client, int64_t sweep_id, Format format, std::ostr
   Table t;
   if (format != Format::kTable) {
     t.columns = {"parameter",           "level",
-                 "diameter_mm",         "delimitation_pct",
+                 "ore_diameter_mm",         "delimitation_pct",
                  "retention_pct",       "ballistic_count",
                  "delimited_count",     "turned_away_at_edges_pct",
                  "turned_away_in_clear_pct", "gained_pct",
@@ -253,7 +270,7 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
                        "kernel_version",
                        "failure"};
   tallies.columns = {"job_id",         "parameter",   "level",
-                     "replicate",      "diameter_mm", "simulated_diameter_mm",
+                     "replicate",      "ore_diameter_mm", "simulated_diameter_mm",
                      "grade_g_t",      "lot_mass_kg", "lot_count",
                      "sample_mass_kg", "sample_count", "ideal_mass_kg",
                      "delimited_mass_kg", "delimited_count", "ballistic_count",
@@ -387,7 +404,11 @@ int Scenarios(Format format) {
         dem::scenario::ScenarioParameters(name);
     if (!parameters.ok()) continue;
     for (const dem::scenario::ScenarioParameter& p : *parameters) {
-      t.rows.push_back({name, p.name, p.unit, p.default_value, p.help});
+      if (p.default_value) {
+        t.rows.push_back({name, p.name, p.unit, *p.default_value, p.help});
+      } else {
+        t.rows.push_back({name, p.name, p.unit, std::string("model's"), p.help});
+      }
     }
   }
   t.Print(std::cout, format);

@@ -18,6 +18,9 @@ struct Table {
   void Print(std::ostream& out, Format format) const;
 };
 
+// `s` as the inside of a JSON string: quotes, backslashes and control characters escaped.
+std::string JsonEscape(const std::string& s);
+
 // Formats a double with `digits` significant digits for the text table.
 std::string FormatNumber(double value, int digits = 6);
 

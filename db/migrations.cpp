@@ -192,6 +192,66 @@ SELECT sweep_id, parameter, level, diameter_mm, COUNT(*) AS n,
 FROM v_job_delimitation
 GROUP BY sweep_id, parameter, level, group_index;
 )sql"},
+      {3, "counts beside every extraction; scale and 95 % CI in v_extraction, v_bias, v_delimitation",
+       R"sql(
+-- Student's t at 95 % two-sided for 1 to 20 degrees of freedom; beyond, 1.96 + 2.4 / dof
+-- (within 0.002 of the exact value), as client/summary_stats.h.
+CREATE TABLE student_t95 (dof INTEGER PRIMARY KEY, t REAL NOT NULL);
+INSERT INTO student_t95 (dof, t) VALUES (1, 12.706), (2, 4.303), (3, 3.182), (4, 2.776), (5, 2.571), (6, 2.447), (7, 2.365), (8, 2.306), (9, 2.262), (10, 2.228), (11, 2.201), (12, 2.179), (13, 2.16), (14, 2.145), (15, 2.131), (16, 2.12), (17, 2.11), (18, 2.101), (19, 2.093), (20, 2.086);
+
+-- An extraction rests on the particles behind it: the lot and sample counts summed over
+-- the replicates stand beside it (one coarse particle moves Eq. 1 by 10 % or more when
+-- fewer than 10 stand behind it).
+DROP VIEW v_extraction;
+CREATE VIEW v_extraction AS
+SELECT a.*, a.sd_pct * COALESCE(t.t, 1.96 + 2.4 / (a.n - 1)) / sqrt(a.n) AS ci95_half_pct
+FROM (SELECT e.sweep_id, sw.scale, e.parameter, e.level, e.diameter_mm,
+             AVG(e.extraction_pct) AS mean_pct,
+             CASE WHEN COUNT(*) > 1 THEN
+               sqrt(MAX(0.0, (SUM(e.extraction_pct * e.extraction_pct)
+                              - COUNT(*) * AVG(e.extraction_pct) * AVG(e.extraction_pct))
+                             / (COUNT(*) - 1)))
+             END AS sd_pct,
+             COUNT(*) AS n,
+             SUM(e.lot_count) AS lot_count, SUM(e.sample_count) AS sample_count,
+             MIN(e.ordinal) AS first_ordinal, e.level_value, e.group_index
+      FROM v_job_extraction e JOIN sweeps sw ON sw.id = e.sweep_id
+      GROUP BY e.sweep_id, e.parameter, e.level, e.group_index) a
+LEFT JOIN student_t95 t ON t.dof = a.n - 1;
+
+-- The bias with its 95 % confidence interval over the replicates (NULL for one).
+DROP VIEW v_bias;
+CREATE VIEW v_bias AS
+SELECT a.*, a.bias_sd_pct * COALESCE(t.t, 1.96 + 2.4 / (a.n - 1)) / sqrt(a.n)
+              AS bias_ci95_half_pct
+FROM (SELECT b.sweep_id, sw.scale, b.parameter, b.level,
+             AVG(b.lot_grade_g_t) AS lot_grade_g_t, AVG(b.sample_grade_g_t) AS sample_grade_g_t,
+             AVG(b.bias_pct) AS bias_mean_pct,
+             CASE WHEN COUNT(*) > 1 THEN
+               sqrt(MAX(0.0, (SUM(b.bias_pct * b.bias_pct)
+                              - COUNT(*) * AVG(b.bias_pct) * AVG(b.bias_pct)) / (COUNT(*) - 1)))
+             END AS bias_sd_pct,
+             COUNT(*) AS n,
+             MIN(b.ordinal) AS first_ordinal, b.level_value
+      FROM v_job_bias b JOIN sweeps sw ON sw.id = b.sweep_id
+      GROUP BY b.sweep_id, b.parameter, b.level) a
+LEFT JOIN student_t95 t ON t.dof = a.n - 1;
+
+DROP VIEW v_delimitation;
+CREATE VIEW v_delimitation AS
+SELECT d.sweep_id, sw.scale, d.parameter, d.level, d.diameter_mm, COUNT(*) AS n,
+       100.0 * SUM(d.delimited_mass_kg) / SUM(d.ideal_mass_kg) AS delimitation_pct,
+       CASE WHEN SUM(d.delimited_mass_kg) > 0
+            THEN 100.0 * SUM(d.sample_mass_kg) / SUM(d.delimited_mass_kg) END AS retention_pct,
+       SUM(d.ballistic_count) AS ballistic_count, SUM(d.delimited_count) AS delimited_count,
+       SUM(d.sample_count) AS sample_count,
+       SUM(d.turned_away_at_edges_count) AS turned_away_at_edges_count,
+       SUM(d.turned_away_in_clear_count) AS turned_away_in_clear_count,
+       SUM(d.gained_count) AS gained_count,
+       MIN(d.ordinal) AS first_ordinal, d.level_value, d.group_index
+FROM v_job_delimitation d JOIN sweeps sw ON sw.id = d.sweep_id
+GROUP BY d.sweep_id, d.parameter, d.level, d.group_index;
+)sql"},
   };
   return migrations;
 }

@@ -600,13 +600,13 @@ absl::StatusOr<std::vector<ExtractionRow>> ResultsDb::Extraction(int64_t sweep_i
   std::lock_guard lock(mutex_);
   if (absl::Status s = SweepExists(sweep_id); !s.ok()) return s;
   Statement q(db_,
-              "SELECT parameter, level, diameter_mm, mean_pct, sd_pct, n FROM v_extraction "
-              "WHERE sweep_id = ? ORDER BY first_ordinal, group_index");
+              "SELECT parameter, level, diameter_mm, mean_pct, sd_pct, n, lot_count, sample_count "
+              "FROM v_extraction WHERE sweep_id = ? ORDER BY first_ordinal, group_index");
   q.Bind(sweep_id);
   std::vector<ExtractionRow> rows;
   while (q.Step()) {
-    rows.push_back(
-        {q.Text(0), q.Text(1), q.Real(2), q.Real(3), q.IsNull(4) ? NAN : q.Real(4), q.Int(5)});
+    rows.push_back({q.Text(0), q.Text(1), q.Real(2), q.Real(3), q.IsNull(4) ? NAN : q.Real(4),
+                    q.Int(5), q.Int(6), q.Int(7)});
   }
   if (!q.status().ok()) return q.status();
   return rows;

@@ -85,6 +85,7 @@ struct ExtractionRow {
   std::string parameter, level;
   double diameter_mm = 0, mean_pct = 0, sd_pct = 0;
   int64_t n = 0;
+  int64_t lot_count = 0, sample_count = 0;  // particles behind it, summed over the replicates
 };
 
 struct DelimitationPoolRow {

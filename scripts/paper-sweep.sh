@@ -53,10 +53,10 @@ for parameter in $order; do
     [[ "$level" == "${baseline[$parameter]}" ]] && file="$outdir/baseline.csv"
     awk -F, -v level="$level" -v param="$parameter" -v scale="$scale" -v reps="$replicates" -v first="$first" '
       /^seed,/ { table = "runs"; next }
-      /^size_mm,/ { table = "groups"; next }
+      /^ore_size_mm,/ { table = "groups"; next }
       /^quantity,/ { table = "summary"; next }
       table == "runs" { runs++ }
-      table == "groups" { size[++g] = $1; cell[g] = sprintf("%.0f +/- %.0f", $5, $6) }
+      table == "groups" { size[++g] = $1; cell[g] = sprintf("%.0f +/- %.0f", $6, $7) }
       table == "summary" && $1 == "grade_bias_mean" { bias = $2 }
       table == "summary" && $1 == "runs_obstructed" { obstructed = $2 }
       END {

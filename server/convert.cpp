@@ -12,6 +12,7 @@ v1::JobSpec ToJobSpec(const PlannedJob& job) {
   spec.set_model_spec(job.run.model_spec);
   spec.set_seed(job.run.seed);
   spec.set_max_particles(job.run.max_particles);
+  if (job.run.ore) spec.set_ore_yaml(dem::scenario::OreYaml(*job.run.ore));
   return spec;
 }
 

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "CLI/CLI.hpp"
+#include "client/cli_parse.h"
 #include "proto/credentials.h"
 #include "server/sweep_server.h"
 #include "spdlog/spdlog.h"
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
                  "write the port listened on to this file (for --listen HOST:0)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (std::optional<int> rc = crosscut::ParseCommandLine(app, "crosscut-server", argc, argv)) return *rc;
   spdlog::set_level(spdlog::level::from_str(log_level));
   if (!token_file.empty()) {
     absl::StatusOr<std::string> token = crosscut::ReadBearerTokenFile(token_file);

@@ -181,6 +181,8 @@ class SweepServer::SweepsService final : public v1::Sweeps::Service {
       c->set_mean_pct(r.mean_pct);
       c->set_sd_pct(r.sd_pct);
       c->set_n(r.n);
+      c->set_lot_count(r.lot_count);
+      c->set_sample_count(r.sample_count);
     }
     return grpc::Status::OK;
   }

@@ -1,10 +1,14 @@
 #include "server/sweep_spec.h"
 
 #include <cmath>
+#include <filesystem>
 #include <map>
+#include <sstream>
 
 #include "absl/strings/str_format.h"
+#include "dem/io/yaml_reader.h"
 #include "dem/model_spec.h"
+#include "dem/scenarios/ore.h"
 #include "yaml-cpp/yaml.h"
 
 namespace crosscut {
@@ -177,6 +181,9 @@ std::string CanonicalJob(const ScenarioRun& run) {
   std::string s = absl::StrFormat("%s|%s|%s|%d|", run.scenario, dem::scenario::ScaleName(run.scale),
                                   run.model_spec, run.seed);
   for (const auto& [name, v] : run.parameters) s += absl::StrFormat("%s=%.17g;", name, v);
+  // Only a job with an ore of its own adds it, so the paper-ore jobs keep their keys (and
+  // the results already stored under them).
+  if (run.ore) s += "|ore=" + dem::scenario::OreYaml(*run.ore);
   return s;
 }
 
@@ -202,7 +209,7 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
   if (!root.IsMap()) return Bad("(top)", "the spec must be a YAML map with at least 'scenario'");
   if (absl::Status s = CheckKeys(
           root, "",
-          {"name", "scenario", "scale", "model", "replicates", "seeds", "base", "design"});
+          {"name", "scenario", "scale", "model", "ore", "replicates", "seeds", "base", "design"});
       !s.ok()) {
     return s;
   }
@@ -248,7 +255,24 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
   if (root["model"]) {
     absl::StatusOr<std::string> model = Text(root["model"], "model");
     if (!model.ok()) return model.status();
+    // The model is checked here, not in the first job, so its error is not blamed on a
+    // factor; the parser's messages begin with "model: " themselves.
+    if (absl::StatusOr<dem::ModelSpec> m = dem::scenario::ParseModelOrName(*model); !m.ok()) {
+      return absl::InvalidArgumentError("sweep spec: " + std::string(m.status().message()));
+    }
     plan.model_spec = *model;
+  }
+  if (root["ore"]) {
+    if (root["ore"].IsScalar()) {
+      return Bad("ore", Shown(root["ore"]) +
+                            " is a file name, which the server cannot read: submit the spec "
+                            "with crosscut submit or run (they put the file's ore in its place), "
+                            "or write the ore's map here (docs/ores.md)");
+    }
+    const dem::YamlReader reader("sweep spec");
+    absl::StatusOr<dem::scenario::Ore> ore = dem::scenario::ParseOreNode(root["ore"], reader, "ore");
+    if (!ore.ok()) return ore.status();
+    plan.ore = *ore;
   }
   if (root["replicates"]) {
     absl::StatusOr<int64_t> r = Integer(root["replicates"], "replicates", 1, 100);
@@ -303,6 +327,7 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
         job.run.scenario = scenario;
         job.run.scale = *parsed_scale;
         job.run.model_spec = plan.model_spec;
+        job.run.ore = plan.ore;
         job.run.seed =
             static_cast<uint64_t>(policy == "paired" ? first_seed + r - 1 : first_seed + ordinal);
         job.run.max_particles = limits.max_particles;
@@ -310,9 +335,14 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
         for (const auto& [k, v] : point.values) job.run.parameters[k] = v;
         if (r == 1) {
           if (absl::Status s = dem::scenario::ValidateScenarioRun(job.run); !s.ok()) {
-            return Bad(
-                plan.scenarios.size() > 1 ? point.field + " (" + scenario + ")" : point.field,
-                std::string(s.message()));
+            // A fault the base has alone is the base's, not the first factor's.
+            ScenarioRun base_only = job.run;
+            base_only.parameters.clear();
+            for (const auto& [k, v] : *base) base_only.parameters[k] = v;
+            const bool base_fault = !dem::scenario::ValidateScenarioRun(base_only).ok();
+            const std::string field = base_fault ? "base" : point.field;
+            return Bad(plan.scenarios.size() > 1 ? field + " (" + scenario + ")" : field,
+                       std::string(s.message()));
           }
         }
         job.job_key = Fnv1a64Hex(CanonicalJob(job.run));
@@ -321,6 +351,31 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
     }
   }
   return plan;
+}
+
+absl::StatusOr<std::string> InlineOreFile(const std::string& yaml, const std::string& spec_dir) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception&) {
+    return yaml;  // PlanSweep reports the syntax error with its line
+  }
+  if (!root.IsMap() || !root["ore"] || !root["ore"].IsScalar()) return yaml;
+  std::filesystem::path file = root["ore"].Scalar();
+  if (file.is_relative() && !spec_dir.empty()) file = std::filesystem::path(spec_dir) / file;
+  absl::StatusOr<dem::scenario::Ore> ore = dem::scenario::LoadOreFile(file.string());
+  if (!ore.ok()) return Bad("ore", std::string(ore.status().message()));
+  root["ore"] = YAML::Load(dem::scenario::OreYaml(*ore));
+  YAML::Emitter out;
+  out << root;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::string OreSpecEntry(const dem::scenario::Ore& ore) {
+  std::string out = "ore:\n";
+  std::istringstream lines(dem::scenario::OreYaml(ore));
+  for (std::string line; std::getline(lines, line);) out += "  " + line + "\n";
+  return out;
 }
 
 std::string PaperPresetYaml(const std::string& scale, int replicates) {

@@ -21,6 +21,7 @@ struct PlannedJob {
 
 struct SweepPlan {
   std::string name, scale_name, model_spec;
+  std::optional<dem::scenario::Ore> ore;  // the spec's `ore:`; unset = the paper's
   std::vector<std::string> scenarios;  // every job runs one; a calibration runs three
   std::string scenario;                // their names joined by commas
   int replicates = 1;
@@ -35,6 +36,13 @@ struct SweepLimits {
 // Parses, expands and validates. Every error names the field (as a path, e.g.
 // design.factors.aperture_mm[2]), the value and what is allowed.
 absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& limits);
+
+// A spec whose `ore:` names a file (relative to `spec_dir`) gets the file's ore in its
+// place, so the server, which reads no client file, receives it; other specs unchanged.
+absl::StatusOr<std::string> InlineOreFile(const std::string& yaml, const std::string& spec_dir);
+
+// `ore:` and the ore's map indented under it, a block to append to a generated spec.
+std::string OreSpecEntry(const dem::scenario::Ore& ore);
 
 // The paper's Table 2 around its baseline (A 60 mm, V 45 cm/s, cutter angle 60 deg,
 // edge angle 70 deg, 73 t/h): 5 parameters x 5 levels x `replicates`.

@@ -16,6 +16,11 @@ absl::StatusOr<v1::JobResult> RunJob(const v1::JobSpec& spec, int threads,
   run.seed = spec.seed();
   run.threads = threads;
   run.max_particles = spec.max_particles();
+  if (!spec.ore_yaml().empty()) {
+    absl::StatusOr<dem::scenario::Ore> ore = dem::scenario::ParseOre(spec.ore_yaml(), "job.ore_yaml");
+    if (!ore.ok()) return ore.status();
+    run.ore = *ore;
+  }
   absl::StatusOr<dem::scenario::ScenarioOutcome> outcome =
       dem::scenario::RunScenario(run, progress);
   if (!outcome.ok()) return outcome.status();

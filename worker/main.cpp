@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "CLI/CLI.hpp"
+#include "client/cli_parse.h"
 #include "proto/credentials.h"
 #include "spdlog/spdlog.h"
 #include "worker/worker.h"
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
                "on SIGTERM finish running jobs (default: return their leases at once)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (std::optional<int> rc = crosscut::ParseCommandLine(app, "crosscut-worker", argc, argv)) return *rc;
   spdlog::set_level(spdlog::level::from_str(log_level));
   if (!token_file.empty()) {
     absl::StatusOr<std::string> token = crosscut::ReadBearerTokenFile(token_file);

@@ -26,20 +26,26 @@ struct Field {
   double Params::*member;
 };
 
+// An ore or model parameter: a plain value, or a shortcut into the model spec that is
+// unset (the spec's own value) until a job gives it.
 struct OreField {
   const char* name;
   const char* unit;
   const char* help;
-  double OreModel::*member;
+  double OreModel::*member = nullptr;
+  std::optional<double> OreModel::*shortcut = nullptr;
 };
 
 // The ore and model parameters every particle scenario takes. The three calibrated
 // parameters default to "as in the model spec" (the paper's Solution 2).
 const std::vector<OreField>& OreFields() {
   static const std::vector<OreField> fields = {
-      {"rolling_friction", "-", "rolling.mu_r (Solution 2: 0.69)", &OreModel::rolling_friction},
-      {"sliding_friction", "-", "tangential.mu_s (Solution 2: 0.90)", &OreModel::sliding_friction},
-      {"attractive_force", "-", "adhesion f, weights of the lighter particle (Solution 2: 0.58)",
+      {"rolling_friction", "-", "rolling.mu_r (unset: the model's; paper: 0.69)", nullptr,
+       &OreModel::rolling_friction},
+      {"sliding_friction", "-", "tangential.mu_s (unset: the model's; paper: 0.90)", nullptr,
+       &OreModel::sliding_friction},
+      {"attractive_force", "-",
+       "adhesion f, weights of the lighter particle (unset: the model's; paper: 0.58)", nullptr,
        &OreModel::attractive_force},
       {"density_kg_m3", "kg/m^3", "particle density", &OreModel::density},
       {"particle_youngs_pa", "Pa", "particle Young's modulus", &OreModel::particle_youngs},
@@ -133,7 +139,11 @@ std::vector<ScenarioParameter> Describe(const std::vector<Field<Params>>& fields
     out.push_back({f.name, f.unit, defaults.*(f.member), f.help});
   if (with_ore) {
     const OreModel ore;
-    for (const OreField& f : OreFields()) out.push_back({f.name, f.unit, ore.*(f.member), f.help});
+    for (const OreField& f : OreFields()) {
+      out.push_back({f.name, f.unit,
+                     f.member ? std::optional<double>(ore.*(f.member)) : ore.*(f.shortcut),
+                     f.help});
+    }
   }
   return out;
 }
@@ -163,7 +173,8 @@ absl::Status Apply(const ScenarioRun& run, const std::vector<Field<Params>>& fie
     if (ore != nullptr) {
       for (const OreField& f : OreFields()) {
         if (name == f.name) {
-          ore->*(f.member) = value;
+          if (f.member) ore->*(f.member) = value;
+          else ore->*(f.shortcut) = value;
           found = true;
         }
       }
@@ -192,13 +203,20 @@ absl::Status CheckCommon(const ScenarioRun& run) {
   return absl::OkStatus();
 }
 
+// The job's ore and model before its named parameters, which may override the density.
+// An explicit model spec wins over the ore's.
+void BindOre(const ScenarioRun& run, OreModel* ore) {
+  if (run.ore) ApplyOre(*run.ore, ore, false);
+  if (!run.model_spec.empty()) ore->model_spec = run.model_spec;
+}
+
 absl::StatusOr<CutterParams> BindCutter(const ScenarioRun& run) {
   CutterParams p;
   p.scale = run.scale;
   p.seed = run.seed;
   p.threads = run.threads;
   p.max_particles = run.max_particles;
-  if (!run.model_spec.empty()) p.ore.model_spec = run.model_spec;
+  BindOre(run, &p.ore);
   // `cuts` is a count, the only whole-number parameter; the rest are fields.
   ScenarioRun fields_only = run;
   if (auto it = fields_only.parameters.find("cuts"); it != fields_only.parameters.end()) {
@@ -226,7 +244,7 @@ absl::StatusOr<LabTestParams> BindLabTest(const ScenarioRun& run) {
   p.seed = run.seed;
   p.threads = run.threads;
   p.max_particles = run.max_particles;
-  if (!run.model_spec.empty()) p.ore.model_spec = run.model_spec;
+  BindOre(run, &p.ore);
   if (absl::Status s = Apply(run, LabTestFields(), p, &p.ore); !s.ok()) return s;
   if (absl::Status s = ValidateLabTest(p); !s.ok()) return s;
   return p;
@@ -239,7 +257,7 @@ struct BoundSphereDrop {
 
 absl::StatusOr<BoundSphereDrop> BindSphereDrop(const ScenarioRun& run) {
   BoundSphereDrop b;
-  if (!run.model_spec.empty()) b.ore.model_spec = run.model_spec;
+  BindOre(run, &b.ore);
   if (absl::Status s = Apply(run, SphereDropFields(), b.drop, &b.ore); !s.ok()) return s;
   if (absl::Status s = CheckRange("diameter_mm", b.drop.diameter_mm, 0.1, 1000.0, "mm"); !s.ok())
     return s;
@@ -382,7 +400,7 @@ absl::StatusOr<ScenarioOutcome> RunScenario(const ScenarioRun& run,
     if (!r.ok()) return r.status();
     for (size_t k = 0; k < r->groups.size(); ++k) {
       const GroupTally& g = r->groups[k];
-      out.groups.push_back({params->ore.groups[k].diameter_mm, g.diameter_mm, g.grade_g_t,
+      out.groups.push_back({g.ore_diameter_mm, g.simulated_diameter_mm, g.grade_g_t,
                             g.lot_mass_kg, g.sample_mass_kg, g.lot_count, g.sample_count,
                             std::nullopt});
       // A group absent from the lot has no ideal increment, so no delimitation.

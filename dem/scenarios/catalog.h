@@ -12,13 +12,14 @@
 
 #include "absl/status/statusor.h"
 #include "dem/scenarios/common.h"
+#include "dem/scenarios/ore.h"
 
 namespace dem::scenario {
 
 struct ScenarioParameter {
   std::string name;  // as a sweep spec writes it, e.g. aperture_mm
   std::string unit;
-  double default_value = 0.0;
+  std::optional<double> default_value;  // unset: taken from the model spec
   std::string help;
 };
 
@@ -26,7 +27,8 @@ struct ScenarioRun {
   std::string scenario;                      // one of ScenarioNames()
   std::map<std::string, double> parameters;  // unset ones keep their defaults
   Scale scale = Scale::kSmoke;
-  std::string model_spec;  // empty = the paper's default
+  std::string model_spec;  // a spec or a named model; empty = the ore's, else the paper's
+  std::optional<Ore> ore;  // unset = the paper's ore
   uint64_t seed = 1;
   int threads = 1;
   int64_t max_particles = 0;  // 0 = no cap

@@ -10,11 +10,11 @@
 namespace dem::scenario {
 
 std::vector<SizeGroup> PaperSizeGroups() {
-  return {{15.0, 5.0, 1.98},
-          {13.3, 15.0, 2.23},
-          {10.0, 30.0, 2.77},
-          {6.3, 25.0, 2.47},
-          {2.5, 25.0, 3.54}};
+  return {{15.0, 0.05, 1.98},
+          {13.3, 0.15, 2.23},
+          {10.0, 0.30, 2.77},
+          {6.3, 0.25, 2.47},
+          {2.5, 0.25, 3.54}};
 }
 
 const char* ScaleName(Scale scale) {
@@ -37,10 +37,50 @@ absl::StatusOr<Scale> ParseScale(const std::string& name) {
       absl::StrFormat("scale=%s must be one of smoke, standard, paper", name));
 }
 
-std::string OreModel::DefaultModelSpec() {
-  return "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.9) "
-         "rolling=rolling_epsd(mu_r=0.69) adhesion=adhesion_constant(f=0.58,distance_fraction=0.5) "
-         "body=gravity";
+namespace {
+
+std::string PaperSpec(double mu_r, double mu_s, double f) {
+  return absl::StrFormat(
+      "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=%g) "
+      "rolling=rolling_epsd(mu_r=%g) adhesion=adhesion_constant(f=%g,distance_fraction=0.5) "
+      "body=gravity",
+      mu_s, mu_r, f);
+}
+
+}  // namespace
+
+std::string OreModel::DefaultModelSpec() { return PaperSpec(0.69, 0.9, 0.58); }
+
+const std::vector<NamedModel>& NamedModels() {
+  static const std::vector<NamedModel> models = {
+      {"paper", PaperSpec(0.69, 0.9, 0.58), "the paper's Solution 2 (its best fit), the default"},
+      {"paper-solution-1", PaperSpec(0.89, 0.61, 0.72),
+       "the paper's Table 6 Solution 1 (blocked its draw-down test)"},
+      {"paper-solution-2", PaperSpec(0.69, 0.9, 0.58), "the paper's Table 6 Solution 2"},
+      {"paper-solution-3", PaperSpec(0.62, 0.9, 0.60), "the paper's Table 6 Solution 3"},
+  };
+  return models;
+}
+
+std::string ResolveModelName(const std::string& text) {
+  for (const NamedModel& m : NamedModels()) {
+    if (text == m.name) return m.spec;
+  }
+  return text;
+}
+
+absl::StatusOr<ModelSpec> ParseModelOrName(const std::string& text) {
+  const bool one_word = !text.empty() && text.find_first_of("=( ") == std::string::npos;
+  if (one_word && ResolveModelName(text) == text) {
+    std::vector<std::string> names;
+    for (const NamedModel& m : NamedModels()) names.push_back(m.name);
+    const std::string closest = ClosestName(text, names);
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "model: '%s' is neither a named model nor a spec (slot=effect(...) ...)%s; named "
+        "models: %s",
+        text, closest.empty() ? "" : "; did you mean '" + closest + "'?", JoinNames(names)));
+  }
+  return ParseModelSpec(ResolveModelName(text));
 }
 
 absl::Status CheckRange(const std::string& name, double value, double lo, double hi,
@@ -53,8 +93,9 @@ absl::Status CheckRange(const std::string& name, double value, double lo, double
 namespace {
 
 absl::Status SetShortcut(ModelSpec& model, const char* field, const char* slot_param,
-                         double value) {
-  if (value == OreModel::kUnset) return absl::OkStatus();
+                         std::optional<double> given) {
+  if (!given) return absl::OkStatus();
+  const double value = *given;
   absl::StatusOr<std::pair<EffectUse*, int>> param = FindModelParam(model, slot_param);
   if (!param.ok()) {
     return absl::InvalidArgumentError(
@@ -81,17 +122,17 @@ absl::StatusOr<BoundModel> BindOreModel(const OreModel& ore) {
     if (absl::Status st = CheckRange(where + ".diameter_mm", s.diameter_mm, 0.1, 500.0, "mm");
         !st.ok())
       return st;
-    if (absl::Status st = CheckRange(where + ".mass_percent", s.mass_percent, 0.0, 100.0, "%");
+    if (absl::Status st = CheckRange(where + ".mass_fraction", s.mass_fraction, 0.0, 1.0, "-");
         !st.ok())
       return st;
     if (absl::Status st = CheckRange(where + ".grade_g_t", s.grade_g_t, 0.0, 1.0e6, "g/t");
         !st.ok())
       return st;
-    total += s.mass_percent;
+    total += s.mass_fraction;
   }
-  if (std::abs(total - 100.0) > 0.01) {
-    return absl::InvalidArgumentError(
-        absl::StrFormat("groups: mass_percent sums to %g; it must sum to 100 %%", total));
+  if (std::abs(total - 1.0) > 1e-6) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "groups: mass_fraction sums to %.9g; it must sum to 1 within 1e-6", total));
   }
   for (auto [name, value, lo, hi, unit] :
        {std::tuple{"density", ore.density, 100.0, 30000.0, "kg/m^3"},
@@ -102,10 +143,9 @@ absl::StatusOr<BoundModel> BindOreModel(const OreModel& ore) {
         std::tuple{"wall_friction", ore.wall_friction, 0.0, 10.0, "-"}}) {
     if (absl::Status st = CheckRange(name, value, lo, hi, unit); !st.ok()) return st;
   }
-  absl::StatusOr<ModelSpec> model = ParseModelSpec(ore.model_spec);
-  if (!model.ok()) {
-    return absl::InvalidArgumentError(absl::StrFormat("model: %s", model.status().message()));
-  }
+  // ParseModelSpec's errors already begin with "model: ".
+  absl::StatusOr<ModelSpec> model = ParseModelOrName(ore.model_spec);
+  if (!model.ok()) return model.status();
   if (absl::Status s = SetShortcut(*model, "rolling_friction", "mu_r", ore.rolling_friction);
       !s.ok())
     return s;
@@ -132,7 +172,7 @@ absl::StatusOr<BoundModel> BindOreModel(const OreModel& ore) {
 StratifiedFeed::StratifiedFeed(const std::vector<SizeGroup>& groups, double density) {
   for (const SizeGroup& g : groups) {
     const double d = g.diameter_mm * 1e-3;
-    fraction_.push_back(g.mass_percent / 100.0);
+    fraction_.push_back(g.mass_fraction);
     particle_mass_.push_back(density * M_PI / 6.0 * d * d * d);
     owed_.push_back(0.0);
   }

@@ -4,6 +4,7 @@
 // turns a mass rate into particles with the size distribution by mass.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -17,8 +18,8 @@ namespace dem::scenario {
 
 struct SizeGroup {
   double diameter_mm = 0.0;
-  double mass_percent = 0.0;  // of the lot, %
-  double grade_g_t = 0.0;     // gold grade of the group, g/t
+  double mass_fraction = 0.0;  // of the lot, 0 to 1
+  double grade_g_t = 0.0;      // gold grade of the group, in the ore's grade unit (g/t by default)
 };
 // Paper Table 4: 15.0, 13.3, 10.0, 6.3, 2.5 mm at 5/15/30/25/25 % by mass.
 std::vector<SizeGroup> PaperSizeGroups();
@@ -30,6 +31,8 @@ absl::StatusOr<Scale> ParseScale(const std::string& name);
 // The ore and the contact model. Defaults are the paper's (section 2 and Solution 2 of
 // Table 6); `model_spec` may be any spec the catalogue accepts.
 struct OreModel {
+  std::string ore_name = "paper (Magalhaes et al. 2021, Table 4)";
+  std::string grade_unit = "g/t";
   std::vector<SizeGroup> groups = PaperSizeGroups();
   double density = 2830.0;         // kg/m^3 (paper Table 3: 2.83 g/cm^3)
   double particle_youngs = 1.0e7;  // Pa
@@ -38,14 +41,26 @@ struct OreModel {
   double belt_friction = 0.7;  // particle-belt sliding friction
   double wall_friction = 0.5;  // particle-steel (every other boundary)
   std::string model_spec = DefaultModelSpec();
-  // Shortcuts for the three calibrated parameters; NaN = as in model_spec.
-  double rolling_friction = kUnset;  // rolling.mu_r
-  double sliding_friction = kUnset;  // tangential.mu_s
-  double attractive_force = kUnset;  // adhesion f (weights of the lighter particle)
+  // Shortcuts for the three calibrated parameters; unset = as in model_spec. Optional, so
+  // that no value a user can type means "unset".
+  std::optional<double> rolling_friction;  // rolling.mu_r
+  std::optional<double> sliding_friction;  // tangential.mu_s
+  std::optional<double> attractive_force;  // adhesion f (weights of the lighter particle)
 
-  static constexpr double kUnset = -1.0;
   static std::string DefaultModelSpec();
 };
+
+// Named contact models: `paper` (= paper-solution-2, the default), paper-solution-1 and
+// paper-solution-3 (the paper's Table 6 with its section 2 contact laws).
+struct NamedModel {
+  std::string name, spec, summary;
+};
+const std::vector<NamedModel>& NamedModels();
+// A named model's spec, or `text` itself when it names none (a spec to parse).
+std::string ResolveModelName(const std::string& text);
+// Parses a named model or a spec; a word that is neither gets the named models and a
+// did-you-mean.
+absl::StatusOr<ModelSpec> ParseModelOrName(const std::string& text);
 
 // Material indices used by every scenario.
 enum MaterialIndex : int { kOre = 0, kBelt = 1, kSteel = 2 };

@@ -699,7 +699,8 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
   std::string balance_note;
   for (size_t g = 0; g < groups.size(); ++g) {
     GroupTally t;
-    t.diameter_mm = groups[g].diameter_mm;
+    t.ore_diameter_mm = params.ore.groups[g].diameter_mm;
+    t.simulated_diameter_mm = groups[g].diameter_mm;
     t.particle_mass_kg = particle_mass[g];
     t.grade_g_t = groups[g].grade_g_t;
     t.inserted_count = inserted[g];
@@ -727,7 +728,7 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
       balance_note += fmt::format(
           "group {} ({} mm): inserted {} but sample + reject + left + in "
           "flight = {}; ",
-          g + 1, t.diameter_mm, t.inserted_count, accounted);
+          g + 1, t.ore_diameter_mm, t.inserted_count, accounted);
     }
     result.groups.push_back(t);
   }
@@ -826,11 +827,14 @@ absl::StatusOr<std::vector<PooledGroupTally>> PoolCutterRuns(
     for (size_t g = 0; g < n_groups; ++g) {
       const GroupTally& t = run.groups[g];
       PooledGroupTally& p = pooled[g];
-      if (k == 0) p.diameter_mm = t.diameter_mm;
-      if (t.diameter_mm != p.diameter_mm)
+      if (k == 0) {
+        p.ore_diameter_mm = t.ore_diameter_mm;
+        p.simulated_diameter_mm = t.simulated_diameter_mm;
+      }
+      if (t.ore_diameter_mm != p.ore_diameter_mm)
         return absl::InvalidArgumentError(absl::StrFormat(
             "pooling cutter runs: group %d of run %d is %g mm, of run 0 %g mm", g, k,
-            t.diameter_mm, p.diameter_mm));
+            t.ore_diameter_mm, p.ore_diameter_mm));
       p.lot_count += t.lot_count;
       p.delimited_count += t.delimited_count;
       p.sample_count += t.sample_count;

@@ -62,7 +62,8 @@ struct CutterParams {
 };
 
 struct GroupTally {
-  double diameter_mm = 0.0;
+  double ore_diameter_mm = 0.0;        // the group as the ore lists it
+  double simulated_diameter_mm = 0.0;  // what the preset simulated (x particle_scale)
   double particle_mass_kg = 0.0;
   double grade_g_t = 0.0;
   int64_t inserted_count = 0;
@@ -133,7 +134,7 @@ struct CutterResult {
 // particles a run, these are the figures to read: a mean of the runs' ratios swings by 50 %
 // on one particle, and a run that delimited none of the group has no retention at all.
 struct PooledGroupTally {
-  double diameter_mm = 0.0;
+  double ore_diameter_mm = 0.0, simulated_diameter_mm = 0.0;
   int64_t lot_count = 0, delimited_count = 0, sample_count = 0;
   int64_t ballistic_count = 0, turned_away_at_edges_count = 0, turned_away_in_clear_count = 0,
           gained_count = 0;  // the mouth's account, as in GroupTally

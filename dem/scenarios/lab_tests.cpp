@@ -45,8 +45,8 @@ struct Apparatus {
 // The attractive force f the ore's model uses: the shortcut, the spec's value or the
 // effect's default. NotFound for a model without it.
 absl::StatusOr<double> AttractiveForce(const OreModel& ore) {
-  if (ore.attractive_force != OreModel::kUnset) return ore.attractive_force;
-  absl::StatusOr<ModelSpec> model = ParseModelSpec(ore.model_spec);
+  if (ore.attractive_force) return *ore.attractive_force;
+  absl::StatusOr<ModelSpec> model = ParseModelOrName(ore.model_spec);
   if (!model.ok()) return model.status();
   absl::StatusOr<std::pair<EffectUse*, int>> param = FindModelParam(*model, "f");
   if (!param.ok()) return absl::NotFoundError("no attractive force in the model");
@@ -352,7 +352,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
     if (g.diameter_mm < finest) {
       result.preset_changes.push_back(
           fmt::format("size group {:g} mm ({:g} % of the mass) coarsened to {:g} mm", g.diameter_mm,
-                      g.mass_percent, finest));
+                      100.0 * g.mass_fraction, finest));
       g.diameter_mm = finest;
     }
   }
@@ -368,7 +368,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
       result.preset_changes.push_back(fmt::format(
           "attractive force f {:g} -> {:g} (/ {:.3g}, the finest group's coarsening): the bulk "
           "cohesive stress of the real ore is kept",
-          *f, p.ore.attractive_force, k));
+          *f, *p.ore.attractive_force, k));
     }
   }
   if (p.scale == Scale::kSmoke && p.ore.particle_youngs > 1e6) {

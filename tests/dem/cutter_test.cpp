@@ -13,7 +13,7 @@ namespace {
 CutterParams CoarseRun() {
   CutterParams p;
   p.scale = Scale::kSmoke;
-  p.ore.groups = {{15.0, 40.0, 1.98}, {10.0, 60.0, 2.77}};
+  p.ore.groups = {{15.0, 0.40, 1.98}, {10.0, 0.60, 2.77}};
   p.simulated_width_m = 0.03;
   p.particle_scale = 1.0;
   p.drain_time_s = 0.3;
@@ -40,9 +40,9 @@ TEST(CutterParams, OutOfRangeValuesAreRefusedWithNameValueAndRange) {
   EXPECT_NE(ValidateCutter(p).message().find("velocity_cm_s=nan"), std::string::npos);
 
   p = CutterParams();
-  p.ore.groups[0].mass_percent = 10.0;  // sums to 105
+  p.ore.groups[0].mass_fraction = 0.10;  // sums to 1.05
   s = ValidateCutter(p);
-  EXPECT_NE(s.message().find("mass_percent sums to 105"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("mass_fraction sums to 1.05"), std::string::npos) << s.message();
 
   p = CutterParams();
   p.ore.model_spec = "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_sprig";
@@ -99,7 +99,7 @@ TEST(StratifiedFeed, FedMassFollowsTheDistributionToOneParticlePerGroup) {
     for (uint8_t g : feed.Next(0.037)) mass[g] += feed.ParticleMass(g);
     total += 0.037;
     for (size_t g = 0; g < groups.size(); ++g) {
-      EXPECT_LE(std::abs(mass[g] - total * groups[g].mass_percent / 100.0),
+      EXPECT_LE(std::abs(mass[g] - total * groups[g].mass_fraction),
                 0.5 * feed.ParticleMass(g) + 1e-12)
           << "group " << g << " after batch " << batch;
     }
@@ -117,7 +117,7 @@ CutterResult TwoGroupRun(int64_t coarse_lot, int64_t coarse_delimited, int64_t c
   const double mass_kg[2] = {1e-3, 1e-4}, diameter_mm[2] = {10.0, 5.0};
   for (int g = 0; g < 2; ++g) {
     GroupTally& t = r.groups[g];
-    t.diameter_mm = diameter_mm[g];
+    t.ore_diameter_mm = diameter_mm[g];
     t.particle_mass_kg = mass_kg[g];
     t.lot_count = lot[g];
     t.delimited_count = delimited[g];
@@ -157,7 +157,7 @@ TEST(PoolCutterRuns, PoolsTheSummedTalliesAndLeavesAnUndelimitedGroupsRetentionU
   EXPECT_TRUE(PoolCutterRuns({})->empty());
 
   std::vector<CutterResult> mismatched = runs;
-  mismatched[1].groups[1].diameter_mm = 6.3;
+  mismatched[1].groups[1].ore_diameter_mm = 6.3;
   absl::StatusOr<std::vector<PooledGroupTally>> refused = PoolCutterRuns(mismatched);
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.status().message().find("group 1 of run 1 is 6.3 mm, of run 0 5 mm"),
@@ -192,7 +192,7 @@ TEST(Cutter, MassBalanceClosesToTheLastParticleInEveryGroup) {
   for (const GroupTally& g : r->groups) {
     EXPECT_EQ(g.inserted_count, g.sample_count + g.reject_count + g.left_count + g.in_flight_count);
     EXPECT_GT(g.lot_count, 0);
-    EXPECT_GT(g.sample_count, 0) << g.diameter_mm << " mm";
+    EXPECT_GT(g.sample_count, 0) << g.ore_diameter_mm << " mm";
     EXPECT_DOUBLE_EQ(g.sample_mass_kg, g.sample_count * g.particle_mass_kg);
     inserted += g.inserted_count;
   }
@@ -225,16 +225,16 @@ TEST(Cutter, ACompositeOfThreeStrokesCollectsThreeIncrementsAndClosesItsBalance)
     // Every particle is judged once at the mouth plane, so the mouth's account closes.
     EXPECT_EQ(g.delimited_count, g.ballistic_count - g.turned_away_at_edges_count -
                                      g.turned_away_in_clear_count + g.gained_count)
-        << g.diameter_mm << " mm";
+        << g.ore_diameter_mm << " mm";
     EXPECT_GE(g.turned_away_at_edges_count, 0);
     EXPECT_GE(g.turned_away_in_clear_count, 0);
     ballistic_kg += g.ballistic_count * g.particle_mass_kg;
-    EXPECT_LE(g.sample_count, g.delimited_count) << g.diameter_mm << " mm";
+    EXPECT_LE(g.sample_count, g.delimited_count) << g.ore_diameter_mm << " mm";
     if (g.delimited_count > 0) {
       EXPECT_NEAR(g.absolute_extraction_pct, g.delimitation_pct * g.retention_pct / 100.0, 1e-9);
     } else {
-      EXPECT_TRUE(std::isnan(g.retention_pct)) << g.diameter_mm << " mm";
-      EXPECT_EQ(g.absolute_extraction_pct, 0.0) << g.diameter_mm << " mm";
+      EXPECT_TRUE(std::isnan(g.retention_pct)) << g.ore_diameter_mm << " mm";
+      EXPECT_EQ(g.absolute_extraction_pct, 0.0) << g.ore_diameter_mm << " mm";
     }
     delimited_kg += g.delimited_count * g.particle_mass_kg;
   }
@@ -319,7 +319,7 @@ TEST(Cutter, KnifeEdgedSlotOfOneLargestDiameterStillTakesTheCoarsestGroup) {
   // in a 60 mm slice of the stream gives the claim enough of them.
   for (uint64_t seed : {1, 2}) {
     CutterParams p = CoarseRun();
-    p.ore.groups = {{15.0, 60.0, 1.98}, {10.0, 40.0, 2.77}};
+    p.ore.groups = {{15.0, 0.60, 1.98}, {10.0, 0.40, 2.77}};
     p.simulated_width_m = 0.06;
     p.seed = seed;
     p.aperture_mm = 15.0;

@@ -118,7 +118,7 @@ LabTestParams SmallBox(LabTest test) {
   LabTestParams p;
   p.test = test;
   p.scale = Scale::kSmoke;
-  p.ore.groups = {{15.0, 50.0, 1.0}, {12.0, 50.0, 1.0}};
+  p.ore.groups = {{15.0, 0.50, 1.0}, {12.0, 0.50, 1.0}};
   return p;
 }
 

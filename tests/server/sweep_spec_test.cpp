@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <set>
+
+#include <unistd.h>
 
 namespace crosscut {
 namespace {
@@ -106,6 +110,103 @@ TEST(SweepSpec, BadSpecsAreRefusedWithTheFieldTheValueAndTheRange) {
   EXPECT_NE(capped.status().message().find("75 jobs exceeds the server's cap of 10"),
             std::string::npos)
       << capped.status();
+}
+
+}  // namespace
+}  // namespace crosscut
+
+namespace crosscut {
+namespace {
+
+TEST(SweepSpec, ABadBaseIsBlamedOnTheBaseNotOnTheFirstFactor) {
+  EXPECT_TRUE(RefusedNaming(R"(
+scenario: cutter
+base: {velocity_cm_s: -45}
+design: {factors: {aperture_mm: [30, 60]}}
+)",
+                            {"sweep spec: base: ", "velocity_cm_s=-45"}));
+  absl::StatusOr<SweepPlan> plan = PlanSweep(R"(
+scenario: cutter
+base: {velocity_cm_s: -45}
+design: {factors: {aperture_mm: [30, 60]}}
+)",
+                                             SweepLimits{});
+  EXPECT_EQ(plan.status().message().find("aperture_mm[0]"), std::string::npos)
+      << plan.status().message();
+  // A bad level is still the level's.
+  EXPECT_TRUE(RefusedNaming(R"(
+scenario: cutter
+base: {velocity_cm_s: 45}
+design: {factors: {aperture_mm: [30, -60]}}
+)",
+                            {"design.factors.aperture_mm[1]: ", "aperture_mm=-60"}));
+}
+
+TEST(SweepSpec, ABadModelIsBlamedOnTheModelOnce) {
+  absl::StatusOr<SweepPlan> plan = PlanSweep(R"(
+scenario: cutter
+model: normal=foo
+design: {factors: {aperture_mm: [30, 60]}}
+)",
+                                             SweepLimits{});
+  ASSERT_FALSE(plan.ok());
+  const std::string message(plan.status().message());
+  EXPECT_EQ(message.rfind("sweep spec: model: ", 0), 0u) << message;
+  EXPECT_EQ(message.find("model: model:"), std::string::npos) << message;
+  EXPECT_EQ(message.find("aperture_mm"), std::string::npos) << message;
+  EXPECT_TRUE(PlanSweep("scenario: cutter\nmodel: paper-solution-3\n", SweepLimits{}).ok());
+}
+
+TEST(SweepSpec, MinusOneIsARollingFrictionLevelAndIsRefused) {
+  EXPECT_TRUE(RefusedNaming(R"(
+scenario: lifting_cylinder
+design: {factors: {rolling_friction: [-1, 0.69]}}
+)",
+                            {"design.factors.rolling_friction[0]", "mu_r=-1 must be in [0, 10]"}));
+}
+
+TEST(SweepSpec, AnInlineOreTravelsWithEveryJobAndChangesItsKey) {
+  const std::string ore =
+      "ore:\n  name: three\n  density_kg_m3: 2700\n  groups:\n"
+      "    - {diameter_mm: 12, mass_fraction: 0.3, grade: 1.5}\n"
+      "    - {diameter_mm: 6, mass_fraction: 0.3, grade: 2.5}\n"
+      "    - {diameter_mm: 3, mass_fraction: 0.4, grade: 3.5}\n";
+  absl::StatusOr<SweepPlan> paper = PlanSweep("scenario: cutter\n", SweepLimits{});
+  absl::StatusOr<SweepPlan> own = PlanSweep("scenario: cutter\n" + ore, SweepLimits{});
+  ASSERT_TRUE(paper.ok() && own.ok()) << own.status();
+  ASSERT_TRUE(own->jobs[0].run.ore.has_value());
+  EXPECT_EQ(own->jobs[0].run.ore->groups.size(), 3u);
+  EXPECT_FALSE(paper->jobs[0].run.ore.has_value());
+  EXPECT_NE(own->jobs[0].job_key, paper->jobs[0].job_key);
+  // The paper-ore job's key is what it was before ores existed, so stored results stay
+  // reusable: scenario|scale|model|seed| and no parameters.
+  EXPECT_EQ(paper->jobs[0].job_key, Fnv1a64Hex("cutter|smoke||1|"));
+  EXPECT_TRUE(RefusedNaming("scenario: cutter\n" + ore + "    - {diameter_mm: 1, grade: 1}\n",
+                            {"sweep spec:9: ore.groups[3].mass_fraction: required"}));
+  EXPECT_TRUE(RefusedNaming("scenario: cutter\nore: mine.yaml\n",
+                            {"ore: 'mine.yaml' is a file name", "crosscut submit"}));
+}
+
+TEST(SweepSpec, AnOreFileNamedInTheSpecIsInlinedRelativeToTheSpec) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("crosscut_ore_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "mine.yaml")
+      << "name: mine\ndensity_kg_m3: 3000\ngroups:\n"
+         "  - {diameter_mm: 10, mass_fraction: 0.5, grade: 1}\n"
+         "  - {diameter_mm: 5, mass_fraction: 0.5, grade: 2}\n";
+  absl::StatusOr<std::string> inlined =
+      InlineOreFile("scenario: cutter\nore: mine.yaml\n", dir.string());
+  ASSERT_TRUE(inlined.ok()) << inlined.status();
+  absl::StatusOr<SweepPlan> plan = PlanSweep(*inlined, SweepLimits{});
+  ASSERT_TRUE(plan.ok()) << plan.status() << "\n" << *inlined;
+  EXPECT_EQ(plan->jobs[0].run.ore->name, "mine");
+  EXPECT_EQ(plan->jobs[0].run.ore->density_kg_m3, 3000.0);
+  absl::StatusOr<std::string> missing = InlineOreFile("scenario: cutter\nore: none.yaml\n", dir.string());
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("none.yaml: cannot be read"), std::string::npos)
+      << missing.status().message();
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

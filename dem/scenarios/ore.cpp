@@ -1,0 +1,166 @@
+#include "dem/scenarios/ore.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_format.h"
+#include "dem/io/yaml_reader.h"
+#include "fmt/format.h"
+#include "yaml-cpp/yaml.h"
+
+namespace dem::scenario {
+namespace {
+
+constexpr int kMaxGroups = 32;  // a particle's size group is a byte; tables stay readable
+
+absl::StatusOr<SizeGroup> ParseGroup(const YAML::Node& node, const dem::YamlReader& reader,
+                                     const std::string& path) {
+  if (absl::Status s = reader.Keys(node, path, {"diameter_mm", "mass_fraction", "grade"});
+      !s.ok()) {
+    return s;
+  }
+  SizeGroup group;
+  for (auto [key, lo, hi, lo_open, unit, out] :
+       {std::tuple{"diameter_mm", 0.1, 500.0, false, "mm", &group.diameter_mm},
+        std::tuple{"mass_fraction", 0.0, 1.0, true, "", &group.mass_fraction},
+        std::tuple{"grade", 0.0, 1.0e6, false, "(the ore's grade unit)", &group.grade_g_t}}) {
+    absl::StatusOr<std::optional<double>> v =
+        reader.Number(node, path, key, lo, hi, lo_open, unit, true);
+    if (!v.ok()) return v.status();
+    *out = **v;
+  }
+  return group;
+}
+
+absl::Status ParseGroups(const YAML::Node& root, const dem::YamlReader& reader,
+                         const std::string& path, Ore& ore) {
+  const YAML::Node& const_root = root;
+  const YAML::Node list = const_root["groups"];
+  const std::string where = YamlPath(path, "groups");
+  if (!list.IsDefined() || !list.IsSequence() || list.size() == 0 || list.size() > kMaxGroups) {
+    return reader.Error(list.IsDefined() ? list : root,
+                        absl::StrFormat("%s: required: a list of 1 to %d size groups, each "
+                                        "{diameter_mm, mass_fraction, grade}",
+                                        where, kMaxGroups));
+  }
+  double total = 0.0;
+  for (size_t k = 0; k < list.size(); ++k) {
+    const std::string item = absl::StrFormat("%s[%d]", where, k);
+    absl::StatusOr<SizeGroup> group = ParseGroup(list[k], reader, item);
+    if (!group.ok()) return group.status();
+    for (size_t j = 0; j < ore.groups.size(); ++j) {
+      if (ore.groups[j].diameter_mm == group->diameter_mm) {
+        return reader.Error(
+            list[k], absl::StrFormat("%s.diameter_mm=%g is also %s[%d]'s: each size group needs "
+                                     "its own diameter (merge them)",
+                                     item, group->diameter_mm, where, j));
+      }
+    }
+    total += group->mass_fraction;
+    ore.groups.push_back(*group);
+  }
+  if (std::abs(total - 1.0) > 1e-6) {
+    return reader.Error(list, absl::StrFormat("%s: mass_fraction sums to %.9g; it must sum to 1 "
+                                              "within 1e-6",
+                                              where, total));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+Ore PaperOre() {
+  Ore ore;
+  const OreModel defaults;
+  ore.name = defaults.ore_name;
+  ore.groups = defaults.groups;
+  ore.density_kg_m3 = defaults.density;
+  ore.grade_unit = defaults.grade_unit;
+  return ore;
+}
+
+absl::StatusOr<Ore> ParseOreNode(const YAML::Node& root, const dem::YamlReader& reader,
+                                 const std::string& path) {
+  if (absl::Status s = reader.Keys(
+          root, path, {"name", "density_kg_m3", "grade_unit", "moisture", "model", "groups"});
+      !s.ok()) {
+    return s;
+  }
+  Ore ore;
+  absl::StatusOr<std::optional<std::string>> name = reader.Text(root, path, "name", true);
+  if (!name.ok()) return name.status();
+  ore.name = **name;
+  absl::StatusOr<std::optional<double>> density =
+      reader.Number(root, path, "density_kg_m3", 100.0, 30000.0, false, "kg/m^3", true);
+  if (!density.ok()) return density.status();
+  ore.density_kg_m3 = **density;
+  for (auto [key, out] : {std::pair{"grade_unit", &ore.grade_unit},
+                          std::pair{"moisture", &ore.moisture}, std::pair{"model", &ore.model}}) {
+    absl::StatusOr<std::optional<std::string>> text = reader.Text(root, path, key, false);
+    if (!text.ok()) return text.status();
+    if (*text) *out = **text;
+  }
+  if (ore.grade_unit.empty()) {
+    return reader.Error(root, YamlPath(path, "grade_unit") + ": must not be empty (default g/t)");
+  }
+  if (!ore.model.empty()) {
+    const YAML::Node& const_root = root;
+    if (absl::StatusOr<ModelSpec> m = ParseModelOrName(ore.model); !m.ok()) {
+      return reader.Error(const_root["model"],
+                          YamlPath(path, "model") + ": " + std::string(m.status().message()));
+    }
+  }
+  if (absl::Status s = ParseGroups(root, reader, path, ore); !s.ok()) return s;
+  return ore;
+}
+
+absl::StatusOr<Ore> ParseOre(const std::string& text, const std::string& source) {
+  const dem::YamlReader reader(source);
+  absl::StatusOr<YAML::Node> root = reader.Load(text);
+  if (!root.ok()) return root.status();
+  return ParseOreNode(*root, reader, "");
+}
+
+absl::StatusOr<Ore> LoadOreFile(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) {
+    return absl::NotFoundError(absl::StrFormat("ore file %s: cannot be read", file));
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseOre(text.str(), file);
+}
+
+std::string OreYaml(const Ore& ore) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << YAML::DoubleQuoted << ore.name;
+  out << YAML::Key << "density_kg_m3" << YAML::Value << fmt::format("{}", ore.density_kg_m3);
+  out << YAML::Key << "grade_unit" << YAML::Value << YAML::DoubleQuoted << ore.grade_unit;
+  if (!ore.moisture.empty())
+    out << YAML::Key << "moisture" << YAML::Value << YAML::DoubleQuoted << ore.moisture;
+  if (!ore.model.empty())
+    out << YAML::Key << "model" << YAML::Value << YAML::DoubleQuoted << ore.model;
+  out << YAML::Key << "groups" << YAML::Value << YAML::BeginSeq;
+  for (const SizeGroup& g : ore.groups) {
+    // fmt's "{}" is the shortest text that reads back as the same double.
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "diameter_mm" << YAML::Value << fmt::format("{}", g.diameter_mm);
+    out << YAML::Key << "mass_fraction" << YAML::Value << fmt::format("{}", g.mass_fraction);
+    out << YAML::Key << "grade" << YAML::Value << fmt::format("{}", g.grade_g_t);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+void ApplyOre(const Ore& ore, OreModel* model, bool keep_model) {
+  model->ore_name = ore.name;
+  model->grade_unit = ore.grade_unit;
+  model->groups = ore.groups;
+  model->density = ore.density_kg_m3;
+  if (!keep_model && !ore.model.empty()) model->model_spec = ore.model;
+}
+
+}  // namespace dem::scenario
