@@ -372,7 +372,8 @@ void Simulation::RemoveOutsideDomain() {
       keep.push_back(k);
     } else {
       removed_.push_back({particles_.id[k], x, particles_.velocity[k], particles_.mass[k],
-                          particles_.size_group[k], time_});
+                          particles_.size_group[k], time_, particles_.angular_velocity[k],
+                          particles_.radius[k], particles_.material[k]});
     }
   }
   if (keep.size() != particles_.size()) particles_.Permute(keep);
@@ -679,6 +680,12 @@ void Simulation::FlushPairBlock(ContactBlock& b, const uint32_t* owner, const ui
     p.torque[i] += b.rolling_torque[k] - b.lever_i[k] * n_cross_ft;
     const Vec3 torque_j = -b.rolling_torque[k] - b.lever_j[k] * n_cross_ft;
     const uint32_t slot = reaction_slot_[pair[k]];
+    if (config_.track_contact_forces) {
+      // A partner in another chunk gets its share from the reaction slot, in the second pass.
+      const double magnitude = force.norm();
+      contact_force_sum_[i] += magnitude;
+      if (slot == kNoSlot) contact_force_sum_[partner[k]] += magnitude;
+    }
     if (slot == kNoSlot) {
       p.force[partner[k]] -= force;
       p.torque[partner[k]] += torque_j;
@@ -703,6 +710,9 @@ void Simulation::FlushWallBlock(ContactBlock& b, const uint32_t* owner, double& 
     const uint32_t i = owner[k];
     p.force[i] += (b.normal_force[k] + b.adhesion_force[k]) * n + ft;
     p.torque[i] += b.rolling_torque[k] - b.lever_i[k] * n.cross(ft);
+    if (config_.track_contact_forces) {
+      contact_force_sum_[i] += ((b.normal_force[k] + b.adhesion_force[k]) * n + ft).norm();
+    }
     touching += b.overlap[k] > 0.0;
     if (b.compute_energy) energy += b.elastic_energy[k];
   }
@@ -717,6 +727,7 @@ void Simulation::ComputeForces() {
   const int material_count = static_cast<int>(config_.materials.size());
   std::vector<double> chunk_energy(chunks, 0.0);
   std::vector<int64_t> chunk_pp(chunks, 0), chunk_pw(chunks, 0);
+  if (config_.track_contact_forces) contact_force_sum_.assign(n, 0.0);
 
   ForEachChunk(n, [&](size_t chunk, size_t begin, size_t end) {
     ContactBlock& pb = pair_blocks_.local();
@@ -909,6 +920,7 @@ void Simulation::ComputeForces() {
         if (!slot_active_[slot]) continue;
         p.force[j] += reaction_force_[slot];
         p.torque[j] += reaction_torque_[slot];
+        if (config_.track_contact_forces) contact_force_sum_[j] += reaction_force_[slot].norm();
       }
     }
     for (const auto& effect : body) effect->AddForces(p, begin, end, p.force.data());

@@ -35,6 +35,10 @@ struct SimulationConfig {
   // Most particles alive at once (0 = no cap): a service's guard against a job that
   // would exhaust its worker's memory. Exceeding it fails Create or AddParticles.
   int64_t max_particles = 0;
+  // Keeps, per particle, the sum of the magnitudes of its contact forces at each force
+  // evaluation (contact_force_sums()), for output: one square root per contact, and no
+  // effect on the motion.
+  bool track_contact_forces = false;
 };
 
 struct TimeStepReport {
@@ -66,6 +70,9 @@ struct RemovedParticle {
   double mass;
   uint8_t size_group;
   double time;
+  Vec3 angular_velocity;  // its last state, for a scenario that keeps drawing it
+  double radius;
+  uint16_t material;
 };
 
 class Simulation {
@@ -100,6 +107,12 @@ class Simulation {
   const std::vector<Wall>& walls() const { return walls_; }
   const std::vector<Material>& materials() const { return config_.materials; }
   const std::vector<RemovedParticle>& removed() const { return removed_; }
+  // With config.track_contact_forces, each particle's sum over its contacts (particles and
+  // walls) of |F|, the magnitude of the normal, adhesive and tangential force together, N,
+  // from the last force evaluation, by storage index; particles added since have no entry.
+  // Empty without tracking.
+  const std::vector<double>& contact_force_sums() const { return contact_force_sum_; }
+  bool tracks_contact_forces() const { return config_.track_contact_forces; }
   const ContactModel& model() const { return *model_; }
   double skin() const { return skin_; }
   int threads() const { return threads_; }
@@ -179,6 +192,7 @@ class Simulation {
   std::vector<uint32_t> incoming_start_;  // per partner: its first slot
   std::vector<uint8_t> slot_active_;
   std::vector<Vec3> reaction_force_, reaction_torque_;
+  std::vector<double> contact_force_sum_;  // by storage index; see contact_force_sums()
 
   // Wall elements (a plane, or one triangle of a mesh) and per-particle candidates.
   struct WallElement {

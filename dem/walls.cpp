@@ -169,6 +169,19 @@ Wall MakeRectangle(std::string name, const Vec3& origin, const Vec3& u, const Ve
 
 void AppendMesh(Wall& into, const Wall& part) {
   into.kind = Wall::Kind::kMesh;
+  const std::string& piece = part.name.empty() ? into.name : part.name;
+  const size_t before = into.triangles.size();
+  if (into.part_names.empty() && piece != into.name) {
+    // Until now every triangle was the wall's own.
+    if (before > 0) into.part_names.push_back(into.name);
+    into.triangle_part.assign(before, 0);
+  }
+  if (!into.part_names.empty() || piece != into.name) {
+    auto found = std::find(into.part_names.begin(), into.part_names.end(), piece);
+    if (found == into.part_names.end()) found = into.part_names.insert(found, piece);
+    into.triangle_part.insert(into.triangle_part.end(), part.triangles.size(),
+                              static_cast<uint16_t>(found - into.part_names.begin()));
+  }
   const auto base = static_cast<uint32_t>(into.reference_vertices.size());
   into.reference_vertices.insert(into.reference_vertices.end(), part.reference_vertices.begin(),
                                  part.reference_vertices.end());

@@ -57,6 +57,10 @@ struct Wall {
   std::vector<Vec3> reference_vertices;
   std::vector<Vec3> vertices;
   std::vector<std::array<uint32_t, 3>> triangles;
+  // Named pieces of a mesh built with AppendMesh (a cutter's lips, bottom, receptacle), for
+  // output: their names, and each triangle's index into them. Empty: one piece, the wall.
+  std::vector<std::string> part_names;
+  std::vector<uint16_t> triangle_part;
 
   // Rigid-body velocity at the current time.
   Vec3 linear_velocity = Vec3::Zero();
@@ -80,7 +84,9 @@ Wall MakeBox(std::string name, const Vec3& min, const Vec3& max, int material, b
 // Open cylinder (tube) about the z axis through `base_centre`, with `segments` facets.
 Wall MakeCylinder(std::string name, const Vec3& base_centre, double radius, double height,
                   int segments, int material);
-// Adds the triangles of mesh `part` to mesh `into` (one rigid body built from pieces).
+// Adds the triangles of mesh `part` to mesh `into` (one rigid body built from pieces). A
+// named `part` is recorded as a piece of `into` (part_names); an unnamed one belongs to
+// `into` itself.
 void AppendMesh(Wall& into, const Wall& part);
 // ASCII or binary STL, scaled by `scale` (e.g. 0.001 for millimetres); vertices welded.
 absl::StatusOr<Wall> LoadStl(const std::string& path, std::string name, int material,
