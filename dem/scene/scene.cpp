@@ -1010,14 +1010,20 @@ absl::Status SceneParser::ParseOutput(const Field& f) {
   OutputSpec& out = scene_.output;
   out.directory = "out/" + scene_.name;
   if (!f.present() || f.node.IsNull()) return absl::OkStatus();
-  if (absl::Status s = Keys(f.node, f.path, {"directory", "state_times", "energy_interval",
-                                             "contact_interval"});
+  if (absl::Status s =
+          Keys(f.node, f.path,
+               {"directory", "state_times", "vtk_format", "energy_interval", "contact_interval"});
       !s.ok()) {
     return s;
   }
   if (absl::Status s = String(Get(f.node, f.path, "directory"), &out.directory, false); !s.ok()) return s;
   if (out.directory.empty()) {
     return Error(f.node, "output.directory: must not be empty");
+  }
+  if (const Field vf = Get(f.node, f.path, "vtk_format"); vf.present()) {
+    std::string name;
+    if (absl::Status s = Choice(vf, {"ascii", "binary"}, &name); !s.ok()) return s;
+    out.vtk_format = *ParseVtkFormat(name);
   }
   const Range times = Closed(0, scene_.duration, "s (the duration)");
   const Field st = Get(f.node, f.path, "state_times");
@@ -1144,8 +1150,11 @@ absl::StatusOr<SceneSummary> RunScene(Scene& scene,
     return absl::InvalidArgumentError(
         absl::StrFormat("scene %s: duration=%g must be > 0 s", scene.name, scene.duration));
   }
+  SimulationConfig config = scene.config;
+  // The particle VTU files show each particle's contact forces.
+  config.track_contact_forces = !scene.output.state_times.empty();
   absl::StatusOr<std::unique_ptr<Simulation>> created =
-      Simulation::Create(scene.config, scene.particles);
+      Simulation::Create(std::move(config), scene.particles);
   if (!created.ok()) {
     return absl::Status(created.status().code(),
                         absl::StrFormat("scene %s: %s", scene.name, created.status().message()));
@@ -1268,13 +1277,13 @@ absl::StatusOr<SceneSummary> RunScene(Scene& scene,
       const std::string vtu = (dir / vtu_name).string();
       if (absl::Status s = WriteParticlesCsv(sim, csv); !s.ok()) return s;
       summary.files_written.push_back(csv);
-      if (absl::Status s = WriteParticlesVtu(sim, vtu); !s.ok()) return s;
+      if (absl::Status s = WriteParticlesVtu(sim, vtu, out.vtk_format); !s.ok()) return s;
       summary.files_written.push_back(vtu);
       particle_frames.emplace_back(t, vtu_name);
       if (has_mesh) {
         const std::string walls_name = "walls_" + stem + ".vtu";
         const std::string walls = (dir / walls_name).string();
-        if (absl::Status s = WriteWallsVtu(sim, walls); !s.ok()) return s;
+        if (absl::Status s = WriteWallsVtu(sim, walls, out.vtk_format); !s.ok()) return s;
         summary.files_written.push_back(walls);
         wall_frames.emplace_back(t, walls_name);
       }

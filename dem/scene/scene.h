@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "dem/io/vtk_format.h"
 #include "dem/particles.h"
 #include "dem/simulation.h"
 
@@ -19,6 +20,7 @@ namespace dem {
 struct OutputSpec {
   std::string directory;           // relative paths are relative to the working directory
   std::vector<double> state_times; // s: particle CSV + VTU (and mesh walls VTU) at these times
+  VtkFormat vtk_format = VtkFormat::kAscii;  // of those VTU files
   double energy_interval = 0.0;    // s; 0 = none: energies.csv rows
                                    // (time, translational, rotational, potential, elastic, total J)
   double contact_interval = 0.0;   // s; 0 = none: contacts.csv rows
