@@ -68,7 +68,7 @@ void AddLabTestOptions(CLI::App* app, LabTestCommand& c) {
           ->capture_default_str();
       break;
   }
-  AddScenarioOutputOptions(app, p.vtk_directory, p.vtk_interval_s, p.ore, &c.format);
+  AddScenarioOutputOptions(app, p.vtk_directory, p.vtk_interval_s, p.vtk_format, p.ore, &c.format);
 }
 
 namespace {

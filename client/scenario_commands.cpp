@@ -2,6 +2,7 @@
 
 #include <iostream>
 #include <limits>
+#include <map>
 
 #include "client/format_option.h"
 #include "client/progress_bar.h"
@@ -34,11 +35,18 @@ void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore) {
 }
 
 void AddScenarioOutputOptions(CLI::App* app, std::string& vtk_directory, double& vtk_interval_s,
-                              dem::scenario::OreModel& ore, Format* format) {
+                              dem::VtkFormat& vtk_format, dem::scenario::OreModel& ore,
+                              Format* format) {
   app->add_option("--vtk", vtk_directory,
                   "write ParaView snapshots (particles.pvd, walls.pvd) here");
   app->add_option("--vtk-interval", vtk_interval_s, "time between snapshots, s")
       ->capture_default_str();
+  static const std::map<std::string, dem::VtkFormat> kVtkFormats = {
+      {"ascii", dem::VtkFormat::kAscii}, {"binary", dem::VtkFormat::kBinary}};
+  app->add_option("--vtk-format", vtk_format,
+                  "ascii, or binary (base64, about half the size, faster to load) for large runs")
+      ->transform(CLI::CheckedTransformer(kVtkFormats, CLI::ignore_case))
+      ->default_str("ascii");
   AddOreOptions(app, ore);
   AddFormatOption(app, format);
 }
@@ -99,7 +107,7 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
   app->add_option("--drain-time", p.drain_time_s,
                   "longest wait after the cut, s (0 = the preset's)")
       ->capture_default_str();
-  AddScenarioOutputOptions(app, p.vtk_directory, p.vtk_interval_s, p.ore, &c.format);
+  AddScenarioOutputOptions(app, p.vtk_directory, p.vtk_interval_s, p.vtk_format, p.ore, &c.format);
 }
 
 namespace {

@@ -17,9 +17,11 @@ struct CutterCommand {
 // Declares the options of `sim cutter` on `app`.
 void AddCutterOptions(CLI::App* app, CutterCommand& command);
 void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore);
-// --vtk, --vtk-interval, the ore and model options and --format, shared by every scenario.
+// --vtk, --vtk-interval, --vtk-format, the ore and model options and --format, shared by
+// every scenario.
 void AddScenarioOutputOptions(CLI::App* app, std::string& vtk_directory, double& vtk_interval_s,
-                              dem::scenario::OreModel& ore, Format* format);
+                              dem::VtkFormat& vtk_format, dem::scenario::OreModel& ore,
+                              Format* format);
 int RunCutterCommand(CutterCommand& command);
 
 struct LabTestCommand {

@@ -72,28 +72,31 @@ Wall BuildCutter(const CutterShape& c, double x_park) {
   cutter.material = kSteel;
   const double a = c.half_aperture, l = c.half_length;
   const Vec3 o(x_park, 0, 0);
-  auto add = [&](const Vec3& origin, const Vec3& u, const Vec3& v) {
-    AppendMesh(cutter, MakeRectangle("", o + origin, u, v, kSteel));
+  // Named pieces, for the walls' `part` array in the ParaView output. The leading lip is
+  // at +x, the side that meets the stream first on the first stroke.
+  auto add = [&](const char* piece, const Vec3& origin, const Vec3& u, const Vec3& v) {
+    AppendMesh(cutter, MakeRectangle(piece, o + origin, u, v, kSteel));
   };
   const double drop = c.low_z + c.depth;  // < 0: fall of the bottom over the slot length
-  add({a, -l, 0}, {c.lip_dx, 0, -c.lip_dz}, {0, 2 * l, 0});    // leading lip, outer face
-  add({-a, -l, 0}, {-c.lip_dx, 0, -c.lip_dz}, {0, 2 * l, 0});  // trailing lip, outer face
-  add({a, -l, c.low_z}, {0, 2 * l, 0}, {0, 0, -c.low_z});      // inner walls
-  add({-a, -l, c.low_z}, {0, 2 * l, 0}, {0, 0, -c.low_z});
-  add({-a, l, -c.depth}, {2 * a, 0, 0}, {0, 0, c.depth});  // high end wall
-  add({-a, -l, c.low_z + c.outlet_height}, {2 * a, 0, 0}, {0, 0, -c.low_z - c.outlet_height});
-  add({-a, l, -c.depth}, {2 * a, 0, 0}, {0, -2 * l, drop});  // inclined bottom
+  add("leading_lip", {a, -l, 0}, {c.lip_dx, 0, -c.lip_dz}, {0, 2 * l, 0});  // outer faces
+  add("trailing_lip", {-a, -l, 0}, {-c.lip_dx, 0, -c.lip_dz}, {0, 2 * l, 0});
+  add("leading_inner_wall", {a, -l, c.low_z}, {0, 2 * l, 0}, {0, 0, -c.low_z});
+  add("trailing_inner_wall", {-a, -l, c.low_z}, {0, 2 * l, 0}, {0, 0, -c.low_z});
+  add("high_end_wall", {-a, l, -c.depth}, {2 * a, 0, 0}, {0, 0, c.depth});
+  add("low_end_wall", {-a, -l, c.low_z + c.outlet_height}, {2 * a, 0, 0},
+      {0, 0, -c.low_z - c.outlet_height});
+  add("bottom", {-a, l, -c.depth}, {2 * a, 0, 0}, {0, -2 * l, drop});  // inclined
   // Receptacle under the outlet: floor, sides and far end.
   const double rx = a + 0.02, ry = c.receptacle_length, rz = c.receptacle_depth;
   const double top = c.low_z + c.outlet_height, floor = c.low_z - rz;
-  add({-rx, -l - ry, floor}, {2 * rx, 0, 0}, {0, ry, 0});
-  add({-rx, -l - ry, floor}, {0, ry, 0}, {0, 0, top - floor});
-  add({rx, -l - ry, floor}, {0, ry, 0}, {0, 0, top - floor});
-  add({-rx, -l - ry, floor}, {2 * rx, 0, 0}, {0, 0, top - floor});
+  add("receptacle_floor", {-rx, -l - ry, floor}, {2 * rx, 0, 0}, {0, ry, 0});
+  add("receptacle_trailing_side", {-rx, -l - ry, floor}, {0, ry, 0}, {0, 0, top - floor});
+  add("receptacle_leading_side", {rx, -l - ry, floor}, {0, ry, 0}, {0, 0, top - floor});
+  add("receptacle_far_end", {-rx, -l - ry, floor}, {2 * rx, 0, 0}, {0, 0, top - floor});
   // Its near end: under the bottom's low edge, and beside the outlet up to its top.
-  add({-rx, -l, floor}, {2 * rx, 0, 0}, {0, 0, c.low_z - floor});
-  add({-rx, -l, c.low_z}, {rx - a, 0, 0}, {0, 0, top - c.low_z});
-  add({a, -l, c.low_z}, {rx - a, 0, 0}, {0, 0, top - c.low_z});
+  add("receptacle_near_end", {-rx, -l, floor}, {2 * rx, 0, 0}, {0, 0, c.low_z - floor});
+  add("receptacle_near_end", {-rx, -l, c.low_z}, {rx - a, 0, 0}, {0, 0, top - c.low_z});
+  add("receptacle_near_end", {a, -l, c.low_z}, {rx - a, 0, 0}, {0, 0, top - c.low_z});
   return cutter;
 }
 
@@ -299,6 +302,7 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
   config.overrides = bound->overrides;
   config.threads = p.threads;
   config.max_particles = p.max_particles;
+  config.track_contact_forces = !p.vtk_directory.empty();  // for the frames only
   Wall belt = MakeRectangle("belt", {-belt_length, -half_w, belt_z}, {belt_length, 0, 0},
                             {0, width, 0}, kBelt);
   belt.surface_velocity = Vec3(p.belt_speed_m_s, 0, 0);
@@ -373,6 +377,7 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
   // Per persistent id: fate, lowest-so-far flags and the height at the last check.
   std::vector<Fate> fate(first.size(), Fate::kActive);
   std::vector<uint8_t> crossed(first.size(), 0), entered(first.size(), 0);
+  std::vector<uint8_t> in_lot(first.size(), 0);  // counted in the lot
   std::vector<float> last_z;
   for (const ParticleInit& init : first) last_z.push_back(static_cast<float>(init.position.z()));
   std::vector<int64_t> lot(groups.size(), 0), sample(groups.size(), 0), reject(groups.size(), 0),
@@ -410,7 +415,7 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
   double peak_riding = 0.0;  // kg held on the lips or over the slot during the cut
   double riding_sum = 0.0;
   int64_t riding_samples = 0;
-  VtkSeries vtk(p.vtk_directory, p.vtk_interval_s);
+  VtkSeries vtk(p.vtk_directory, p.vtk_interval_s, p.vtk_format);
   const double estimated_end =
       1.2 + p.cuts * ((2.0 * reach + 0.15) / speed + 2.0 * speed / p.acceleration_m_s2) +
       p.drain_time_s * 0.3;
@@ -422,6 +427,53 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
     const double bottom = -shape.depth + (shape.half_length - x.y()) * (shape.low_z + shape.depth) /
                                              (2.0 * shape.half_length);
     return x.z() < 0.0 && x.z() > bottom - r;
+  };
+
+  // The ParaView frames (docs/cutter.md): each particle's fate as tallied so far, and the
+  // particles taken out of the simulation, drawn where they left it, the sample riding on
+  // in the receptacle. Bookkeeping for the output only: the simulation never sees it.
+  std::vector<uint8_t> held_at_end;  // by id, set by the final accounting
+  std::vector<RetiredParticle> retired;
+  std::vector<double> retired_cutter_x;  // where the cutter was when each was taken out
+  std::vector<double> ore_diameter_mm;   // the user's sizes, before particle_scale
+  for (const SizeGroup& g : params.ore.groups) ore_diameter_mm.push_back(g.diameter_mm);
+  auto tally_of = [&](uint32_t id) {
+    ParticleTally t;
+    t.in_lot = in_lot[id] != 0;
+    switch (fate[id]) {
+      case Fate::kActive:
+        t.fate = t.in_lot ? ParticleFate::kLot : ParticleFate::kInFlight;
+        break;
+      case Fate::kSample:
+        t.fate = id < held_at_end.size() && held_at_end[id] ? ParticleFate::kHeld
+                                                            : ParticleFate::kSample;
+        break;
+      case Fate::kReject:
+        t.fate = ParticleFate::kReject;
+        break;
+      case Fate::kLeft:
+        t.fate = ParticleFate::kLeft;
+        break;
+    }
+    return t;
+  };
+  auto retire = [&](const RemovedParticle& r) {
+    retired.push_back({r.id, r.size_group, r.material, r.radius, r.position, r.velocity,
+                       r.angular_velocity, tally_of(r.id)});
+    retired_cutter_x.push_back(cutter_x(r.time));
+  };
+  auto write_frame = [&]() -> absl::Status {
+    std::vector<RetiredParticle> shown = retired;
+    const double xc = cutter_x(sim.time());
+    for (size_t k = 0; k < shown.size(); ++k) {
+      if (shown[k].tally.fate == ParticleFate::kSample)
+        shown[k].position.x() += xc - retired_cutter_x[k];
+    }
+    ParticleFrameExtras extras;
+    extras.tally = tally_of;
+    extras.ore_diameter_mm = ore_diameter_mm;
+    extras.retired = &shown;
+    return vtk.Write(sim, extras);
   };
 
   int64_t peak = 0;
@@ -465,7 +517,10 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
       if (down_through_lip_plane && !crossed[id]) {
         crossed[id] = 1;
         if (first_arrival < 0.0) first_arrival = t;
-        if (in_window(t)) ++lot[g];
+        if (in_window(t)) {
+          ++lot[g];
+          in_lot[id] = 1;
+        }
         if (t >= pilot_start && t < pilot_end && pilot_start >= 0.0) {
           pilot_x.push_back({x.x(), ps.mass[k]});
           pilot_vz_sum += -ps.velocity[k].z() * ps.mass[k];
@@ -545,10 +600,13 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
         fate[r.id] = Fate::kLeft;
         ++left[r.size_group];
       }
+      if (vtk.enabled()) retire(r);
     }
     sim.ClearRemoved();
 
-    if (absl::Status s = vtk.Maybe(sim); !s.ok()) return s;
+    if (vtk.Due(sim)) {
+      if (absl::Status s = write_frame(); !s.ok()) return s;
+    }
 
     // The pilot: once the stream has reached the lip plane and settled into its path.
     if (first_arrival >= 0.0 && pilot_start < 0.0) {
@@ -632,6 +690,7 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
           fate.push_back(Fate::kActive);
           crossed.push_back(0);
           entered.push_back(0);
+          in_lot.push_back(0);
           mouth.push_back(MouthPrediction::kNone);
           last_z.push_back(static_cast<float>(init.position.z()));
         }
@@ -663,6 +722,7 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
   for (size_t k = 0; k < ps.size(); ++k) active_in_store += fate[ps.id[k]] == Fate::kActive;
   std::vector<int64_t> in_flight(groups.size(), 0), on_lips(groups.size(), 0);
   double held_body = 0.0, held_lips = 0.0, draining = 0.0;
+  held_at_end.assign(fate.size(), 0);
   for (size_t k = 0; k < ps.size(); ++k) {
     const uint32_t id = ps.id[k];
     if (fate[id] != Fate::kActive) continue;  // absorbed at the last check
@@ -674,6 +734,7 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
       ++sample[g];
       if (ps.velocity[k].norm() < 0.05) {
         ++held[g];
+        held_at_end[id] = 1;
         held_body += particle_mass[g];
       } else {
         draining += particle_mass[g];
@@ -778,6 +839,10 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
+  // The closing frame: every particle with its final fate.
+  if (vtk.enabled()) {
+    if (absl::Status s = write_frame(); !s.ok()) return s;
+  }
   absl::StatusOr<std::vector<std::string>> pvd_files = vtk.Finish();
   if (!pvd_files.ok()) return pvd_files.status();
   result.files_written = std::move(*pvd_files);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "dem/io/vtk_format.h"
 #include "dem/scenarios/common.h"
 
 namespace dem::scenario {
@@ -59,6 +60,7 @@ struct CutterParams {
   // Optional ParaView output: particle and wall .vtu files and a .pvd series.
   std::string vtk_directory;
   double vtk_interval_s = 0.02;
+  VtkFormat vtk_format = VtkFormat::kAscii;
 };
 
 struct GroupTally {

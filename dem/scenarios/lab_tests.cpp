@@ -512,13 +512,18 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   config.max_particles = p.max_particles;
   config.walls = a.walls;
   config.domain = a.domain;
+  config.track_contact_forces = !p.vtk_directory.empty();  // for the frames only
   absl::StatusOr<std::unique_ptr<Simulation>> created = Simulation::Create(config, inits);
   if (!created.ok()) return created.status();
   Simulation& sim = **created;
   result.time_step_s = sim.time_step().time_step;
   const int check_every =
       std::max(1, static_cast<int>(std::lround(kCheckInterval / result.time_step_s)));
-  VtkSeries vtk(p.vtk_directory, p.vtk_interval_s);
+  VtkSeries vtk(p.vtk_directory, p.vtk_interval_s, p.vtk_format);
+  // The ore's sizes beside the simulated ones, which the preset may have coarsened.
+  ParticleFrameExtras frame_extras;
+  for (const SizeGroup& g : params.ore.groups)
+    frame_extras.ore_diameter_mm.push_back(g.diameter_mm);
 
   // Estimated simulated time for the progress bar: fill, action, settle.
   const double fill_estimate = std::sqrt(2.0 * placement_height / 9.81) + 0.3;
@@ -563,7 +568,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
     double quiet_since = -1.0;
     while (sim.time() - start < limit) {
       if (absl::Status s = sim.Run(check_every); !s.ok()) return s;
-      if (absl::Status s = vtk.Maybe(sim); !s.ok()) return s;
+      if (absl::Status s = vtk.Maybe(sim, false, frame_extras); !s.ok()) return s;
       report();
       if (measure() < speed) {
         if (quiet_since < 0.0) quiet_since = sim.time();
@@ -577,7 +582,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
 
   // Fill: settle, then strike off what stands above the apparatus's fill height, as a lab
   // operator levels a full cylinder or box.
-  if (absl::Status s = vtk.Maybe(sim, true); !s.ok()) return s;
+  if (absl::Status s = vtk.Maybe(sim, true, frame_extras); !s.ok()) return s;
   // The fill is settled when it has stopped compacting (its mass-weighted rms speed is
   // below 5 mm/s); a few rattlers may still move.
   absl::StatusOr<bool> filled = settle(rms_speed, 5e-3, 0.02, 2.0);
@@ -616,7 +621,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   const double action_end = sim.time() + a.action_duration;
   while (sim.time() < action_end) {
     if (absl::Status s = sim.Run(check_every); !s.ok()) return s;
-    if (absl::Status s = vtk.Maybe(sim); !s.ok()) return s;
+    if (absl::Status s = vtk.Maybe(sim, false, frame_extras); !s.ok()) return s;
     report();
   }
   const double settle_start = sim.time();
@@ -627,7 +632,7 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   result.settle_time_s = sim.time() - settle_start;
   result.max_speed_m_s = max_speed();
   result.p99_speed_m_s = static_speed();
-  if (absl::Status s = vtk.Maybe(sim, true); !s.ok()) return s;
+  if (absl::Status s = vtk.Maybe(sim, true, frame_extras); !s.ok()) return s;
 
   // What moved, and the angles.
   const ParticleStore& ps = sim.particles();

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "dem/io/vtk_format.h"
 #include "dem/measure/angle_measurement.h"
 #include "dem/scenarios/common.h"
 
@@ -70,6 +71,7 @@ struct LabTestParams {
   int64_t max_particles = 0;  // most particles alive at once; 0 = no cap
   std::string vtk_directory;
   double vtk_interval_s = 0.05;
+  VtkFormat vtk_format = VtkFormat::kAscii;
 };
 
 // One measured angle and how it was measured.
