@@ -44,7 +44,7 @@ void AddScenarioOutputOptions(CLI::App* app, std::string& vtk_directory, double&
   static const std::map<std::string, dem::VtkFormat> kVtkFormats = {
       {"ascii", dem::VtkFormat::kAscii}, {"binary", dem::VtkFormat::kBinary}};
   app->add_option("--vtk-format", vtk_format,
-                  "ascii, or binary (base64, about half the size, faster to load) for large runs")
+                  "ascii, or binary (base64: smaller, and faster to load) for large runs")
       ->transform(CLI::CheckedTransformer(kVtkFormats, CLI::ignore_case))
       ->default_str("ascii");
   AddOreOptions(app, ore);
