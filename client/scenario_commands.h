@@ -19,9 +19,11 @@ void AddCutterOptions(CLI::App* app, CutterCommand& command);
 void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore);
 // --seed, checked to [1, 2^40] as a sweep spec's seeds.
 void AddSeedOption(CLI::App* app, uint64_t* seed, const std::string& help);
-// --vtk, --vtk-interval, the ore and model options and --format, shared by every scenario.
+// --vtk, --vtk-interval, --vtk-format, the ore and model options and --format, shared by
+// every scenario.
 void AddScenarioOutputOptions(CLI::App* app, std::string& vtk_directory, double& vtk_interval_s,
-                              dem::scenario::OreModel& ore, Format* format);
+                              dem::VtkFormat& vtk_format, dem::scenario::OreModel& ore,
+                              Format* format);
 int RunCutterCommand(CutterCommand& command);
 
 struct LabTestCommand {
