@@ -44,8 +44,6 @@ void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore) {
   app->add_option("--adhesion", ore.attractive_force,
                   "attractive force f, in weights of the lighter particle, - (default: the "
                   "model's; paper: 0.58)");
-  app->add_option("--belt-friction", ore.belt_friction, "particle-belt friction, - (paper: 0.7)")
-      ->capture_default_str();
   app->add_option("--wall-friction", ore.wall_friction,
                   "particle-boundary friction, - (paper: 0.5)")
       ->capture_default_str();
@@ -67,7 +65,8 @@ void AddScenarioOutputOptions(CLI::App* app, std::string& vtk_directory, double&
       {"ascii", dem::VtkFormat::kAscii}, {"binary", dem::VtkFormat::kBinary}};
   app->add_option("--vtk-format", vtk_format,
                   "ascii, or binary (base64: smaller, and faster to load) for large runs")
-      ->transform(CLI::CheckedTransformer(kVtkFormats, CLI::ignore_case))
+      ->transform(CLI::CheckedTransformer(kVtkFormats, CLI::ignore_case).description(""))
+      ->type_name("ascii|binary")
       ->default_str("ascii");
   AddOreOptions(app, ore);
   AddFormatOption(app, format);
@@ -107,6 +106,8 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
          "--particle-scale", p.particle_scale,
          "multiply particle diameters and the aperture by this (0 = the preset's: smoke 4, standard 2, "
          "paper 1; 1 runs the paper's sizes)")
+      ->capture_default_str();
+  app->add_option("--belt-friction", p.ore.belt_friction, "particle-belt friction, - (paper: 0.7)")
       ->capture_default_str();
   app->add_option("--drop-height", p.drop_height_m,
                   "belt surface above the lip plane, m (assumption)")

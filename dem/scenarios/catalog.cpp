@@ -24,7 +24,13 @@ struct Field {
   const char* unit;
   const char* help;
   double Params::*member;
+  const char* only_for = nullptr;  // the one scenario it applies to (an apparatus); null: all
 };
+
+// Whether a field applies to `scenario`.
+bool AppliesTo(const char* only_for, const std::string& scenario) {
+  return only_for == nullptr || scenario == only_for;
+}
 
 // An ore or model parameter: a plain value, or a shortcut into the model spec that is
 // unset (the spec's own value) until a job gives it.
@@ -34,6 +40,7 @@ struct OreField {
   const char* help;
   double OreModel::*member = nullptr;
   std::optional<double> OreModel::*shortcut = nullptr;
+  const char* only_for = nullptr;  // belt_friction: the cutter's belt only
 };
 
 // The ore and model parameters every particle scenario takes. The three calibrated
@@ -50,7 +57,8 @@ const std::vector<OreField>& OreFields() {
       {"density_kg_m3", "kg/m^3", "particle density", &OreModel::density},
       {"particle_youngs_pa", "Pa", "particle Young's modulus", &OreModel::particle_youngs},
       {"wall_youngs_pa", "Pa", "wall Young's modulus", &OreModel::wall_youngs},
-      {"belt_friction", "-", "particle-belt sliding friction", &OreModel::belt_friction},
+      {"belt_friction", "-", "particle-belt sliding friction", &OreModel::belt_friction, nullptr,
+       "cutter"},
       {"wall_friction", "-", "particle-steel sliding friction", &OreModel::wall_friction},
   };
   return fields;
@@ -85,21 +93,21 @@ const std::vector<Field<CutterParams>>& CutterFields() {
 const std::vector<Field<LabTestParams>>& LabTestFields() {
   using P = LabTestParams;
   static const std::vector<Field<P>> fields = {
-      {"cylinder_diameter_m", "m", "lifting cylinder inner diameter", &P::cylinder_diameter_m},
-      {"cylinder_height_m", "m", "lifting cylinder height", &P::cylinder_height_m},
-      {"lift_speed_m_s", "m/s", "cylinder lift speed", &P::lift_speed_m_s},
-      {"shear_box_length_m", "m", "shear box length", &P::shear_box_length_m},
-      {"shear_box_width_m", "m", "shear box width", &P::shear_box_width_m},
-      {"shear_box_height_m", "m", "shear box height", &P::shear_box_height_m},
-      {"upper_box_length_m", "m", "draw-down upper box length", &P::upper_box_length_m},
-      {"upper_box_width_m", "m", "draw-down upper box width", &P::upper_box_width_m},
-      {"upper_box_height_m", "m", "draw-down upper box depth", &P::upper_box_height_m},
-      {"opening_fraction", "-", "draw-down opening / upper box length", &P::opening_fraction},
-      {"lower_box_length_m", "m", "draw-down lower box length", &P::lower_box_length_m},
-      {"lower_box_width_m", "m", "draw-down lower box width", &P::lower_box_width_m},
-      {"lower_box_height_m", "m", "draw-down lower box depth", &P::lower_box_height_m},
-      {"flap_speed_m_s", "m/s", "shear box flap lift speed", &P::flap_speed_m_s},
-      {"trapdoor_speed_m_s", "m/s", "draw-down trapdoor speed", &P::trapdoor_speed_m_s},
+      {"cylinder_diameter_m", "m", "lifting cylinder inner diameter", &P::cylinder_diameter_m, "lifting_cylinder"},
+      {"cylinder_height_m", "m", "lifting cylinder height", &P::cylinder_height_m, "lifting_cylinder"},
+      {"lift_speed_m_s", "m/s", "cylinder lift speed", &P::lift_speed_m_s, "lifting_cylinder"},
+      {"shear_box_length_m", "m", "shear box length", &P::shear_box_length_m, "shear_box"},
+      {"shear_box_width_m", "m", "shear box width", &P::shear_box_width_m, "shear_box"},
+      {"shear_box_height_m", "m", "shear box height", &P::shear_box_height_m, "shear_box"},
+      {"upper_box_length_m", "m", "draw-down upper box length", &P::upper_box_length_m, "draw_down"},
+      {"upper_box_width_m", "m", "draw-down upper box width", &P::upper_box_width_m, "draw_down"},
+      {"upper_box_height_m", "m", "draw-down upper box depth", &P::upper_box_height_m, "draw_down"},
+      {"opening_fraction", "-", "draw-down opening / upper box length", &P::opening_fraction, "draw_down"},
+      {"lower_box_length_m", "m", "draw-down lower box length", &P::lower_box_length_m, "draw_down"},
+      {"lower_box_width_m", "m", "draw-down lower box width", &P::lower_box_width_m, "draw_down"},
+      {"lower_box_height_m", "m", "draw-down lower box depth", &P::lower_box_height_m, "draw_down"},
+      {"flap_speed_m_s", "m/s", "shear box flap lift speed", &P::flap_speed_m_s, "shear_box"},
+      {"trapdoor_speed_m_s", "m/s", "draw-down trapdoor speed", &P::trapdoor_speed_m_s, "draw_down"},
       {"fill_fraction", "-", "filled fraction of the apparatus height (0 = preset)",
        &P::fill_fraction},
       {"static_speed_m_s", "m/s", "speed below which a particle counts as at rest",
@@ -132,14 +140,18 @@ const std::vector<Field<SphereDropParams>>& SphereDropFields() {
 }
 
 template <typename Params>
-std::vector<ScenarioParameter> Describe(const std::vector<Field<Params>>& fields, bool with_ore) {
+std::vector<ScenarioParameter> Describe(const std::vector<Field<Params>>& fields,
+                                        const std::string& scenario) {
   const Params defaults;
   std::vector<ScenarioParameter> out;
-  for (const Field<Params>& f : fields)
-    out.push_back({f.name, f.unit, defaults.*(f.member), f.help});
-  if (with_ore) {
+  for (const Field<Params>& f : fields) {
+    if (AppliesTo(f.only_for, scenario))
+      out.push_back({f.name, f.unit, defaults.*(f.member), f.help});
+  }
+  {
     const OreModel ore;
     for (const OreField& f : OreFields()) {
+      if (!AppliesTo(f.only_for, scenario)) continue;
       out.push_back({f.name, f.unit,
                      f.member ? std::optional<double>(ore.*(f.member)) : ore.*(f.shortcut),
                      f.help});
@@ -164,20 +176,30 @@ absl::Status Apply(const ScenarioRun& run, const std::vector<Field<Params>>& fie
           "%s: parameter %s=%g must be a finite number", run.scenario, name, value));
     }
     bool found = false;
+    const char* owner = nullptr;  // the scenario a field of another apparatus belongs to
     for (const Field<Params>& f : fields) {
-      if (name == f.name) {
-        params.*(f.member) = value;
-        found = true;
+      if (name != f.name) continue;
+      if (!AppliesTo(f.only_for, run.scenario)) {
+        owner = f.only_for;
+        continue;
       }
+      params.*(f.member) = value;
+      found = true;
     }
-    if (ore != nullptr) {
-      for (const OreField& f : OreFields()) {
-        if (name == f.name) {
-          if (f.member) ore->*(f.member) = value;
-          else ore->*(f.shortcut) = value;
-          found = true;
-        }
+    for (const OreField& f : OreFields()) {
+      if (name != f.name) continue;
+      if (!AppliesTo(f.only_for, run.scenario)) {
+        owner = f.only_for;
+        continue;
       }
+      if (f.member) ore->*(f.member) = value;
+      else ore->*(f.shortcut) = value;
+      found = true;
+    }
+    if (!found && owner != nullptr) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "%s: parameter %s belongs to %s, not to %s (it has no effect here)", run.scenario, name,
+          owner, run.scenario));
     }
     if (!found) {
       const std::vector<std::string> known = Names(*ScenarioParameters(run.scenario));
@@ -343,14 +365,14 @@ const std::vector<std::string>& ScenarioNames() {
 
 absl::StatusOr<std::vector<ScenarioParameter>> ScenarioParameters(const std::string& scenario) {
   if (scenario == "cutter") {
-    std::vector<ScenarioParameter> parameters = Describe(CutterFields(), true);
+    std::vector<ScenarioParameter> parameters = Describe(CutterFields(), scenario);
     parameters.push_back({"cuts", "-", 1.0,
                           "strokes across the stream, one increment each, into one composite "
                           "sample (whole number, 1 to 50)"});
     return parameters;
   }
-  if (scenario == "sphere_drop") return Describe(SphereDropFields(), true);
-  if (ParseLabTest(scenario).ok()) return Describe(LabTestFields(), true);
+  if (scenario == "sphere_drop") return Describe(SphereDropFields(), scenario);
+  if (ParseLabTest(scenario).ok()) return Describe(LabTestFields(), scenario);
   const std::string closest = ClosestName(scenario, ScenarioNames());
   return absl::NotFoundError(
       absl::StrFormat("scenario: unknown scenario '%s'%s (known: %s)", scenario,

@@ -85,3 +85,52 @@ TEST(ScenarioCatalog, TheObservablesListedAreThoseARunReports) {
 
 }  // namespace
 }  // namespace dem::scenario
+
+namespace dem::scenario {
+namespace {
+
+std::vector<std::string> ParameterNames(const std::string& scenario) {
+  const absl::StatusOr<std::vector<ScenarioParameter>> params = ScenarioParameters(scenario);
+  std::vector<std::string> names;
+  for (const ScenarioParameter& p : *params) names.push_back(p.name);
+  return names;
+}
+
+bool Lists(const std::vector<std::string>& names, const std::string& name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+TEST(ScenarioCatalog, EachLabTestListsItsOwnApparatusAndOnlyTheCutterHasABelt) {
+  const auto cylinder = ParameterNames("lifting_cylinder");
+  EXPECT_TRUE(Lists(cylinder, "cylinder_diameter_m"));
+  EXPECT_FALSE(Lists(cylinder, "shear_box_length_m"));
+  EXPECT_FALSE(Lists(cylinder, "trapdoor_speed_m_s"));
+  EXPECT_FALSE(Lists(cylinder, "belt_friction"));
+  EXPECT_TRUE(Lists(cylinder, "fill_fraction"));  // shared by the three tests
+  const auto draw_down = ParameterNames("draw_down");
+  EXPECT_TRUE(Lists(draw_down, "opening_fraction"));
+  EXPECT_FALSE(Lists(draw_down, "cylinder_height_m"));
+  EXPECT_FALSE(Lists(ParameterNames("sphere_drop"), "belt_friction"));
+  EXPECT_TRUE(Lists(ParameterNames("cutter"), "belt_friction"));
+}
+
+TEST(ScenarioCatalog, AnotherApparatussParameterIsRefusedNamingItsOwner) {
+  ScenarioRun run;
+  run.scenario = "shear_box";
+  run.parameters = {{"cylinder_diameter_m", 0.1}};
+  absl::Status s = ValidateScenarioRun(run);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("cylinder_diameter_m belongs to lifting_cylinder, not to shear_box"),
+            std::string::npos)
+      << s.message();
+  run.parameters = {{"belt_friction", 0.5}};
+  s = ValidateScenarioRun(run);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("belt_friction belongs to cutter"), std::string::npos) << s.message();
+  run.scenario = "lifting_cylinder";
+  run.parameters = {{"cylinder_diameter_m", 0.1}};
+  EXPECT_TRUE(ValidateScenarioRun(run).ok());
+}
+
+}  // namespace
+}  // namespace dem::scenario
