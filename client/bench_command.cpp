@@ -242,10 +242,50 @@ int RunBenchChild(const BenchOptions& o) {
   return 0;
 }
 
+// One timed crosscut run of a benchmark problem, as a child process (its peak memory is
+// its own); nullopt after logging why when it failed.
+std::optional<RunResult> RunCrosscutChild(const std::string& self_path, const std::string& problem,
+                                          int threads, const std::string& model,
+                                          int64_t settle_steps, int64_t timed_steps) {
+  double rss = 0.0;
+  int code = 0;
+  const std::string out = RunProcess(
+      {self_path, "bench-child", "--problem", problem, "--threads", std::to_string(threads),
+       "--model", model, "--settle-steps", std::to_string(settle_steps), "--timed-steps",
+       std::to_string(timed_steps)},
+      "", &rss, &code);
+  std::smatch m;
+  if (code != 0 || !std::regex_search(out, m, std::regex(R"(\"seconds\": ([^,]+), \"particles\": (\d+), \"steps\": (\d+), \"time_step\": ([^,]+), \"contacts_per_particle\": ([^,]+), \"builds\": (\d+), \"build_seconds\": ([^,]+), \"trajectory\": \"([^\"]*)\")"))) {
+    spdlog::error("crosscut bench run failed (exit {}): {}", code, out);
+    return std::nullopt;
+  }
+  RunResult r;
+  r.engine = model == "paper" ? "crosscut-paper-model" : "crosscut";
+  r.seconds = std::stod(m[1]);
+  r.particles = std::stoll(m[2]);
+  r.particle_steps_per_s = r.particles * std::stod(m[3]) / r.seconds;
+  r.time_step = std::stod(m[4]);
+  r.contacts_per_particle = std::stod(m[5]);
+  r.peak_rss_mb = rss;
+  r.builds = std::stoll(m[6]);
+  r.build_share = std::stod(m[7]) / r.seconds;
+  r.trajectory = m[8];
+  return r;
+}
+
 // The smoke cutter run (issue: at most 10 s on one core), timed as whole child
 // processes: set-up, feed, cut, drain and tallies, as CI pays for them.
 int RunCutterSmokeBench(const BenchOptions& o, const std::string& self_path) {
   constexpr double kBudgetSeconds = 10.0;
+  // The budget was set on the machine of docs/performance.md, whose kernel ran bench20k at
+  // 1 thread at 8.17e6 particle-steps/s (median of 3): a machine half as fast is held to
+  // twice the budget. The probe is bench20k at its default steps, on one thread.
+  constexpr double kReferenceSpeed = 8.17e6;
+  spdlog::info("bench cutter-smoke: this machine's bench20k speed at 1 thread first");
+  const std::optional<RunResult> probe = RunCrosscutChild(
+      self_path, "20k", 1, "bench", BenchOptions().settle_steps, BenchOptions().timed_steps);
+  if (!probe) return 1;
+  const double scale = kReferenceSpeed / probe->particle_steps_per_s;
   Table table;
   table.columns = {"run", "seed", "threads", "wall_s", "simulated_s", "steps", "particles_inserted",
                    "peak_particles", "mass_balance_ok", "peak_rss_mb"};
@@ -278,10 +318,14 @@ int RunCutterSmokeBench(const BenchOptions& o, const std::string& self_path) {
   if (o.format == Format::kTable) {
     const double best = *std::min_element(walls.begin(), walls.end());
     const double median = Median(walls);
-    std::cout << fmt::format("cutter smoke, {} thread(s): best {:.2f} s, median {:.2f} s per run; budget {:.0f} s "
-                             "on one core: {}\n",
-                             o.threads, best, median, kBudgetSeconds,
-                             median <= kBudgetSeconds ? "met" : "NOT met");
+    std::cout << fmt::format(
+        "cutter smoke, {} thread(s): best {:.2f} s, median {:.2f} s per run\n"
+        "this machine: bench20k at 1 thread {:.3g} particle-steps/s, {:.2f} x the reference "
+        "machine's {:.3g}\n"
+        "budget {:.0f} s on one core of the reference machine = {:.1f} s here: {}\n",
+        o.threads, best, median, probe->particle_steps_per_s, 1.0 / scale, kReferenceSpeed,
+        kBudgetSeconds, kBudgetSeconds * scale,
+        median <= kBudgetSeconds * scale ? "met" : "NOT met");
   }
   return 0;
 }
@@ -304,31 +348,8 @@ int RunBench(const BenchOptions& o, const std::string& self_path) {
   const std::filesystem::path scratch = std::filesystem::temp_directory_path() / fmt::format("crosscut-bench-{}", getpid());
   std::filesystem::create_directories(scratch);
   std::vector<RunResult> results;
-  auto run_crosscut = [&](const std::string& model, int64_t timed) -> std::optional<RunResult> {
-    double rss = 0.0;
-    int code = 0;
-    const std::string out = RunProcess(
-        {self_path, "bench-child", "--problem", o.problem, "--threads", std::to_string(o.threads),
-         "--model", model, "--settle-steps", std::to_string(o.settle_steps), "--timed-steps",
-         std::to_string(timed)},
-        "", &rss, &code);
-    std::smatch m;
-    if (code != 0 || !std::regex_search(out, m, std::regex(R"(\"seconds\": ([^,]+), \"particles\": (\d+), \"steps\": (\d+), \"time_step\": ([^,]+), \"contacts_per_particle\": ([^,]+), \"builds\": (\d+), \"build_seconds\": ([^,]+), \"trajectory\": \"([^\"]*)\")"))) {
-      spdlog::error("crosscut bench run failed (exit {}): {}", code, out);
-      return std::nullopt;
-    }
-    RunResult r;
-    r.engine = model == "paper" ? "crosscut-paper-model" : "crosscut";
-    r.seconds = std::stod(m[1]);
-    r.particles = std::stoll(m[2]);
-    r.particle_steps_per_s = r.particles * std::stod(m[3]) / r.seconds;
-    r.time_step = std::stod(m[4]);
-    r.contacts_per_particle = std::stod(m[5]);
-    r.peak_rss_mb = rss;
-    r.builds = std::stoll(m[6]);
-    r.build_share = std::stod(m[7]) / r.seconds;
-    r.trajectory = m[8];
-    return r;
+  auto run_crosscut = [&](const std::string& model, int64_t timed) {
+    return RunCrosscutChild(self_path, o.problem, o.threads, model, o.settle_steps, timed);
   };
   for (int run = 1; run <= o.runs; ++run) {
     spdlog::info("bench {} run {}/{}: crosscut, {} thread(s)", o.problem, run, o.runs, o.threads);
