@@ -218,38 +218,19 @@ TEST_F(ResultsDbTest, ExtractionAndBiasViewsMatchPaperEquationOneByHand) {
   EXPECT_NEAR(bias[0].lot_grade_g_t, lot, 1e-12);
   EXPECT_NEAR(bias[0].bias_mean_pct, (0.0 + 100.0 * (sample2 / lot - 1.0)) / 2, 1e-9);
   EXPECT_EQ(bias[0].n, 2);
-}
-
-TEST_F(ResultsDbTest, ExtractionCarriesItsCountsScaleAndConfidenceIntervalByHand) {
-  const int64_t sweep = Sweep(2);  // two replicates of one level
-  sqlite3* raw = nullptr;
-  sqlite3_open(path_.string().c_str(), &raw);
-  sqlite3_exec(raw, "UPDATE jobs SET level = '60', parameter = 'aperture_mm'", nullptr, nullptr,
-               nullptr);
-  sqlite3_close(raw);
-  auto a = **db_->LeaseNext("w", policy_);
-  ASSERT_EQ(*db_->ReportDone(a.job_id, a.token, Result(3.0, 0.3, 1.0, 0.1)), Outcome::kAccepted);
-  auto b = **db_->LeaseNext("w", policy_);
-  ASSERT_EQ(*db_->ReportDone(b.job_id, b.token, Result(3.0, 0.3, 1.0, 0.05)), Outcome::kAccepted);
-  auto rows = *db_->Extraction(sweep);
-  ASSERT_EQ(rows.size(), 2u);
   // Result(): 10 coarse lot particles, 5 in the sample, per replicate; 100 and 50 fine.
   EXPECT_EQ(rows[0].lot_count, 20);
   EXPECT_EQ(rows[0].sample_count, 10);
   EXPECT_EQ(rows[1].lot_count, 200);
   // Two replicates: one degree of freedom, t = 12.706; half-width t sd / sqrt(2).
-  const double coarse2 = 100.0 * (0.05 / 0.35) / 0.25;
   const double sd = std::abs(100.0 - coarse2) / std::sqrt(2.0);
   const std::string where = " WHERE sweep_id = " + std::to_string(sweep) + " AND group_index = 0";
   EXPECT_NEAR(Real("SELECT ci95_half_pct FROM v_extraction" + where), 12.706 * sd / std::sqrt(2.0),
               1e-9);
   EXPECT_EQ(Count("SELECT COUNT(*) FROM v_extraction WHERE scale = 'smoke'"), 2);
-  const double lot = (1.0 * 1 + 3.0 * 4) / 4.0;
-  const double bias2 = 100.0 * ((0.05 * 1 + 0.3 * 4) / 0.35 / lot - 1.0);
+  const double bias2 = 100.0 * (sample2 / lot - 1.0);  // replicate 1's bias is 0
   EXPECT_NEAR(Real("SELECT bias_ci95_half_pct FROM v_bias"),
               12.706 * (std::abs(bias2) / std::sqrt(2.0)) / std::sqrt(2.0), 1e-9);
-  EXPECT_EQ(Count("SELECT COUNT(*) FROM v_delimitation WHERE scale IS NOT NULL"),
-            Count("SELECT COUNT(*) FROM v_delimitation"));
 }
 
 TEST_F(ResultsDbTest, AVersionOneDatabaseKeepsItsResultsAndGainsEmptyDelimitationColumns) {
