@@ -307,6 +307,7 @@ TEST_F(ResultsDbTest, DelimitationViewsPoolTheReplicatesByHand) {
   EXPECT_EQ(Count("SELECT ballistic_count FROM v_delimitation WHERE group_index = 0"), 200);
   EXPECT_EQ(Count("SELECT gained_count FROM v_delimitation WHERE group_index = 0"), 5);
   EXPECT_EQ(Count("SELECT n FROM v_delimitation WHERE group_index = 1"), 2);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM v_delimitation WHERE scale = 'smoke'"), 2);
   EXPECT_NEAR(Real("SELECT retention_pct FROM v_delimitation WHERE group_index = 1"), 100.0,
               1e-9);
   // The accessor the server's GetDelimitation serves.
