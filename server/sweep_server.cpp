@@ -2,8 +2,13 @@
 
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <netdb.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 
 #include "absl/strings/str_format.h"
 #include "crosscut.grpc.pb.h"
@@ -73,6 +78,41 @@ grpc::Status CheckJobCall(int64_t job_id, const std::string& token) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "attempt_token: must not be empty");
   }
   return grpc::Status::OK;
+}
+
+// gRPC says only that it could not bind (in its own log); a bind of our own finds out
+// why, to tell the user. Empty when that bind works (the cause was elsewhere).
+std::string WhyCannotListen(const std::string& address) {
+  const size_t colon = address.rfind(':');
+  if (address.rfind("unix:", 0) == 0 || colon == std::string::npos) return "";
+  std::string host = address.substr(0, colon);
+  const std::string port = address.substr(colon + 1);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  hints.ai_flags = AI_PASSIVE;
+  addrinfo* found = nullptr;
+  if (int rc = getaddrinfo(host.empty() ? nullptr : host.c_str(), port.c_str(), &hints, &found);
+      rc != 0) {
+    return absl::StrFormat("cannot resolve it: %s", gai_strerror(rc));
+  }
+  std::string why;
+  for (addrinfo* a = found; a != nullptr && why.empty(); a = a->ai_next) {
+    const int fd = socket(a->ai_family, a->ai_socktype, a->ai_protocol);
+    if (fd < 0) continue;
+    // As gRPC does: a port in TIME_WAIT is free, only a listener makes it busy.
+    const int one = 1;
+    setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+    if (bind(fd, a->ai_addr, a->ai_addrlen) != 0) {
+      why = errno == EADDRINUSE ? "the address is in use (another crosscut-server?)"
+                                : std::strerror(errno);
+    }
+    close(fd);
+  }
+  freeaddrinfo(found);
+  return why;
 }
 
 }  // namespace
@@ -389,12 +429,18 @@ absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOpti
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::ServerBuilder builder;
+  // gRPC sets SO_REUSEPORT by default: a second server on our port would then start and
+  // take half the clients, to another database. Off, it fails to bind instead.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(options.listen, credentials, &server->port_);
   builder.RegisterService(server->sweeps_.get());
   builder.RegisterService(server->workers_.get());
   server->server_ = builder.BuildAndStart();
   if (!server->server_ || server->port_ == 0) {
-    return absl::UnavailableError(absl::StrFormat("server: cannot listen on %s", options.listen));
+    const std::string why = WhyCannotListen(options.listen);
+    return absl::UnavailableError(
+        absl::StrFormat("server: cannot listen on %s: %s", options.listen,
+                        why.empty() ? "gRPC could not bind it (its log above says why)" : why));
   }
   server->server_->GetHealthCheckService()->SetServingStatus(true);
   server->reaper_ = std::thread([s = server.get()] {

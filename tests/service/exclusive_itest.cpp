@@ -1,0 +1,42 @@
+// One server per port and per database, with real processes: a second crosscut-server
+// on a port or a DB file another one holds must not start (it would split the clients,
+// or write the file behind the first one's back), and must say who holds it.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "tests/service/service_fixture.h"
+
+namespace crosscut {
+namespace {
+
+using testing::Process;
+using testing::ServiceTest;
+using testing::WaitFor;
+
+// Starts a second server; true once it has exited (false if it listens instead).
+bool SecondServerExits(Process& second, const std::string& port_file) {
+  EXPECT_TRUE(second.started());
+  EXPECT_TRUE(WaitFor([&] { return second.Wait(0) >= 0 || std::filesystem::exists(port_file); },
+                      30));
+  return second.Wait(0) >= 0;
+}
+
+TEST_F(ServiceTest, ASecondServerOnAUsedPortRefusesToStartNamingTheAddress) {
+  StartServer(0);
+  Process second(CROSSCUT_SERVER_BIN,
+                 {"--listen", Address(), "--db", Path("other.db"), "--port-file",
+                  Path("other.port")},
+                 Path("second.log"));
+  ASSERT_TRUE(SecondServerExits(second, Path("other.port"))) << second.Log();
+  EXPECT_EQ(second.Wait(), 1);
+  EXPECT_NE(second.Log().find("server: cannot listen on " + Address() +
+                              ": the address is in use (another crosscut-server?)"),
+            std::string::npos)
+      << second.Log();
+  // The first one still serves.
+  EXPECT_NE(Client({"status", "--server", Address()}).find("sweep"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace crosscut
