@@ -422,6 +422,7 @@ int RunEmbedded(SweepCommands& c) {
   ServerOptions server_options;
   server_options.listen = "127.0.0.1:0";
   server_options.db_path = c.db_path;
+  server_options.holder = "crosscut run";
   absl::StatusOr<std::unique_ptr<SweepServer>> server = SweepServer::Start(server_options);
   if (!server.ok()) {
     std::cerr << "run: " << server.status().message() << "\n";

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <ctime>
 
 #include "absl/strings/str_format.h"
 #include "crosscut.grpc.pb.h"
@@ -113,6 +114,21 @@ std::string WhyCannotListen(const std::string& address) {
   }
   freeaddrinfo(found);
   return why;
+}
+
+std::string UtcNow() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+// What the lock file tells a second server about this one.
+std::string LockNote(const ServerOptions& options, const std::string& where,
+                     const std::string& since) {
+  return absl::StrFormat("%s (pid %d, %s, since %s)", options.holder, getpid(), where, since);
 }
 
 }  // namespace
@@ -415,6 +431,22 @@ absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOpti
 
   std::unique_ptr<SweepServer> server(new SweepServer());
   server->options_ = options;
+  // The server is the file's only writer (docs/db.md): a second one would lease the same
+  // jobs again and interleave its writes with ours. Held until the server is destroyed.
+  server->since_ = UtcNow();
+  absl::StatusOr<db::LockAttempt> lock = db::FileLock::TryLock(
+      options.db_path + ".lock",
+      LockNote(options, "starting on " + options.listen, server->since_));
+  if (!lock.ok()) {
+    return absl::UnavailableError(absl::StrFormat("results db: %s", lock.status().message()));
+  }
+  if (!lock->lock) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "results db: %s is held by another %s; stop it or use --db OTHER", options.db_path,
+        lock->holder.empty() ? "process (its lock file " + options.db_path + ".lock has no note)"
+                             : lock->holder));
+  }
+  server->lock_ = std::move(lock->lock);
   absl::StatusOr<std::unique_ptr<db::ResultsDb>> db = db::ResultsDb::Open(options.db_path);
   if (!db.ok()) return db.status();
   server->db_ = std::move(*db);
@@ -443,6 +475,11 @@ absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOpti
                         why.empty() ? "gRPC could not bind it (its log above says why)" : why));
   }
   server->server_->GetHealthCheckService()->SetServingStatus(true);
+  if (absl::Status s = server->lock_->SetNote(
+          LockNote(options, "listening on " + server->address(), server->since_));
+      !s.ok()) {
+    spdlog::warn("server: {}", std::string(s.message()));  // the lock holds; its note is stale
+  }
   server->reaper_ = std::thread([s = server.get()] {
     while (!s->stopping_) {
       std::this_thread::sleep_for(std::chrono::duration<double>(s->options_.reap_interval_s));

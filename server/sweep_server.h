@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "absl/status/statusor.h"
+#include "db/file_lock.h"
 #include "db/results_db.h"
 #include "server/sweep_spec.h"
 
@@ -20,6 +21,8 @@ namespace crosscut {
 struct ServerOptions {
   std::string listen = "127.0.0.1:0";  // port 0: the system picks one (see port())
   std::string db_path = "crosscut.db";
+  // Who holds db_path (its lock file, db_path + ".lock", says so to a second server).
+  std::string holder = "crosscut-server";
   // Bearer token every call must carry (empty: none). Required, with TLS, when the
   // server listens beyond loopback.
   std::string token;
@@ -49,6 +52,8 @@ class SweepServer {
   class SweepsService;
   class WorkersService;
   ServerOptions options_;
+  std::string since_;                    // start time, for the lock's note
+  std::unique_ptr<db::FileLock> lock_;   // before db_: released after it is closed
   std::unique_ptr<db::ResultsDb> db_;
   std::unique_ptr<SweepsService> sweeps_;
   std::unique_ptr<WorkersService> workers_;

@@ -26,7 +26,7 @@ class ResultsDbTest : public ::testing::Test {
   }
   void TearDown() override {
     db_.reset();
-    for (const char* suffix : {"", "-wal", "-shm"})
+    for (const char* suffix : {"", "-wal", "-shm", ".lock"})
       std::filesystem::remove(path_.string() + suffix);
   }
   int64_t Sweep(int jobs) {

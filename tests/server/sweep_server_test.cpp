@@ -39,7 +39,7 @@ class SweepServerTest : public ::testing::Test {
     Remove();
   }
   void Remove() {
-    for (const char* suffix : {"", "-wal", "-shm"})
+    for (const char* suffix : {"", "-wal", "-shm", ".lock"})
       std::filesystem::remove(db_path_.string() + suffix);
   }
   std::unique_ptr<grpc::ClientContext> Context(const std::string& token = "") {

@@ -38,5 +38,42 @@ TEST_F(ServiceTest, ASecondServerOnAUsedPortRefusesToStartNamingTheAddress) {
   EXPECT_NE(Client({"status", "--server", Address()}).find("sweep"), std::string::npos);
 }
 
+TEST_F(ServiceTest, ASecondServerOnAHeldDbRefusesToStartNamingTheFileAndTheHolder) {
+  StartServer(0);
+  Process second(CROSSCUT_SERVER_BIN,
+                 {"--listen", "127.0.0.1:0", "--db", Path("results.db"), "--port-file",
+                  Path("other.port")},
+                 Path("second.log"));
+  ASSERT_TRUE(SecondServerExits(second, Path("other.port"))) << second.Log();
+  EXPECT_EQ(second.Wait(), 1);
+  EXPECT_NE(second.Log().find("results db: " + Path("results.db") +
+                              " is held by another crosscut-server (pid " +
+                              std::to_string(server_->pid()) + ", listening on " + Address() +
+                              ", since "),
+            std::string::npos)
+      << second.Log();
+  EXPECT_NE(second.Log().find("; stop it or use --db OTHER"), std::string::npos) << second.Log();
+  // crosscut run embeds a server: it too refuses the held file, before running anything.
+  const std::string spec = WriteSpec("drops.yaml", "scenario: sphere_drop\nreplicates: 1\n");
+  Client({"run", spec, "--db", Path("results.db"), "--quiet"}, 1);
+  EXPECT_NE(testing::ReadAll(Path("client.log"))
+                .find("run: results db: " + Path("results.db") +
+                      " is held by another crosscut-server (pid " +
+                      std::to_string(server_->pid())),
+            std::string::npos)
+      << testing::ReadAll(Path("client.log"));
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM sweeps"), 0);
+}
+
+TEST_F(ServiceTest, AServerKilledByKill9LeavesItsDbToTheNextServer) {
+  StartServer(0);
+  const int64_t sweep = Submit(WriteSpec("drops.yaml", "scenario: sphere_drop\nreplicates: 2\n"));
+  server_->Kill(SIGKILL);
+  StartServer(0);  // the kernel dropped the dead server's lock
+  StartWorker("worker-after");
+  Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"});
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 2);
+}
+
 }  // namespace
 }  // namespace crosscut

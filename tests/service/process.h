@@ -43,6 +43,7 @@ class Process {
   Process& operator=(const Process&) = delete;
 
   bool started() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
   void Kill(int signal) {
     if (pid_ > 0 && !exited_) {
       ::kill(pid_, signal);
