@@ -14,6 +14,7 @@
 #include "client/analysis/regression.h"
 #include "client/format_option.h"
 #include "client/scenario_commands.h"
+#include "proto/unreachable.h"
 #include "dem/model_spec.h"
 #include "dem/scenarios/catalog.h"
 #include "dem/scenarios/lab_tests.h"
@@ -247,7 +248,13 @@ absl::StatusOr<Observations> Collect(Client& client, int64_t sweep_id) {
   ref.set_sweep_id(sweep_id);
   v1::JobList jobs;
   grpc::Status s = client.sweeps().ListJobs(client.Context().get(), ref, &jobs);
-  if (!s.ok()) return absl::UnavailableError(fmt::format("calibrate fit: {}", s.error_message()));
+  if (!s.ok()) {
+    const std::string why = s.error_code() == grpc::StatusCode::UNAVAILABLE
+                                ? UnreachableServer(client.server(), s.error_message()) + "; " +
+                                      StartServerHint(client.server())
+                                : s.error_message();
+    return absl::UnavailableError(fmt::format("calibrate fit: {}", why));
+  }
   Observations o;
   // The factors are the parameters the design varies, in the order the level names them.
   std::map<std::string, std::set<double>> seen;
@@ -499,7 +506,7 @@ int Verify(CalibrateCommands& c) {
   ref.set_sweep_id(id);
   v1::JobList jobs;
   grpc::Status s = client->sweeps().ListJobs(client->Context().get(), ref, &jobs);
-  if (!s.ok()) return Fail("calibrate verify", s);
+  if (!s.ok()) return Fail("calibrate verify", s, client->server());
   Table t;
   t.columns = {"solution",  "parameters", "response", "target", "predicted",
                "simulated", "sd",         "n",        "flowed"};

@@ -10,6 +10,7 @@
 
 #include "fmt/format.h"
 #include "proto/credentials.h"
+#include "proto/unreachable.h"
 
 namespace crosscut {
 
@@ -24,6 +25,7 @@ absl::StatusOr<std::string> ReadText(const std::string& path, const std::string&
 absl::StatusOr<Client> Client::Connect(const Connection& c) {
   Client client;
   client.deadline_s_ = c.deadline_s;
+  client.server_ = c.server;
   if (!c.token_file.empty()) {
     absl::StatusOr<std::string> token = crosscut::ReadBearerTokenFile(c.token_file);
     if (!token.ok()) return token.status();
@@ -50,7 +52,13 @@ std::unique_ptr<grpc::ClientContext> Client::Context(double deadline_s) const {
   return context;
 }
 
-int Fail(const std::string& what, const grpc::Status& s) {
+int Fail(const std::string& what, const grpc::Status& s, const std::string& server) {
+  if (s.error_code() == grpc::StatusCode::UNAVAILABLE) {
+    std::cerr << what << ": " << UnreachableServer(server, s.error_message()) << "; "
+              << StartServerHint(server) << " (gRPC status " << static_cast<int>(s.error_code())
+              << ")\n";
+    return 1;
+  }
   std::cerr << what << ": " << s.error_message() << " (gRPC status "
             << static_cast<int>(s.error_code()) << ")\n";
   return s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? 2 : 1;
@@ -61,7 +69,7 @@ int SubmitYaml(Client& client, const std::string& spec, int64_t* sweep_id) {
   request.set_spec_yaml(spec);
   v1::SubmitSweepResponse response;
   grpc::Status s = client.sweeps().SubmitSweep(client.Context().get(), request, &response);
-  if (!s.ok()) return Fail("submit", s);
+  if (!s.ok()) return Fail("submit", s, client.server());
   *sweep_id = response.sweep_id();
   std::cerr << fmt::format("submit: sweep {} queued, {} jobs (spec {})\n", response.sweep_id(),
                            response.jobs(), response.spec_hash());
@@ -119,15 +127,22 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
                            s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
     if (!transient) {
       if (tty) std::cerr << "\n";
-      return Fail("watch", s);
+      return Fail("watch", s, client.server());
     }
     if (away_since < 0) {
       away_since = elapsed();
-      if (!c.quiet) std::cerr << (tty ? "\n" : "") << "watch: server away; reconnecting\n";
+      if (!c.quiet) {
+        std::cerr << (tty ? "\n" : "") << "watch: "
+                  << UnreachableServer(client.server(), s.ok() ? "the stream ended early"
+                                                                : s.error_message())
+                  << fmt::format("; retrying for up to {:.0f} s\n", c.reconnect_s);
+      }
     }
     if (elapsed() - away_since > c.reconnect_s) {
-      return Fail("watch", grpc::Status(grpc::StatusCode::UNAVAILABLE,
-                                        fmt::format("server away for {:.0f} s", c.reconnect_s)));
+      return Fail("watch",
+                  grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                               fmt::format("away for {:.0f} s", c.reconnect_s)),
+                  client.server());
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }

@@ -28,15 +28,18 @@ class Client {
   // A context with the deadline (0 = the connection's) and the token.
   std::unique_ptr<grpc::ClientContext> Context(double deadline_s = 0.0) const;
   SweepsService& sweeps() { return *sweeps_; }
+  const std::string& server() const { return server_; }
 
  private:
   std::unique_ptr<SweepsService> sweeps_;
+  std::string server_;
   std::string token_;
   double deadline_s_ = 30.0;
 };
 
-// Prints the failed call's message and status; the exit code (2 for a refused argument).
-int Fail(const std::string& what, const grpc::Status& s);
+// Prints the failed call's message and status (for UNAVAILABLE: the server's address and
+// how to start one); the exit code (2 for a refused argument).
+int Fail(const std::string& what, const grpc::Status& s, const std::string& server);
 // Submits a spec; logs the sweep's size. 0 on success.
 int SubmitYaml(Client& client, const std::string& spec, int64_t* sweep_id);
 

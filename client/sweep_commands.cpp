@@ -95,7 +95,7 @@ int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostrea
   ref.set_sweep_id(sweep_id);
   v1::ExtractionTable table;
   grpc::Status s = client.sweeps().GetExtraction(client.Context().get(), ref, &table);
-  if (!s.ok()) return Fail("table extraction", s);
+  if (!s.ok()) return Fail("table extraction", s, client.server());
   Table t;
   if (format != Format::kTable) {
     t.columns = {"parameter",         "level", "ore_diameter_mm", "extraction_mean_pct",
@@ -134,7 +134,7 @@ int PrintBias(Client& client, int64_t sweep_id, Format format, std::ostream& out
   ref.set_sweep_id(sweep_id);
   v1::BiasTable table;
   grpc::Status s = client.sweeps().GetBias(client.Context().get(), ref, &table);
-  if (!s.ok()) return Fail("table bias", s);
+  if (!s.ok()) return Fail("table bias", s, client.server());
   Table t;
   t.columns = {"parameter",        "level",         "lot_grade_g_t",
                "sample_grade_g_t", "bias_mean_pct", "bias_sd_pct",
@@ -180,7 +180,7 @@ int PrintDelimitation(Client& client, int64_t sweep_id, Format format, std::ostr
   ref.set_sweep_id(sweep_id);
   v1::DelimitationTable table;
   grpc::Status s = client.sweeps().GetDelimitation(client.Context().get(), ref, &table);
-  if (!s.ok()) return Fail("table delimitation", s);
+  if (!s.ok()) return Fail("table delimitation", s, client.server());
   auto share = [](int64_t part, int64_t whole) {
     return whole > 0 ? 100.0 * static_cast<double>(part) / static_cast<double>(whole)
                      : std::nan("");
@@ -243,7 +243,7 @@ absl::Status WriteFile(const std::filesystem::path& path, const std::string& tex
 int Export(Client& client, int64_t sweep_id, const std::string& directory) {
   grpc::Status s;
   absl::StatusOr<v1::JobList> jobs = FetchJobs(client, sweep_id, &s);
-  if (!jobs.ok()) return Fail("export", s);
+  if (!jobs.ok()) return Fail("export", s, client.server());
   std::error_code ec;
   std::filesystem::create_directories(directory, ec);
   if (ec) {
@@ -344,7 +344,7 @@ int Status(Client& client, Format format) {
   v1::ListSweepsResponse response;
   grpc::Status s =
       client.sweeps().ListSweeps(client.Context().get(), v1::ListSweepsRequest(), &response);
-  if (!s.ok()) return Fail("status", s);
+  if (!s.ok()) return Fail("status", s, client.server());
   Table t;
   t.columns = {"sweep",  "name",    "scenario", "scale",     "jobs",       "done",
                "failed", "running", "queued",   "cancelled", "mean_job_s", "created"};
@@ -362,7 +362,7 @@ int Status(Client& client, Format format) {
 int PrintObservables(Client& client, int64_t sweep_id, Format format, std::ostream& out) {
   grpc::Status s;
   absl::StatusOr<v1::JobList> jobs = FetchJobs(client, sweep_id, &s);
-  if (!jobs.ok()) return Fail("table observables", s);
+  if (!jobs.ok()) return Fail("table observables", s, client.server());
   std::vector<std::tuple<std::string, std::string, std::string>> order;
   std::map<std::tuple<std::string, std::string, std::string>, std::vector<double>> values;
   for (const v1::JobRecord& j : jobs->jobs()) {
@@ -562,7 +562,7 @@ int RunSweepCommand(SweepCommands& c) {
     ref.set_sweep_id(c.sweep_id);
     v1::SweepStatus status;
     grpc::Status s = client->sweeps().CancelSweep(client->Context().get(), ref, &status);
-    if (!s.ok()) return Fail("cancel", s);
+    if (!s.ok()) return Fail("cancel", s, client->server());
     std::cerr << fmt::format("cancel: sweep {}: {} done, {} cancelled, {} failed\n", c.sweep_id,
                              status.done(), status.cancelled(), status.failed());
     return 0;

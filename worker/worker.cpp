@@ -14,6 +14,7 @@
 #include "absl/strings/str_format.h"
 #include "crosscut.grpc.pb.h"
 #include "proto/credentials.h"
+#include "proto/unreachable.h"
 #include "spdlog/spdlog.h"
 #include "worker/job_runner.h"
 
@@ -123,9 +124,11 @@ void Worker::Slot(int slot, const std::atomic<bool>& stop) {
                       static_cast<int>(status.error_code()));
         return;
       }
-      if (!server_away)
-        spdlog::warn("worker {}: server {} away ({}); retrying", me, options_.server,
-                     status.error_message());
+      if (!server_away) {
+        spdlog::warn("worker {}: {}; retrying; {}", me,
+                     UnreachableServer(options_.server, status.error_message()),
+                     StartServerHint(options_.server));
+      }
       server_away = true;
       Sleep(backoff, stop);
       backoff = std::min(5.0, backoff * 2);

@@ -2,6 +2,8 @@
 // on a port or a DB file another one holds must not start (it would split the clients,
 // or write the file behind the first one's back), and must say who holds it.
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 
 #include <filesystem>
 
@@ -73,6 +75,48 @@ TEST_F(ServiceTest, AServerKilledByKill9LeavesItsDbToTheNextServer) {
   StartWorker("worker-after");
   Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"});
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 2);
+}
+
+// A port nothing listens on: one the system just gave out and took back.
+int FreePort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t size = sizeof a;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      getsockname(fd, reinterpret_cast<sockaddr*>(&a), &size) != 0) {
+    close(fd);
+    return 0;
+  }
+  close(fd);
+  return ntohs(a.sin_port);
+}
+
+TEST_F(ServiceTest, AClientOrWorkerFindingNoServerSaysWhereItLookedAndHowToStartOne) {
+  port_ = FreePort();
+  ASSERT_GT(port_, 0);
+  const std::string hint =
+      "start one with crosscut-server --listen " + Address() + " --db FILE, or pass --server";
+  Client({"status", "--server", Address()}, 1);
+  std::string log = testing::ReadAll(Path("client.log"));
+  EXPECT_NE(log.find("status: cannot reach a crosscut-server at " + Address()), std::string::npos)
+      << log;
+  EXPECT_NE(log.find(hint), std::string::npos) << log;
+  // watch waits for a server that went away, then gives up saying the same.
+  Client({"watch", "1", "--server", Address(), "--reconnect", "1"}, 1);
+  log = testing::ReadAll(Path("client.log"));
+  EXPECT_EQ(Count(log, "cannot reach a crosscut-server at " + Address()), 3) << log;
+  EXPECT_EQ(Count(log, hint), 2) << log;  // status, and watch when it gives up
+  StartWorker("worker-alone");
+  EXPECT_TRUE(WaitFor(
+      [&] {
+        const std::string w = testing::ReadAll(Path("worker-alone.log"));
+        return w.find("cannot reach a crosscut-server at " + Address()) != std::string::npos &&
+               w.find(hint) != std::string::npos;
+      },
+      30))
+      << workers_[0]->Log();
 }
 
 }  // namespace
