@@ -82,12 +82,36 @@ static std::string StatusLine(const v1::SweepStatus& s, double elapsed) {
                    : 1.0;
   const double eta = fraction > 0.01 ? elapsed * (1.0 - fraction) / fraction : 0.0;
   const int filled = static_cast<int>(fraction * 30);
+  // "leased", as the jobs table says: a worker holds the job and runs it.
   return fmt::format(
-      "sweep {} [{}{}] {}/{} done, {} failed, {} running, {} queued  {:.0f} s  ETA {}",
+      "sweep {} [{}{}] {}/{} done, {} failed, {} cancelled, {} leased, {} queued  {:.0f} s  ETA {}",
       s.sweep_id(), std::string(filled, '#'), std::string(30 - filled, '.'), s.done(), s.jobs(),
-      s.failed(), s.leased(), s.queued(), elapsed,
+      s.failed(), s.cancelled(), s.leased(), s.queued(), elapsed,
       fraction > 0.01 && !s.finished() ? fmt::format("{:.0f} s", eta) : std::string("-"));
 }
+
+// Off a terminal, a line for each tenth of the jobs finished (done, failed or
+// cancelled), and one whenever the number leased changes with none finished since the
+// last line: workers taking their first jobs show at once, not when the first is done,
+// while a long sweep's churn of leases adds at most a line per tenth.
+class LogLines {
+ public:
+  bool Due(const v1::SweepStatus& s) {
+    const int64_t finished = s.done() + s.failed() + s.cancelled();
+    const int64_t tenth = std::max<int64_t>(1, s.jobs() / 10);
+    const bool due = finished_ < 0 || finished / tenth != finished_ / tenth ||
+                     (finished == finished_ && s.leased() != leased_) ||
+                     (s.finished() && finished != finished_);
+    if (due) {
+      finished_ = finished;
+      leased_ = s.leased();
+    }
+    return due;
+  }
+
+ private:
+  int64_t finished_ = -1, leased_ = -1;
+};
 
 // Follows the sweep until it has finished; rides out a server restart.
 int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStatus* last) {
@@ -97,7 +121,7 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
   double away_since = -1.0;
-  int64_t logged_done = -1;
+  LogLines lines;
   while (true) {
     v1::SweepRef ref;
     ref.set_sweep_id(sweep_id);
@@ -113,10 +137,7 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
       *last = status;
       if (tty) {
         std::cerr << "\r" << StatusLine(status, elapsed()) << "   " << std::flush;
-      } else if (!c.quiet &&
-                 (status.done() + status.failed()) / std::max<int64_t>(1, status.jobs() / 10) !=
-                     logged_done) {
-        logged_done = (status.done() + status.failed()) / std::max<int64_t>(1, status.jobs() / 10);
+      } else if (!c.quiet && lines.Due(status)) {
         std::cerr << StatusLine(status, elapsed()) << "\n";
       }
     }
@@ -148,6 +169,12 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
   }
   if (tty) std::cerr << "\r" << StatusLine(*last, elapsed()) << "\n";
   for (const std::string& f : last->failures()) std::cerr << "failed: " << f << "\n";
+  if (last->cancelled() > 0) {
+    std::cerr << fmt::format("watch: sweep {} was cancelled: {} done, {}{} cancelled\n", sweep_id,
+                             last->done(),
+                             last->failed() > 0 ? fmt::format("{} failed, ", last->failed()) : "",
+                             last->cancelled());
+  }
   if (last->failed() > 0) return 1;
   if (last->cancelled() > 0) return 3;
   return 0;

@@ -346,8 +346,8 @@ int Status(Client& client, Format format) {
       client.sweeps().ListSweeps(client.Context().get(), v1::ListSweepsRequest(), &response);
   if (!s.ok()) return Fail("status", s, client.server());
   Table t;
-  t.columns = {"sweep",  "name",    "scenario", "scale",     "jobs",       "done",
-               "failed", "running", "queued",   "cancelled", "mean_job_s", "created"};
+  t.columns = {"sweep",  "name",   "scenario", "scale",     "jobs",       "done",
+               "failed", "leased", "queued",   "cancelled", "mean_job_s", "created"};
   for (const v1::SweepStatus& w : response.sweeps()) {
     t.rows.push_back({w.sweep_id(), w.name(), w.scenario(), w.scale(), w.jobs(), w.done(),
                       w.failed(), w.leased(), w.queued(), w.cancelled(), w.mean_job_seconds(),
@@ -491,7 +491,8 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   c.submit = app.add_subcommand("submit", "submit a sweep to a server; prints its id last");
   spec_options(c.submit);
   connection(c.submit);
-  c.watch = app.add_subcommand("watch", "follow a sweep until it ends (non-zero if a job failed)");
+  c.watch = app.add_subcommand(
+      "watch", "follow a sweep until it ends (exit 1 if a job failed, 3 if it was cancelled)");
   id_option(c.watch);
   connection(c.watch);
   c.watch
@@ -501,7 +502,7 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   c.status = app.add_subcommand("status", "every sweep on the server with its job counts");
   connection(c.status);
   AddFormatOption(c.status, &c.format);
-  c.cancel = app.add_subcommand("cancel", "cancel a sweep's queued and running jobs");
+  c.cancel = app.add_subcommand("cancel", "cancel a sweep's queued and leased jobs");
   id_option(c.cancel);
   connection(c.cancel);
   c.table = app.add_subcommand(
