@@ -334,9 +334,43 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
       return 1;
     }
   }
-  std::cerr << fmt::format(
-      "export: sweep {}: {} jobs to {}/ (jobs, tallies, observables, extraction, bias .csv)\n",
-      sweep_id, jobs->jobs_size(), directory);
+  std::string names;
+  for (const auto& file : files) names += (names.empty() ? "" : ", ") + file.first;
+  std::cerr << fmt::format("export: sweep {}: {} jobs to {}/: {}\n", sweep_id, jobs->jobs_size(),
+                           directory, names);
+  return 0;
+}
+
+// "2 queued, 1 leased": the jobs of the sweep that are not done, by state.
+std::string NotDone(const v1::SweepStatus& s) {
+  std::string text;
+  for (const auto& [n, state] :
+       std::vector<std::pair<int64_t, const char*>>{{s.queued(), "queued"},
+                                                    {s.leased(), "leased"},
+                                                    {s.failed(), "failed"},
+                                                    {s.cancelled(), "cancelled"}}) {
+    if (n > 0) text += fmt::format("{}{} {}", text.empty() ? "" : ", ", n, state);
+  }
+  return text;
+}
+
+// A table covers the done jobs only: with none, there is nothing to print (exit 1,
+// not an empty table that looks like a result); with some, stderr says how many.
+int CheckSomethingToTabulate(Client& client, int64_t sweep_id, const std::string& what) {
+  v1::SweepRef ref;
+  ref.set_sweep_id(sweep_id);
+  v1::SweepStatus s;
+  grpc::Status st = client.sweeps().GetSweep(client.Context().get(), ref, &s);
+  if (!st.ok()) return Fail(what, st, client.server());
+  if (s.done() == s.jobs()) return 0;
+  if (s.done() == 0) {
+    std::cerr << fmt::format(
+        "{}: 0 of {} jobs done ({}); nothing to tabulate{}\n", what, s.jobs(), NotDone(s),
+        s.finished() ? "" : fmt::format(" yet (crosscut watch {})", sweep_id));
+    return 1;
+  }
+  std::cerr << fmt::format("{}: {} of {} jobs done ({}); the table covers those only\n", what,
+                           s.done(), s.jobs(), NotDone(s));
   return 0;
 }
 
@@ -569,6 +603,8 @@ int RunSweepCommand(SweepCommands& c) {
     return 0;
   }
   if (c.table->parsed()) {
+    if (int rc = CheckSomethingToTabulate(*client, c.sweep_id, "table " + c.table_kind); rc != 0)
+      return rc;
     if (c.table_kind == "observables")
       return PrintObservables(*client, c.sweep_id, c.format, std::cout);
     if (c.table_kind == "delimitation")
