@@ -422,12 +422,15 @@ int PrintObservables(Client& client, int64_t sweep_id, Format format, std::ostre
   return 0;
 }
 
+// What `run` prints: its embedded server is gone afterwards, so every table of the sweep.
 int PrintTables(Client& client, int64_t sweep_id, const std::string& scenario, Format format) {
   if (scenario.find("cutter") == std::string::npos)
     return PrintObservables(client, sweep_id, format, std::cout);
   if (int rc = PrintExtraction(client, sweep_id, format, std::cout); rc != 0) return rc;
   if (format == Format::kTable) std::cout << "\n";
-  return PrintBias(client, sweep_id, format, std::cout);
+  if (int rc = PrintBias(client, sweep_id, format, std::cout); rc != 0) return rc;
+  if (format == Format::kTable) std::cout << "\n";
+  return PrintDelimitation(client, sweep_id, format, std::cout);
 }
 
 int Scenarios(Format format) {
@@ -558,7 +561,9 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   c.exporter->add_option("--csv", c.csv_directory, "directory for the CSV files")->required();
   connection(c.exporter);
   c.run = app.add_subcommand(
-      "run", "run a sweep here: embedded server, workers and SQLite file, then both tables");
+      "run",
+      "run a sweep here: embedded server, workers and SQLite file, then its tables (cutter: "
+      "extraction, bias and delimitation; other scenarios: observables)");
   spec_options(c.run);
   c.run->add_option("--db", c.db_path, "results database file")->capture_default_str();
   c.run->add_option("--jobs", c.jobs, "jobs at once (0 = one per core)")->check(CLI::Range(0, 256));

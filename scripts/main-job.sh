@@ -3,8 +3,9 @@
 # The main job is the paper's sweep (its Table 2: 5 cutter parameters x 5 levels x 3
 # replicates = 75 runs) at the smoke preset, through the sweep service embedded on
 # loopback (server, workers, SQLite file out/crosscut-run.db): it prints the extraction
-# table by size group (paper Eq. 1) and the grade-bias table (paper Table 8), and fails
-# if any job failed (a mass balance that did not close fails its job).
+# table by size group (paper Eq. 1), the grade-bias table (paper Table 8) and Gy's
+# delimitation / retention table, and fails if any job failed (a mass balance that did
+# not close fails its job).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-debian.sh

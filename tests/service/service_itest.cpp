@@ -127,7 +127,9 @@ TEST_F(ServiceTest, TheServerKilledMidSweepRestartsFromItsDbAndTheTablesEqualAnU
   const std::string restarted =
       Client({"table", "extraction", std::to_string(sweep), "--server", Address(), "--format",
               "csv"}) +
-      Client({"table", "bias", std::to_string(sweep), "--server", Address(), "--format", "csv"});
+      Client({"table", "bias", std::to_string(sweep), "--server", Address(), "--format", "csv"}) +
+      Client({"table", "delimitation", std::to_string(sweep), "--server", Address(), "--format",
+              "csv"});
   EXPECT_EQ(restarted, reference);
 }
 
