@@ -14,11 +14,11 @@
 #include "client/analysis/regression.h"
 #include "client/format_option.h"
 #include "client/scenario_commands.h"
-#include "proto/unreachable.h"
 #include "dem/model_spec.h"
 #include "dem/scenarios/catalog.h"
 #include "dem/scenarios/lab_tests.h"
 #include "fmt/format.h"
+#include "proto/unreachable.h"
 #include "server/sweep_spec.h"
 
 #ifndef CROSSCUT_DATA_DIR

@@ -154,8 +154,8 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
       away_since = elapsed();
       if (!c.quiet) {
         std::cerr << (tty ? "\n" : "") << "watch: "
-                  << UnreachableServer(client.server(), s.ok() ? "the stream ended early"
-                                                                : s.error_message())
+                  << UnreachableServer(client.server(),
+                                       s.ok() ? "the stream ended early" : s.error_message())
                   << fmt::format("; retrying for up to {:.0f} s\n", c.reconnect_s);
       }
     }
@@ -170,10 +170,9 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
   if (tty) std::cerr << "\r" << StatusLine(*last, elapsed()) << "\n";
   for (const std::string& f : last->failures()) std::cerr << "failed: " << f << "\n";
   if (last->cancelled() > 0) {
-    std::cerr << fmt::format("watch: sweep {} was cancelled: {} done, {}{} cancelled\n", sweep_id,
-                             last->done(),
-                             last->failed() > 0 ? fmt::format("{} failed, ", last->failed()) : "",
-                             last->cancelled());
+    std::cerr << fmt::format(
+        "watch: sweep {} was cancelled: {} done, {}{} cancelled\n", sweep_id, last->done(),
+        last->failed() > 0 ? fmt::format("{} failed, ", last->failed()) : "", last->cancelled());
   }
   if (last->failed() > 0) return 1;
   if (last->cancelled() > 0) return 3;

@@ -364,9 +364,9 @@ int CheckSomethingToTabulate(Client& client, int64_t sweep_id, const std::string
   if (!st.ok()) return Fail(what, st, client.server());
   if (s.done() == s.jobs()) return 0;
   if (s.done() == 0) {
-    std::cerr << fmt::format(
-        "{}: 0 of {} jobs done ({}); nothing to tabulate{}\n", what, s.jobs(), NotDone(s),
-        s.finished() ? "" : fmt::format(" yet (crosscut watch {})", sweep_id));
+    std::cerr << fmt::format("{}: 0 of {} jobs done ({}); nothing to tabulate{}\n", what, s.jobs(),
+                             NotDone(s),
+                             s.finished() ? "" : fmt::format(" yet (crosscut watch {})", sweep_id));
     return 1;
   }
   std::cerr << fmt::format("{}: {} of {} jobs done ({}); the table covers those only\n", what,

@@ -434,9 +434,9 @@ absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOpti
   // The server is the file's only writer (docs/db.md): a second one would lease the same
   // jobs again and interleave its writes with ours. Held until the server is destroyed.
   server->since_ = UtcNow();
-  absl::StatusOr<db::LockAttempt> lock = db::FileLock::TryLock(
-      options.db_path + ".lock",
-      LockNote(options, "starting on " + options.listen, server->since_));
+  absl::StatusOr<db::LockAttempt> lock =
+      db::FileLock::TryLock(options.db_path + ".lock",
+                            LockNote(options, "starting on " + options.listen, server->since_));
   if (!lock.ok()) {
     return absl::UnavailableError(absl::StrFormat("results db: %s", lock.status().message()));
   }

@@ -52,8 +52,8 @@ class SweepServer {
   class SweepsService;
   class WorkersService;
   ServerOptions options_;
-  std::string since_;                    // start time, for the lock's note
-  std::unique_ptr<db::FileLock> lock_;   // before db_: released after it is closed
+  std::string since_;                   // start time, for the lock's note
+  std::unique_ptr<db::FileLock> lock_;  // before db_: released after it is closed
   std::unique_ptr<db::ResultsDb> db_;
   std::unique_ptr<SweepsService> sweeps_;
   std::unique_ptr<WorkersService> workers_;

@@ -22,8 +22,7 @@ std::map<std::string, std::vector<std::string>> ViewColumns(const std::string& p
   sqlite3* db = nullptr;
   sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
   sqlite3_stmt* names = nullptr;
-  sqlite3_prepare_v2(db, "SELECT name FROM sqlite_master WHERE type = 'view'", -1, &names,
-                     nullptr);
+  sqlite3_prepare_v2(db, "SELECT name FROM sqlite_master WHERE type = 'view'", -1, &names, nullptr);
   while (sqlite3_step(names) == SQLITE_ROW) {
     const std::string view = reinterpret_cast<const char*>(sqlite3_column_text(names, 0));
     sqlite3_stmt* info = nullptr;

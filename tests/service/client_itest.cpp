@@ -27,9 +27,13 @@ TEST_F(ServiceTest, WatchShowsTheLeasedJobsWhenWorkersTakeThemAndTheCountsOfACan
   // Not a terminal: one line per change worth a line.
   Process watcher(CROSSCUT_CLI_BIN, {"watch", std::to_string(sweep), "--server", Address()},
                   Path("watch.log"));
-  ASSERT_TRUE(WaitFor([&] { return Has(watcher.Log(), "0/4 done, 0 failed, 0 cancelled, "
-                                                      "0 leased, 4 queued"); },
-                      30))
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        return Has(watcher.Log(),
+                   "0/4 done, 0 failed, 0 cancelled, "
+                   "0 leased, 4 queued");
+      },
+      30))
       << watcher.Log();
   StartWorker("worker-two", 2);
   ASSERT_TRUE(
@@ -47,8 +51,8 @@ TEST_F(ServiceTest, WatchShowsTheLeasedJobsWhenWorkersTakeThemAndTheCountsOfACan
   EXPECT_TRUE(Has(watcher.Log(), "/4 done, 0 failed, " + std::to_string(4 - done) +
                                      " cancelled, 0 leased, 0 queued"))
       << watcher.Log();
-  EXPECT_TRUE(Has(watcher.Log(), "watch: sweep " + std::to_string(sweep) + " was cancelled: " +
-                                     std::to_string(done) + " done, " +
+  EXPECT_TRUE(Has(watcher.Log(), "watch: sweep " + std::to_string(sweep) +
+                                     " was cancelled: " + std::to_string(done) + " done, " +
                                      std::to_string(4 - done) + " cancelled"))
       << watcher.Log();
   // crosscut status says leased too, the DB's word.
@@ -69,8 +73,8 @@ TEST_F(ServiceTest, TheTablesOfASweepWithNoJobDoneSaySoAndExit1) {
       EXPECT_EQ(out, "") << kind << " " << format;
       const std::string log = ReadAll(Path("client.log"));
       EXPECT_TRUE(Has(log, std::string("table ") + kind + ": 0 of 2 jobs done (2 queued); " +
-                               "nothing to tabulate yet (crosscut watch " +
-                               std::to_string(sweep) + ")"))
+                               "nothing to tabulate yet (crosscut watch " + std::to_string(sweep) +
+                               ")"))
           << log;
     }
   }
@@ -87,16 +91,18 @@ TEST_F(ServiceTest, TheTablesOfASweepWithNoJobDoneSaySoAndExit1) {
 // it takes a copy of that result at submission, and no worker is left for the second.
 TEST_F(ServiceTest, ATableOfASweepPartlyDoneSaysHowManyJobsItCoversAndExportNamesEveryFile) {
   StartServer(0);
-  const int64_t first = Submit(WriteSpec(
-      "one.yaml", "scenario: sphere_drop\ndesign: {factors: {drop_height_m: [0.001]}}\n"
-                  "replicates: 1\n"));
+  const int64_t first =
+      Submit(WriteSpec("one.yaml",
+                       "scenario: sphere_drop\ndesign: {factors: {drop_height_m: [0.001]}}\n"
+                       "replicates: 1\n"));
   StartWorker("worker-once");
   Client({"watch", std::to_string(first), "--server", Address(), "--quiet"});
   workers_[0]->Kill(SIGTERM);
   ASSERT_EQ(workers_[0]->Wait(30), 0) << workers_[0]->Log();
-  const int64_t sweep = Submit(WriteSpec(
-      "two.yaml", "scenario: sphere_drop\ndesign: {factors: {drop_height_m: [0.001, 0.002]}}\n"
-                  "replicates: 1\n"));
+  const int64_t sweep =
+      Submit(WriteSpec("two.yaml",
+                       "scenario: sphere_drop\ndesign: {factors: {drop_height_m: [0.001, 0.002]}}\n"
+                       "replicates: 1\n"));
   ASSERT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done' AND sweep_id = " +
                   std::to_string(sweep)),
             1);

@@ -19,17 +19,17 @@ using testing::WaitFor;
 // Starts a second server; true once it has exited (false if it listens instead).
 bool SecondServerExits(Process& second, const std::string& port_file) {
   EXPECT_TRUE(second.started());
-  EXPECT_TRUE(WaitFor([&] { return second.Wait(0) >= 0 || std::filesystem::exists(port_file); },
-                      30));
+  EXPECT_TRUE(
+      WaitFor([&] { return second.Wait(0) >= 0 || std::filesystem::exists(port_file); }, 30));
   return second.Wait(0) >= 0;
 }
 
 TEST_F(ServiceTest, ASecondServerOnAUsedPortRefusesToStartNamingTheAddress) {
   StartServer(0);
-  Process second(CROSSCUT_SERVER_BIN,
-                 {"--listen", Address(), "--db", Path("other.db"), "--port-file",
-                  Path("other.port")},
-                 Path("second.log"));
+  Process second(
+      CROSSCUT_SERVER_BIN,
+      {"--listen", Address(), "--db", Path("other.db"), "--port-file", Path("other.port")},
+      Path("second.log"));
   ASSERT_TRUE(SecondServerExits(second, Path("other.port"))) << second.Log();
   EXPECT_EQ(second.Wait(), 1);
   EXPECT_NE(second.Log().find("server: cannot listen on " + Address() +
@@ -42,16 +42,15 @@ TEST_F(ServiceTest, ASecondServerOnAUsedPortRefusesToStartNamingTheAddress) {
 
 TEST_F(ServiceTest, ASecondServerOnAHeldDbRefusesToStartNamingTheFileAndTheHolder) {
   StartServer(0);
-  Process second(CROSSCUT_SERVER_BIN,
-                 {"--listen", "127.0.0.1:0", "--db", Path("results.db"), "--port-file",
-                  Path("other.port")},
-                 Path("second.log"));
+  Process second(
+      CROSSCUT_SERVER_BIN,
+      {"--listen", "127.0.0.1:0", "--db", Path("results.db"), "--port-file", Path("other.port")},
+      Path("second.log"));
   ASSERT_TRUE(SecondServerExits(second, Path("other.port"))) << second.Log();
   EXPECT_EQ(second.Wait(), 1);
-  EXPECT_NE(second.Log().find("results db: " + Path("results.db") +
-                              " is held by another crosscut-server (pid " +
-                              std::to_string(server_->pid()) + ", listening on " + Address() +
-                              ", since "),
+  EXPECT_NE(second.Log().find(
+                "results db: " + Path("results.db") + " is held by another crosscut-server (pid " +
+                std::to_string(server_->pid()) + ", listening on " + Address() + ", since "),
             std::string::npos)
       << second.Log();
   EXPECT_NE(second.Log().find("; stop it or use --db OTHER"), std::string::npos) << second.Log();
@@ -60,8 +59,7 @@ TEST_F(ServiceTest, ASecondServerOnAHeldDbRefusesToStartNamingTheFileAndTheHolde
   Client({"run", spec, "--db", Path("results.db"), "--quiet"}, 1);
   EXPECT_NE(testing::ReadAll(Path("client.log"))
                 .find("run: results db: " + Path("results.db") +
-                      " is held by another crosscut-server (pid " +
-                      std::to_string(server_->pid())),
+                      " is held by another crosscut-server (pid " + std::to_string(server_->pid())),
             std::string::npos)
       << testing::ReadAll(Path("client.log"));
   EXPECT_EQ(Query("SELECT COUNT(*) FROM sweeps"), 0);

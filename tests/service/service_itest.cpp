@@ -245,9 +245,10 @@ TEST_F(ServiceTest, CancelStopsASweepAndWatchSaysSo) {
   const int64_t sweep = Submit(spec);
   Client({"cancel", std::to_string(sweep), "--server", Address()});
   Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"}, 3);
-  EXPECT_NE(ReadAll(Path("client.log"))
-                .find("watch: sweep " + std::to_string(sweep) + " was cancelled: 0 done, 5 cancelled"),
-            std::string::npos)
+  EXPECT_NE(
+      ReadAll(Path("client.log"))
+          .find("watch: sweep " + std::to_string(sweep) + " was cancelled: 0 done, 5 cancelled"),
+      std::string::npos)
       << ReadAll(Path("client.log"));
   EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'cancelled'"), 5);
   const std::string status = Client({"status", "--server", Address(), "--format", "csv"});
