@@ -93,7 +93,7 @@ static std::string StatusLine(const v1::SweepStatus& s, double elapsed) {
 // Off a terminal, a line for each tenth of the jobs finished (done, failed or
 // cancelled), and one whenever the number leased changes with none finished since the
 // last line: workers taking their first jobs show at once, not when the first is done,
-// while a long sweep's churn of leases adds at most a line per tenth.
+// and a long sweep's churn of leases adds only the changes just after each tenth's line.
 class LogLines {
  public:
   bool Due(const v1::SweepStatus& s) {
