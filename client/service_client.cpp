@@ -10,6 +10,7 @@
 
 #include "fmt/format.h"
 #include "proto/credentials.h"
+#include "proto/unreachable.h"
 
 namespace crosscut {
 
@@ -24,6 +25,7 @@ absl::StatusOr<std::string> ReadText(const std::string& path, const std::string&
 absl::StatusOr<Client> Client::Connect(const Connection& c) {
   Client client;
   client.deadline_s_ = c.deadline_s;
+  client.server_ = c.server;
   if (!c.token_file.empty()) {
     absl::StatusOr<std::string> token = crosscut::ReadBearerTokenFile(c.token_file);
     if (!token.ok()) return token.status();
@@ -50,7 +52,13 @@ std::unique_ptr<grpc::ClientContext> Client::Context(double deadline_s) const {
   return context;
 }
 
-int Fail(const std::string& what, const grpc::Status& s) {
+int Fail(const std::string& what, const grpc::Status& s, const std::string& server) {
+  if (s.error_code() == grpc::StatusCode::UNAVAILABLE) {
+    std::cerr << what << ": " << UnreachableServer(server, s.error_message()) << "; "
+              << StartServerHint(server) << " (gRPC status " << static_cast<int>(s.error_code())
+              << ")\n";
+    return 1;
+  }
   std::cerr << what << ": " << s.error_message() << " (gRPC status "
             << static_cast<int>(s.error_code()) << ")\n";
   return s.error_code() == grpc::StatusCode::INVALID_ARGUMENT ? 2 : 1;
@@ -61,7 +69,7 @@ int SubmitYaml(Client& client, const std::string& spec, int64_t* sweep_id) {
   request.set_spec_yaml(spec);
   v1::SubmitSweepResponse response;
   grpc::Status s = client.sweeps().SubmitSweep(client.Context().get(), request, &response);
-  if (!s.ok()) return Fail("submit", s);
+  if (!s.ok()) return Fail("submit", s, client.server());
   *sweep_id = response.sweep_id();
   std::cerr << fmt::format("submit: sweep {} queued, {} jobs (spec {})\n", response.sweep_id(),
                            response.jobs(), response.spec_hash());
@@ -74,12 +82,36 @@ static std::string StatusLine(const v1::SweepStatus& s, double elapsed) {
                    : 1.0;
   const double eta = fraction > 0.01 ? elapsed * (1.0 - fraction) / fraction : 0.0;
   const int filled = static_cast<int>(fraction * 30);
+  // "leased", as the jobs table says: a worker holds the job and runs it.
   return fmt::format(
-      "sweep {} [{}{}] {}/{} done, {} failed, {} running, {} queued  {:.0f} s  ETA {}",
+      "sweep {} [{}{}] {}/{} done, {} failed, {} cancelled, {} leased, {} queued  {:.0f} s  ETA {}",
       s.sweep_id(), std::string(filled, '#'), std::string(30 - filled, '.'), s.done(), s.jobs(),
-      s.failed(), s.leased(), s.queued(), elapsed,
+      s.failed(), s.cancelled(), s.leased(), s.queued(), elapsed,
       fraction > 0.01 && !s.finished() ? fmt::format("{:.0f} s", eta) : std::string("-"));
 }
+
+// Off a terminal, a line for each tenth of the jobs finished (done, failed or
+// cancelled), and one whenever the number leased changes with none finished since the
+// last line: workers taking their first jobs show at once, not when the first is done,
+// and a long sweep's churn of leases adds only the changes just after each tenth's line.
+class LogLines {
+ public:
+  bool Due(const v1::SweepStatus& s) {
+    const int64_t finished = s.done() + s.failed() + s.cancelled();
+    const int64_t tenth = std::max<int64_t>(1, s.jobs() / 10);
+    const bool due = finished_ < 0 || finished / tenth != finished_ / tenth ||
+                     (finished == finished_ && s.leased() != leased_) ||
+                     (s.finished() && finished != finished_);
+    if (due) {
+      finished_ = finished;
+      leased_ = s.leased();
+    }
+    return due;
+  }
+
+ private:
+  int64_t finished_ = -1, leased_ = -1;
+};
 
 // Follows the sweep until it has finished; rides out a server restart.
 int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStatus* last) {
@@ -89,7 +121,7 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
   double away_since = -1.0;
-  int64_t logged_done = -1;
+  LogLines lines;
   while (true) {
     v1::SweepRef ref;
     ref.set_sweep_id(sweep_id);
@@ -105,10 +137,7 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
       *last = status;
       if (tty) {
         std::cerr << "\r" << StatusLine(status, elapsed()) << "   " << std::flush;
-      } else if (!c.quiet &&
-                 (status.done() + status.failed()) / std::max<int64_t>(1, status.jobs() / 10) !=
-                     logged_done) {
-        logged_done = (status.done() + status.failed()) / std::max<int64_t>(1, status.jobs() / 10);
+      } else if (!c.quiet && lines.Due(status)) {
         std::cerr << StatusLine(status, elapsed()) << "\n";
       }
     }
@@ -119,20 +148,32 @@ int Watch(Client& client, int64_t sweep_id, const WatchOptions& c, v1::SweepStat
                            s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED;
     if (!transient) {
       if (tty) std::cerr << "\n";
-      return Fail("watch", s);
+      return Fail("watch", s, client.server());
     }
     if (away_since < 0) {
       away_since = elapsed();
-      if (!c.quiet) std::cerr << (tty ? "\n" : "") << "watch: server away; reconnecting\n";
+      if (!c.quiet) {
+        std::cerr << (tty ? "\n" : "") << "watch: "
+                  << UnreachableServer(client.server(),
+                                       s.ok() ? "the stream ended early" : s.error_message())
+                  << fmt::format("; retrying for up to {:.0f} s\n", c.reconnect_s);
+      }
     }
     if (elapsed() - away_since > c.reconnect_s) {
-      return Fail("watch", grpc::Status(grpc::StatusCode::UNAVAILABLE,
-                                        fmt::format("server away for {:.0f} s", c.reconnect_s)));
+      return Fail("watch",
+                  grpc::Status(grpc::StatusCode::UNAVAILABLE,
+                               fmt::format("away for {:.0f} s", c.reconnect_s)),
+                  client.server());
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
   if (tty) std::cerr << "\r" << StatusLine(*last, elapsed()) << "\n";
   for (const std::string& f : last->failures()) std::cerr << "failed: " << f << "\n";
+  if (last->cancelled() > 0) {
+    std::cerr << fmt::format(
+        "watch: sweep {} was cancelled: {} done, {}{} cancelled\n", sweep_id, last->done(),
+        last->failed() > 0 ? fmt::format("{} failed, ", last->failed()) : "", last->cancelled());
+  }
   if (last->failed() > 0) return 1;
   if (last->cancelled() > 0) return 3;
   return 0;

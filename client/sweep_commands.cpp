@@ -95,7 +95,7 @@ int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostrea
   ref.set_sweep_id(sweep_id);
   v1::ExtractionTable table;
   grpc::Status s = client.sweeps().GetExtraction(client.Context().get(), ref, &table);
-  if (!s.ok()) return Fail("table extraction", s);
+  if (!s.ok()) return Fail("table extraction", s, client.server());
   Table t;
   if (format != Format::kTable) {
     t.columns = {"parameter",         "level", "ore_diameter_mm", "extraction_mean_pct",
@@ -134,7 +134,7 @@ int PrintBias(Client& client, int64_t sweep_id, Format format, std::ostream& out
   ref.set_sweep_id(sweep_id);
   v1::BiasTable table;
   grpc::Status s = client.sweeps().GetBias(client.Context().get(), ref, &table);
-  if (!s.ok()) return Fail("table bias", s);
+  if (!s.ok()) return Fail("table bias", s, client.server());
   Table t;
   t.columns = {"parameter",        "level",         "lot_grade_g_t",
                "sample_grade_g_t", "bias_mean_pct", "bias_sd_pct",
@@ -180,7 +180,7 @@ int PrintDelimitation(Client& client, int64_t sweep_id, Format format, std::ostr
   ref.set_sweep_id(sweep_id);
   v1::DelimitationTable table;
   grpc::Status s = client.sweeps().GetDelimitation(client.Context().get(), ref, &table);
-  if (!s.ok()) return Fail("table delimitation", s);
+  if (!s.ok()) return Fail("table delimitation", s, client.server());
   auto share = [](int64_t part, int64_t whole) {
     return whole > 0 ? 100.0 * static_cast<double>(part) / static_cast<double>(whole)
                      : std::nan("");
@@ -243,7 +243,7 @@ absl::Status WriteFile(const std::filesystem::path& path, const std::string& tex
 int Export(Client& client, int64_t sweep_id, const std::string& directory) {
   grpc::Status s;
   absl::StatusOr<v1::JobList> jobs = FetchJobs(client, sweep_id, &s);
-  if (!jobs.ok()) return Fail("export", s);
+  if (!jobs.ok()) return Fail("export", s, client.server());
   std::error_code ec;
   std::filesystem::create_directories(directory, ec);
   if (ec) {
@@ -334,9 +334,43 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
       return 1;
     }
   }
-  std::cerr << fmt::format(
-      "export: sweep {}: {} jobs to {}/ (jobs, tallies, observables, extraction, bias .csv)\n",
-      sweep_id, jobs->jobs_size(), directory);
+  std::string names;
+  for (const auto& file : files) names += (names.empty() ? "" : ", ") + file.first;
+  std::cerr << fmt::format("export: sweep {}: {} jobs to {}/: {}\n", sweep_id, jobs->jobs_size(),
+                           directory, names);
+  return 0;
+}
+
+// "2 queued, 1 leased": the jobs of the sweep that are not done, by state.
+std::string NotDone(const v1::SweepStatus& s) {
+  std::string text;
+  for (const auto& [n, state] :
+       std::vector<std::pair<int64_t, const char*>>{{s.queued(), "queued"},
+                                                    {s.leased(), "leased"},
+                                                    {s.failed(), "failed"},
+                                                    {s.cancelled(), "cancelled"}}) {
+    if (n > 0) text += fmt::format("{}{} {}", text.empty() ? "" : ", ", n, state);
+  }
+  return text;
+}
+
+// A table covers the done jobs only: with none, there is nothing to print (exit 1,
+// not an empty table that looks like a result); with some, stderr says how many.
+int CheckSomethingToTabulate(Client& client, int64_t sweep_id, const std::string& what) {
+  v1::SweepRef ref;
+  ref.set_sweep_id(sweep_id);
+  v1::SweepStatus s;
+  grpc::Status st = client.sweeps().GetSweep(client.Context().get(), ref, &s);
+  if (!st.ok()) return Fail(what, st, client.server());
+  if (s.done() == s.jobs()) return 0;
+  if (s.done() == 0) {
+    std::cerr << fmt::format("{}: 0 of {} jobs done ({}); nothing to tabulate{}\n", what, s.jobs(),
+                             NotDone(s),
+                             s.finished() ? "" : fmt::format(" yet (crosscut watch {})", sweep_id));
+    return 1;
+  }
+  std::cerr << fmt::format("{}: {} of {} jobs done ({}); the table covers those only\n", what,
+                           s.done(), s.jobs(), NotDone(s));
   return 0;
 }
 
@@ -344,10 +378,10 @@ int Status(Client& client, Format format) {
   v1::ListSweepsResponse response;
   grpc::Status s =
       client.sweeps().ListSweeps(client.Context().get(), v1::ListSweepsRequest(), &response);
-  if (!s.ok()) return Fail("status", s);
+  if (!s.ok()) return Fail("status", s, client.server());
   Table t;
-  t.columns = {"sweep",  "name",    "scenario", "scale",     "jobs",       "done",
-               "failed", "running", "queued",   "cancelled", "mean_job_s", "created"};
+  t.columns = {"sweep",  "name",   "scenario", "scale",     "jobs",       "done",
+               "failed", "leased", "queued",   "cancelled", "mean_job_s", "created"};
   for (const v1::SweepStatus& w : response.sweeps()) {
     t.rows.push_back({w.sweep_id(), w.name(), w.scenario(), w.scale(), w.jobs(), w.done(),
                       w.failed(), w.leased(), w.queued(), w.cancelled(), w.mean_job_seconds(),
@@ -362,7 +396,7 @@ int Status(Client& client, Format format) {
 int PrintObservables(Client& client, int64_t sweep_id, Format format, std::ostream& out) {
   grpc::Status s;
   absl::StatusOr<v1::JobList> jobs = FetchJobs(client, sweep_id, &s);
-  if (!jobs.ok()) return Fail("table observables", s);
+  if (!jobs.ok()) return Fail("table observables", s, client.server());
   std::vector<std::tuple<std::string, std::string, std::string>> order;
   std::map<std::tuple<std::string, std::string, std::string>, std::vector<double>> values;
   for (const v1::JobRecord& j : jobs->jobs()) {
@@ -388,12 +422,15 @@ int PrintObservables(Client& client, int64_t sweep_id, Format format, std::ostre
   return 0;
 }
 
+// What `run` prints: its embedded server is gone afterwards, so every table of the sweep.
 int PrintTables(Client& client, int64_t sweep_id, const std::string& scenario, Format format) {
   if (scenario.find("cutter") == std::string::npos)
     return PrintObservables(client, sweep_id, format, std::cout);
   if (int rc = PrintExtraction(client, sweep_id, format, std::cout); rc != 0) return rc;
   if (format == Format::kTable) std::cout << "\n";
-  return PrintBias(client, sweep_id, format, std::cout);
+  if (int rc = PrintBias(client, sweep_id, format, std::cout); rc != 0) return rc;
+  if (format == Format::kTable) std::cout << "\n";
+  return PrintDelimitation(client, sweep_id, format, std::cout);
 }
 
 int Scenarios(Format format) {
@@ -422,6 +459,7 @@ int RunEmbedded(SweepCommands& c) {
   ServerOptions server_options;
   server_options.listen = "127.0.0.1:0";
   server_options.db_path = c.db_path;
+  server_options.holder = "crosscut run";
   absl::StatusOr<std::unique_ptr<SweepServer>> server = SweepServer::Start(server_options);
   if (!server.ok()) {
     std::cerr << "run: " << server.status().message() << "\n";
@@ -490,7 +528,8 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   c.submit = app.add_subcommand("submit", "submit a sweep to a server; prints its id last");
   spec_options(c.submit);
   connection(c.submit);
-  c.watch = app.add_subcommand("watch", "follow a sweep until it ends (non-zero if a job failed)");
+  c.watch = app.add_subcommand(
+      "watch", "follow a sweep until it ends (exit 1 if a job failed, 3 if it was cancelled)");
   id_option(c.watch);
   connection(c.watch);
   c.watch
@@ -500,7 +539,7 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   c.status = app.add_subcommand("status", "every sweep on the server with its job counts");
   connection(c.status);
   AddFormatOption(c.status, &c.format);
-  c.cancel = app.add_subcommand("cancel", "cancel a sweep's queued and running jobs");
+  c.cancel = app.add_subcommand("cancel", "cancel a sweep's queued and leased jobs");
   id_option(c.cancel);
   connection(c.cancel);
   c.table = app.add_subcommand(
@@ -522,7 +561,9 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   c.exporter->add_option("--csv", c.csv_directory, "directory for the CSV files")->required();
   connection(c.exporter);
   c.run = app.add_subcommand(
-      "run", "run a sweep here: embedded server, workers and SQLite file, then both tables");
+      "run",
+      "run a sweep here: embedded server, workers and SQLite file, then its tables (cutter: "
+      "extraction, bias and delimitation; other scenarios: observables)");
   spec_options(c.run);
   c.run->add_option("--db", c.db_path, "results database file")->capture_default_str();
   c.run->add_option("--jobs", c.jobs, "jobs at once (0 = one per core)")->check(CLI::Range(0, 256));
@@ -561,12 +602,14 @@ int RunSweepCommand(SweepCommands& c) {
     ref.set_sweep_id(c.sweep_id);
     v1::SweepStatus status;
     grpc::Status s = client->sweeps().CancelSweep(client->Context().get(), ref, &status);
-    if (!s.ok()) return Fail("cancel", s);
+    if (!s.ok()) return Fail("cancel", s, client->server());
     std::cerr << fmt::format("cancel: sweep {}: {} done, {} cancelled, {} failed\n", c.sweep_id,
                              status.done(), status.cancelled(), status.failed());
     return 0;
   }
   if (c.table->parsed()) {
+    if (int rc = CheckSomethingToTabulate(*client, c.sweep_id, "table " + c.table_kind); rc != 0)
+      return rc;
     if (c.table_kind == "observables")
       return PrintObservables(*client, c.sweep_id, c.format, std::cout);
     if (c.table_kind == "delimitation")

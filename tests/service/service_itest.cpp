@@ -127,7 +127,9 @@ TEST_F(ServiceTest, TheServerKilledMidSweepRestartsFromItsDbAndTheTablesEqualAnU
   const std::string restarted =
       Client({"table", "extraction", std::to_string(sweep), "--server", Address(), "--format",
               "csv"}) +
-      Client({"table", "bias", std::to_string(sweep), "--server", Address(), "--format", "csv"});
+      Client({"table", "bias", std::to_string(sweep), "--server", Address(), "--format", "csv"}) +
+      Client({"table", "delimitation", std::to_string(sweep), "--server", Address(), "--format",
+              "csv"});
   EXPECT_EQ(restarted, reference);
 }
 
@@ -243,6 +245,11 @@ TEST_F(ServiceTest, CancelStopsASweepAndWatchSaysSo) {
   const int64_t sweep = Submit(spec);
   Client({"cancel", std::to_string(sweep), "--server", Address()});
   Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"}, 3);
+  EXPECT_NE(
+      ReadAll(Path("client.log"))
+          .find("watch: sweep " + std::to_string(sweep) + " was cancelled: 0 done, 5 cancelled"),
+      std::string::npos)
+      << ReadAll(Path("client.log"));
   EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'cancelled'"), 5);
   const std::string status = Client({"status", "--server", Address(), "--format", "csv"});
   EXPECT_NE(status.find("cutter sweep"), std::string::npos) << status;
