@@ -12,11 +12,10 @@
 
 namespace crosscut {
 
-// Exit codes of every crosscut program (README, "Exit codes").
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;  // the work ran and failed: a job, a check, a connection
-inline constexpr int kExitUsage = 2;    // bad usage or bad input: nothing was run
-inline constexpr int kExitSweepIncomplete = 3;  // a watched sweep ended with failed/cancelled jobs
+// Exit codes of every crosscut program (README, "Exit codes"): 0 done; 1 the work ran and
+// failed (a job, a check, a connection); 2 bad usage or bad input, nothing was run; 3 a
+// watched sweep was cancelled (none failed).
+inline constexpr int kExitUsage = 2;
 
 namespace cli_detail {
 
