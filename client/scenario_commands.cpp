@@ -218,6 +218,7 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
                             r.mass_balance_ok, r.wall_seconds});
   }
   Table groups;
+  groups.text_digits = 4;  // a few particles' counts support no more
   groups.columns = {"ore_size_mm",
                     "simulated_size_mm",
                     "n",
@@ -262,6 +263,7 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
                            p.retention_pct, FewParticlesNote(p.lot_count)});
   }
   Table mouth;
+  mouth.text_digits = 4;  // a few particles' counts support no more
   mouth.columns = {"ore_size_mm",     "ballistic_count_total", "delimited_count_total",
                    "turned_away_edges_pct", "turned_away_clear_pct", "gained_pct"};
   for (const dem::scenario::PooledGroupTally& p : *pooled) {
@@ -373,6 +375,7 @@ int RunCutterCommand(CutterCommand& c) {
     return r.mass_balance_ok ? 0 : 1;
   }
   Table groups;
+  groups.text_digits = 4;  // a few particles' counts support no more
   groups.columns = {"ore_size_mm", "simulated_size_mm", "lot_count", "lot_kg", "lot_pct",
                     "sample_count",
                     "sample_kg", "sample_pct", "extraction_pct", "absolute_pct",
@@ -386,6 +389,7 @@ int RunCutterCommand(CutterCommand& c) {
   // Percentages of the ballistic count: of what was heading between the lips, how much the
   // edges and the crowd above the slot turned away, and how much came in from outside.
   Table mouth;
+  mouth.text_digits = 4;  // a few particles' counts support no more
   mouth.columns = {"ore_size_mm",     "ballistic_count",   "delimited_count",
                    "turned_away_edges_pct", "turned_away_clear_pct", "gained_pct"};
   for (const auto& t : r.groups) {

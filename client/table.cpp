@@ -8,9 +8,9 @@
 namespace crosscut {
 namespace {
 
-std::string Text(const Cell& cell) {
+std::string Text(const Cell& cell, int digits) {
   if (const auto* s = std::get_if<std::string>(&cell)) return *s;
-  if (const auto* d = std::get_if<double>(&cell)) return FormatNumber(*d);
+  if (const auto* d = std::get_if<double>(&cell)) return FormatNumber(*d, digits);
   if (const auto* i = std::get_if<int64_t>(&cell)) return std::to_string(*i);
   return std::get<bool>(cell) ? "PASS" : "FAIL";
 }
@@ -87,7 +87,7 @@ void Table::Print(std::ostream& out, Format format) const {
   std::vector<size_t> width(columns.size());
   for (size_t c = 0; c < columns.size(); ++c) width[c] = columns[c].size();
   for (const auto& row : rows) {
-    for (size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], Text(row[c]).size());
+    for (size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], Text(row[c], text_digits).size());
   }
   auto line = [&](const std::vector<std::string>& cells) {
     for (size_t c = 0; c < cells.size(); ++c) {
@@ -101,7 +101,7 @@ void Table::Print(std::ostream& out, Format format) const {
   line(rule);
   for (const auto& row : rows) {
     std::vector<std::string> cells;
-    for (const Cell& cell : row) cells.push_back(Text(cell));
+    for (const Cell& cell : row) cells.push_back(Text(cell, text_digits));
     line(cells);
   }
 }

@@ -15,6 +15,8 @@ enum class Format { kTable, kCsv, kJson };
 struct Table {
   std::vector<std::string> columns;
   std::vector<std::vector<Cell>> rows;
+  // Significant digits of numbers in the text form; CSV and JSON keep every digit.
+  int text_digits = 6;
   void Print(std::ostream& out, Format format) const;
 };
 

@@ -810,9 +810,12 @@ absl::StatusOr<CutterResult> RunCutterParked(const CutterParams& params,
     t.absolute_extraction_pct = ideal > 0 ? 100.0 * t.sample_mass_kg / ideal : 0.0;
     const double delimited_kg = t.delimited_count * t.particle_mass_kg;
     t.delimitation_pct = ideal > 0 ? 100.0 * delimited_kg / ideal : 0.0;
-    // Undefined, not 0 %, when nothing was delimited: the cutter lost nothing it took.
-    t.retention_pct = delimited_kg > 0 ? 100.0 * t.sample_mass_kg / delimited_kg
-                                       : std::numeric_limits<double>::quiet_NaN();
+    // Undefined, not 0 %, when nothing was delimited: the cutter lost nothing it took. A
+    // group's particles weigh alike, so the ratio of counts is the ratio of masses, and a
+    // cutter that kept all it delimited reads 100 exactly, not 100.00000000000001.
+    t.retention_pct = t.delimited_count > 0
+                          ? 100.0 * static_cast<double>(t.sample_count) / t.delimited_count
+                          : std::numeric_limits<double>::quiet_NaN();
   }
   result.lot_grade_g_t = lot_total > 0 ? lot_grade / lot_total : 0.0;
   result.sample_grade_g_t = sample_total > 0 ? sample_grade / sample_total : 0.0;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 
 #include "dem/scenarios/catalog.h"
@@ -117,7 +118,12 @@ INSTANTIATE_TEST_SUITE_P(
                "name: x\ndensity_kg_m3: 2700\nmodel: papper\ngroups:\n"
                "  - {diameter_mm: 6, mass_fraction: 1, grade: 1}\n",
                "ore.yaml:3: model: model: 'papper' is neither a named model nor a spec"},
-        BadOre{"broken YAML", "name: x\ngroups: [\n", "ore.yaml:3: not valid YAML"}));
+        BadOre{"broken YAML", "name: x\ngroups: [\n", "ore.yaml:3: not valid YAML"}),
+    [](const ::testing::TestParamInfo<BadOre>& info) {
+      std::string name;
+      for (const char* c = info.param.what; *c; ++c) name += std::isalnum(*c) ? *c : '_';
+      return name;
+    });
 
 Ore GroupsOre(const std::vector<SizeGroup>& groups) {
   Ore ore;
