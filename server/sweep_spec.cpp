@@ -187,6 +187,33 @@ std::string CanonicalJob(const ScenarioRun& run) {
   return s;
 }
 
+// The spec's `model:` and `ore:`, checked here rather than in the first job, so their
+// errors are not blamed on a factor.
+absl::Status ParseModelAndOre(const YAML::Node& root, SweepPlan& plan) {
+  if (root["model"]) {
+    absl::StatusOr<std::string> model = Text(root["model"], "model");
+    if (!model.ok()) return model.status();
+    // The parser's messages begin with "model: " themselves.
+    if (absl::StatusOr<dem::ModelSpec> m = dem::scenario::ParseModelOrName(*model); !m.ok()) {
+      return absl::InvalidArgumentError("sweep spec: " + std::string(m.status().message()));
+    }
+    plan.model_spec = *model;
+  }
+  if (root["ore"]) {
+    if (root["ore"].IsScalar()) {
+      return Bad("ore", Shown(root["ore"]) +
+                            " is a file name, which the server cannot read: submit the spec "
+                            "with crosscut submit or run (they put the file's ore in its place), "
+                            "or write the ore's map here (docs/ores.md)");
+    }
+    const dem::YamlReader reader("sweep spec");
+    absl::StatusOr<dem::scenario::Ore> ore = dem::scenario::ParseOreNode(root["ore"], reader, "ore");
+    if (!ore.ok()) return ore.status();
+    plan.ore = *ore;
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 std::string Fnv1a64Hex(const std::string& text) {
@@ -252,28 +279,7 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
   absl::StatusOr<dem::scenario::Scale> parsed_scale = dem::scenario::ParseScale(*scale);
   if (!parsed_scale.ok()) return Bad("scale", std::string(parsed_scale.status().message()));
   plan.scale_name = *scale;
-  if (root["model"]) {
-    absl::StatusOr<std::string> model = Text(root["model"], "model");
-    if (!model.ok()) return model.status();
-    // The model is checked here, not in the first job, so its error is not blamed on a
-    // factor; the parser's messages begin with "model: " themselves.
-    if (absl::StatusOr<dem::ModelSpec> m = dem::scenario::ParseModelOrName(*model); !m.ok()) {
-      return absl::InvalidArgumentError("sweep spec: " + std::string(m.status().message()));
-    }
-    plan.model_spec = *model;
-  }
-  if (root["ore"]) {
-    if (root["ore"].IsScalar()) {
-      return Bad("ore", Shown(root["ore"]) +
-                            " is a file name, which the server cannot read: submit the spec "
-                            "with crosscut submit or run (they put the file's ore in its place), "
-                            "or write the ore's map here (docs/ores.md)");
-    }
-    const dem::YamlReader reader("sweep spec");
-    absl::StatusOr<dem::scenario::Ore> ore = dem::scenario::ParseOreNode(root["ore"], reader, "ore");
-    if (!ore.ok()) return ore.status();
-    plan.ore = *ore;
-  }
+  if (absl::Status st = ParseModelAndOre(root, plan); !st.ok()) return st;
   if (root["replicates"]) {
     absl::StatusOr<int64_t> r = Integer(root["replicates"], "replicates", 1, 100);
     if (!r.ok()) return r.status();

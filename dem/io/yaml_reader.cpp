@@ -58,9 +58,8 @@ absl::StatusOr<YAML::Node> YamlReader::Load(const std::string& text) const {
 
 absl::Status YamlReader::Error(const YAML::Node& at, const std::string& message) const {
   const int line = YamlLine(at);
-  return absl::InvalidArgumentError(line > 0
-                                        ? absl::StrFormat("%s:%d: %s", source_, line, message)
-                                        : absl::StrFormat("%s: %s", source_, message));
+  return absl::InvalidArgumentError(line > 0 ? absl::StrFormat("%s:%d: %s", source_, line, message)
+                                             : absl::StrFormat("%s: %s", source_, message));
 }
 
 absl::Status YamlReader::Keys(const YAML::Node& map, const std::string& path,
@@ -87,17 +86,14 @@ absl::Status YamlReader::Keys(const YAML::Node& map, const std::string& path,
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::optional<double>> YamlReader::Number(const YAML::Node& map,
-                                                         const std::string& path,
-                                                         const std::string& key, double lo,
-                                                         double hi, bool lo_open,
-                                                         const std::string& unit,
-                                                         bool required) const {
+absl::StatusOr<std::optional<double>> YamlReader::Number(
+    const YAML::Node& map, const std::string& path, const std::string& key, double lo, double hi,
+    bool lo_open, const std::string& unit, bool required) const {
   const YAML::Node& const_map = map;
   const YAML::Node node = const_map[key];
   const std::string field = YamlPath(path, key);
-  const std::string rule = absl::StrFormat("%s%g, %g]%s", lo_open ? "(" : "[", lo, hi,
-                                           unit.empty() ? "" : " " + unit);
+  const std::string rule =
+      absl::StrFormat("%s%g, %g]%s", lo_open ? "(" : "[", lo, hi, unit.empty() ? "" : " " + unit);
   if (!node.IsDefined() || node.IsNull()) {
     if (!required) return std::optional<double>();
     return Error(map, absl::StrFormat("%s: required (a number in %s)", field, rule));

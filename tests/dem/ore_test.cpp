@@ -107,7 +107,8 @@ INSTANTIATE_TEST_SUITE_P(
                "  - {diameter_mm: 6, mass_fraction: 0.5, grade: 1}\n"
                "  - {diameter_mm: 6, mass_fraction: 0.5, grade: 2}\n",
                "ore.yaml:5: groups[1].diameter_mm=6 is also groups[0]'s"},
-        BadOre{"a diameter out of range", "name: x\ndensity_kg_m3: 2700\ngroups:\n"
+        BadOre{"a diameter out of range",
+               "name: x\ndensity_kg_m3: 2700\ngroups:\n"
                "  - {diameter_mm: 0, mass_fraction: 1, grade: 1}\n",
                "ore.yaml:4: groups[0].diameter_mm=0 must be in [0.1, 500] mm"},
         BadOre{"no density", "name: x\ngroups:\n  - {diameter_mm: 6, mass_fraction: 1, grade: 1}\n",
@@ -184,7 +185,8 @@ TEST(OreModelShortcuts, MinusOneIsAValueAndIsRefusedNotTakenAsUnset) {
   ore.rolling_friction = -1.0;
   absl::Status s = BindOreModel(ore).status();
   ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("rolling_friction: mu_r=-1 must be in [0, 10]"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("rolling_friction: mu_r=-1 must be in [0, 10]"), std::string::npos)
+      << s.message();
   ore.rolling_friction.reset();
   EXPECT_TRUE(BindOreModel(ore).ok());
 }

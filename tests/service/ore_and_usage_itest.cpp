@@ -29,8 +29,8 @@ TEST_F(UsageTest, AMisspeltFlagExitsTwoWithADidYouMeanInEveryProgram) {
   err = Refused({"sim", "cuter"});
   EXPECT_NE(err.find("did you mean 'cutter'?"), std::string::npos) << err;
   for (const char* binary : {CROSSCUT_SERVER_BIN, CROSSCUT_WORKER_BIN}) {
-    const int code = RunCommand(binary, {"--lisen", "127.0.0.1:1", "--sever", "x"}, Path("o"),
-                                Path("e"));
+    const int code =
+        RunCommand(binary, {"--lisen", "127.0.0.1:1", "--sever", "x"}, Path("o"), Path("e"));
     EXPECT_EQ(code, kUsage) << binary;
     EXPECT_NE(ReadAll(Path("e")).find("did you mean"), std::string::npos) << ReadAll(Path("e"));
   }
@@ -144,7 +144,8 @@ TEST_F(ServiceTest, ASevenGroupOreSweepRunsThroughServerWorkerAndTables) {
   EXPECT_EQ(Count(extraction, "\n"), 1 + 2 * 7) << extraction;
   const std::string text =
       Client({"table", "extraction", std::to_string(sweep), "--server", Address()});
-  for (const char* size : {"16 mm", "3.5 mm"}) EXPECT_NE(text.find(size), std::string::npos) << text;
+  for (const char* size : {"16 mm", "3.5 mm"})
+    EXPECT_NE(text.find(size), std::string::npos) << text;
   const std::string bias =
       Client({"table", "bias", std::to_string(sweep), "--server", Address(), "--format", "csv"});
   EXPECT_EQ(Count(bias, "\n"), 1 + 2) << bias;
