@@ -495,13 +495,11 @@ void Simulation::BuildGrid() {
   for (int d = 0; d < 3; ++d) tiles_[d] = (grid_dims_[d] + edge - 1) / edge;
   const size_t cells = size_t(tiles_[0]) * tiles_[1] * tiles_[2] << (3 * tile_bits_);
 
+  inv_cell_size_ = 1.0 / cell;
   std::vector<uint32_t> cell_of(n);
   for (size_t k = 0; k < n; ++k) {
-    int c[3];
-    for (int d = 0; d < 3; ++d) {
-      c[d] = std::clamp(static_cast<int>((p.position[k][d] - lo[d]) / cell), 0, grid_dims_[d] - 1);
-    }
-    cell_of[k] = static_cast<uint32_t>(CellKey(c[0], c[1], c[2]));
+    const Vec3& x = p.position[k];
+    cell_of[k] = static_cast<uint32_t>(CellKey(CellIndex(x[0], 0), CellIndex(x[1], 1), CellIndex(x[2], 2)));
   }
   // Counting sort by cell: neighbours in space become neighbours in memory.
   cell_start_.assign(cells + 1, 0);
@@ -519,7 +517,6 @@ void Simulation::BuildPairs() {
   const size_t n = p.size();
   const size_t chunks = (n + kChunk - 1) / kChunk;
   std::vector<std::vector<uint32_t>> chunk_j(chunks), chunk_count(chunks);
-  const double inv_cell = 1.0 / cell_size_;
   const Eigen::Vector4d* packed = position_radius_.data();
   const uint32_t* cell_start = cell_start_.data();
   double smallest_radius = 1e300;
@@ -534,17 +531,16 @@ void Simulation::BuildPairs() {
       const double reach = 2.0 * ri + range_ + skin_;
       int lo[3], hi[3];
       for (int d = 0; d < 3; ++d) {
-        lo[d] = std::clamp(static_cast<int>(std::floor((xi[d] - reach - grid_origin_[d]) * inv_cell)), 0, grid_dims_[d] - 1);
-        hi[d] = std::clamp(static_cast<int>(std::floor((xi[d] + reach - grid_origin_[d]) * inv_cell)), 0, grid_dims_[d] - 1);
+        lo[d] = CellIndex(xi[d] - reach, d);
+        hi[d] = CellIndex(xi[d] + reach, d);
       }
       // The owner of a pair is the larger particle, or of two equal ones the later in
       // storage (cell) order; the smallest particles have only equal partners, so cells
       // stored before their own cannot hold one of their pairs.
       const bool smallest = ri == smallest_radius;
-      const size_t own_key = CellKey(
-          std::clamp(static_cast<int>((xi[0] - grid_origin_[0]) * inv_cell), 0, grid_dims_[0] - 1),
-          std::clamp(static_cast<int>((xi[1] - grid_origin_[1]) * inv_cell), 0, grid_dims_[1] - 1),
-          std::clamp(static_cast<int>((xi[2] - grid_origin_[2]) * inv_cell), 0, grid_dims_[2] - 1));
+      // The cell the particle is stored in: computed exactly as BuildGrid did, or a particle
+      // on a cell boundary could skip its own cell and lose its pairs there.
+      const size_t own_key = CellKey(CellIndex(xi[0], 0), CellIndex(xi[1], 1), CellIndex(xi[2], 2));
       const size_t first = js.size();
       for (int z = lo[2]; z <= hi[2]; ++z) {
         for (int y = lo[1]; y <= hi[1]; ++y) {
@@ -604,7 +600,6 @@ void Simulation::BuildWallCandidates() {
   const size_t element_count = elements_.size();
   const size_t element_chunks = (element_count + 63) / 64;
   std::vector<std::vector<uint64_t>> found(element_chunks);
-  const double inv_cell = 1.0 / cell_size_;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, element_chunks, 1), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t chunk = r.begin(); chunk != r.end(); ++chunk) {
       std::vector<uint64_t>& out = found[chunk];
@@ -628,11 +623,11 @@ void Simulation::BuildWallCandidates() {
         int lo[3], hi[3];
         bool outside = false;
         for (int d = 0; d < 3; ++d) {
-          const double l = std::floor((box_lo[d] - grid_origin_[d]) * inv_cell);
-          const double u = std::floor((box_hi[d] - grid_origin_[d]) * inv_cell);
-          if (u < 0 || l > grid_dims_[d] - 1) outside = true;
-          lo[d] = static_cast<int>(std::clamp(l, 0.0, double(grid_dims_[d] - 1)));
-          hi[d] = static_cast<int>(std::clamp(u, 0.0, double(grid_dims_[d] - 1)));
+          if (CellCoordinate(box_hi[d], d) < 0 || CellCoordinate(box_lo[d], d) > grid_dims_[d] - 1) {
+            outside = true;
+          }
+          lo[d] = CellIndex(box_lo[d], d);
+          hi[d] = CellIndex(box_hi[d], d);
         }
         if (outside) continue;
         for (int z = lo[2]; z <= hi[2]; ++z) {

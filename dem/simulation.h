@@ -3,6 +3,8 @@
 // rigid walls, with a Verlet neighbour list (linked cells, skin) whose per-contact
 // history survives rebuilds. Every floating-point sum has a fixed order, so the
 // same input gives bit-identical states for any number of threads.
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -138,6 +140,16 @@ class Simulation {
   struct Carry;
   void FlushPairBlock(ContactBlock& block, const uint32_t* owner, const uint32_t* partner,
                       const uint32_t* pair, double& energy, int64_t& touching);
+  // The one rule by which a coordinate along an axis falls into a cell (unclamped, as a
+  // double so that far-away points do not overflow an int), and the cell index clamped to
+  // the grid. Every cell computation goes through these, so a point on a cell boundary is
+  // put in the same cell by the sort and by the pair search.
+  double CellCoordinate(double x, int axis) const {
+    return std::floor((x - grid_origin_[axis]) * inv_cell_size_);
+  }
+  int CellIndex(double x, int axis) const {
+    return static_cast<int>(std::clamp(CellCoordinate(x, axis), 0.0, double(grid_dims_[axis] - 1)));
+  }
   // Storage key of a cell: tile by tile, Morton order inside a tile.
   size_t CellKey(int x, int y, int z) const {
     const int mask = (1 << tile_bits_) - 1;
@@ -177,7 +189,7 @@ class Simulation {
 
   // Linked cells over the particles' bounding box (particles are stored in cell order).
   Vec3 grid_origin_ = Vec3::Zero();
-  double cell_size_ = 1.0;
+  double cell_size_ = 1.0, inv_cell_size_ = 1.0;
   int grid_dims_[3] = {1, 1, 1};
   int tiles_[3] = {1, 1, 1};
   int tile_bits_ = 0;

@@ -294,6 +294,28 @@ TEST(Removal, ParticlesTakenOutByIdLeaveWithinSixtyFourStepsEvenAtRest) {
   EXPECT_TRUE(s.removed().empty());
 }
 
+// Columns of touching spheres standing exactly one neighbour-list cell apart: every
+// sphere lies on a cell boundary in x and y, where a cell index computed two ways (by
+// division and by multiplication with the inverse) can round to different cells. Each
+// column of three spheres has two touching pairs, whatever the rounding.
+TEST(NeighbourList, SpheresOnCellBoundariesKeepEveryContact) {
+  const double r = 2.5e-3;
+  const double cell = 2.0 * r + 0.0 + r;  // the grid's cell: smallest diameter + skin (r)
+  const double spacing = 2.0 * r * (1.0 - 1e-4);  // along a column: just overlapping
+  const int columns = 16;  // at 2.5 mm, columns 11 and 15 sit where the two ways disagree
+  std::vector<ParticleInit> spheres;
+  for (int i = 0; i < columns; ++i) {
+    for (int j = 0; j < columns; ++j) {
+      for (int k = 0; k < 3; ++k) spheres.push_back(Sphere(Vec3(i * cell, j * cell, k * spacing), r));
+    }
+  }
+  auto sim = Simulation::Create(Config("normal=hysteretic_linear(restitution=0.3)"), spheres);
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  EXPECT_EQ((*sim)->contacts().particle_particle, 2 * columns * columns);
+  ASSERT_TRUE((*sim)->Run(100).ok());
+  EXPECT_EQ((*sim)->contacts().particle_particle, 2 * columns * columns);
+}
+
 TEST(WallMotion, CanBeSetBeforeTheWallMovesAndNotAfter) {
   Wall plate = MakeRectangle("plate", Vec3(0, 0, 0.1), Vec3(0.1, 0, 0), Vec3(0, 0.1, 0), 0);
   auto sim = Simulation::Create(Config(kModel, {plate}), {Sphere(Vec3(0.5, 0.5, 0.5), 0.005)});
