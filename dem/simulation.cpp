@@ -47,6 +47,50 @@ struct MeshHit {
   uint32_t candidate;
 };
 
+// One particle's contacts with one mesh, reconciled: faces before edges before vertices,
+// nearest first; a feature that does not stand out of the tangent plane of an accepted
+// contact is the same contact seen through a neighbouring triangle, and is dropped. Writes
+// the indices of the accepted hits to `accepted` and returns their count; marks them active.
+//
+// A dropped triangle's history (tangential spring, normal law's memory) goes to the
+// triangle that took its contact, if that one has none yet: on a shared edge or vertex
+// round-off hands the contact from triangle to triangle, and a sphere rolling over an edge
+// moves to the next triangle; either way it is one contact and keeps its spring.
+int ReconcileMeshHits(MeshHit* hits, int count, double tolerance, int h, double* history,
+                      uint8_t* active, int* accepted) {
+  std::sort(hits, hits + count, [](const MeshHit& a, const MeshHit& b) {
+    if (a.feature != b.feature) return a.feature < b.feature;
+    if (a.distance != b.distance) return a.distance < b.distance;
+    return a.candidate < b.candidate;
+  });
+  int shadowed_by[16];
+  int accepted_count = 0;
+  for (int k = 0; k < count; ++k) {
+    shadowed_by[k] = -1;
+    for (int a = 0; a < accepted_count; ++a) {
+      const MeshHit& kept = hits[accepted[a]];
+      if ((hits[k].point - kept.point).dot(kept.normal) <= tolerance) {
+        shadowed_by[k] = accepted[a];
+        break;
+      }
+    }
+    if (shadowed_by[k] < 0) accepted[accepted_count++] = k;
+  }
+  for (int k = 0; k < count; ++k) {
+    const uint32_t dropped = hits[k].candidate;
+    if (shadowed_by[k] < 0 || !active[dropped]) continue;
+    const uint32_t taker = hits[shadowed_by[k]].candidate;
+    if (!active[taker]) {
+      std::copy_n(history + size_t{dropped} * h, h, history + size_t{taker} * h);
+      active[taker] = 1;
+    }
+    std::fill_n(history + size_t{dropped} * h, h, 0.0);
+    active[dropped] = 0;
+  }
+  for (int a = 0; a < accepted_count; ++a) active[hits[accepted[a]].candidate] = 1;
+  return accepted_count;
+}
+
 }  // namespace
 
 // Histories of the contacts alive before a rebuild, keyed by persistent ids.
@@ -841,33 +885,11 @@ void Simulation::ComputeForces() {
             wall_active_[cand] = 0;
           }
         }
-        // Faces before edges before vertices, nearest first; a feature that does not stand
-        // out of the tangent plane of an accepted contact is the same contact seen through
-        // a neighbouring triangle, and is dropped.
-        std::sort(hits, hits + hit_count, [](const MeshHit& a, const MeshHit& b) {
-          if (a.feature != b.feature) return a.feature < b.feature;
-          if (a.distance != b.distance) return a.distance < b.distance;
-          return a.candidate < b.candidate;
-        });
-        int accepted_count = 0;
-        const double tolerance = 1e-6 * ri;
-        for (int k = 0; k < hit_count; ++k) {
-          bool shadowed = false;
-          for (int a = 0; a < accepted_count && !shadowed; ++a) {
-            const MeshHit& kept = hits[accepted[a]];
-            shadowed = (hits[k].point - kept.point).dot(kept.normal) <= tolerance;
-          }
-          if (shadowed) {
-            const uint32_t cand = hits[k].candidate;
-            if (wall_active_[cand]) {
-              std::fill_n(wall_history_.begin() + size_t{cand} * h, h, 0.0);
-              wall_active_[cand] = 0;
-            }
-            continue;
-          }
-          accepted[accepted_count++] = k;
-          const MeshHit& hit = hits[k];
-          wall_active_[hit.candidate] = 1;
+        const int accepted_count = ReconcileMeshHits(hits, hit_count, 1e-6 * ri, h,
+                                                     wall_history_.data(), wall_active_.data(),
+                                                     accepted);
+        for (int a = 0; a < accepted_count; ++a) {
+          const MeshHit& hit = hits[accepted[a]];
           const int b = wb.count++;
           const double s = ri - hit.distance;
           const double lever = ri - 0.5 * s;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_format.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -92,6 +94,110 @@ TEST(MeshWalls, SphereInAConcaveCornerTouchesBothFaces) {
   ASSERT_TRUE((*sim)->Run(40000).ok());
   EXPECT_EQ((*sim)->contacts().particle_wall, 2);
   EXPECT_LT((*sim)->particles().velocity[0].norm(), 1e-3);
+}
+
+// A sphere on a meshed incline under vertical gravity: the floor's plane goes down along
+// `down` (unit) and has the upward normal `up`; the sphere starts with its centre above
+// `spot` at its static overlap, so that no bounce unloads the contact.
+struct InclineRun {
+  double travelled;          // m along `down`, from 0.05 s to the end
+  double acceleration;       // m/s^2 along `down`, mean from 0.05 s to the end
+  std::vector<double> force;  // net force along `down` at each step after 0.05 s, N
+};
+InclineRun RunOnIncline(const Wall& floor, const Vec3& spot, const Vec3& down, const Vec3& up,
+                        double mu, bool locked, double duration) {
+  const double r = 5e-3, g = 9.81;
+  const std::string model = absl::StrFormat(
+      "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=%.17g) "
+      "body=gravity",
+      mu);
+  const double settled = SphereMass(r, 2830.0) * g * up.z() / (1e7 * r);  // m g cos b / Knl
+  ParticleInit p = Sphere(spot + up * (r - settled), r);
+  p.rotation_locked = locked;
+  auto created = Simulation::Create(Config(model, {floor}), {p});
+  EXPECT_TRUE(created.ok()) << created.status();
+  Simulation& sim = **created;
+  const double dt = sim.time_step().time_step;
+  EXPECT_TRUE(sim.Run(static_cast<int64_t>(std::llround(0.05 / dt))).ok());
+  const double x1 = sim.particles().position[0].dot(down);
+  const double v1 = sim.particles().velocity[0].dot(down);
+  const double t1 = sim.time();
+  InclineRun out{0.0, 0.0, {}};
+  const int64_t steps = static_cast<int64_t>(std::llround((duration - 0.05) / dt));
+  for (int64_t k = 0; k < steps; ++k) {
+    EXPECT_TRUE(sim.Run(1).ok());
+    out.force.push_back(sim.particles().force[0].dot(down));
+  }
+  out.travelled = sim.particles().position[0].dot(down) - x1;
+  out.acceleration = (sim.particles().velocity[0].dot(down) - v1) / (sim.time() - t1);
+  return out;
+}
+
+// A rotation-locked sphere resting exactly over the shared diagonal edge of two triangles,
+// or over a vertex shared by six, sticks 2 degrees below the friction angle atan(mu) and
+// slides 2 degrees above it at a = g (sin b - mu cos b), as on a face or a plane. Round-off
+// hands the contact from one triangle to the next; the tangential spring must go along.
+TEST(MeshWalls, SphereOnASharedEdgeOrVertexSticksBelowTheFrictionAngleAndSlidesAbove) {
+  const double mu = 0.37, g = 9.81, degree = kPi / 180.0, side = 0.1;
+  const Vec3 across = Vec3::UnitY();
+  for (const double b : {std::atan(mu) - 2 * degree, std::atan(mu) + 2 * degree}) {
+    const Vec3 down(std::cos(b), 0, -std::sin(b));
+    const Vec3 up = down.cross(across);
+    // Edge: one cell turned 45 degrees, its diagonal running straight down the slope, the
+    // sphere at three places along it (where round-off made it creep by 0.5 to 1 mm in 0.3 s).
+    const Vec3 u = (down - across) * (side / std::sqrt(2.0));
+    const Vec3 v = (down + across) * (side / std::sqrt(2.0));
+    const Vec3 cell_origin = Vec3(0.1, 0.2, 0.1) - (u + v) / 2;
+    const Wall cell = MakeRectangle("cell", cell_origin, u, v, 0);
+    std::vector<std::pair<Wall, Vec3>> spots;
+    for (double t : {0.3, 0.5, 0.7}) spots.push_back({cell, cell_origin + (u + v) * t});
+    // Vertex: the centre of a 2 x 2 rectangle, down the slope along an edge from it
+    // (crept 3.9 mm in 0.3 s).
+    const Wall grid = MakeRectangle("grid", Vec3(0.013, -0.021, 0.3) - (down + across) * (side / 2),
+                                    down * side, across * side, 0, 2, 2);
+    Vec3 centre = grid.vertices[0];  // the mesh's own vertex, not a recomputed point
+    for (const Vec3& x : grid.vertices) {
+      if ((x - Vec3(0.013, -0.021, 0.3)).norm() < (centre - Vec3(0.013, -0.021, 0.3)).norm()) centre = x;
+    }
+    spots.push_back({grid, centre});
+    for (const auto& [floor, spot] : spots) {
+      const InclineRun run = RunOnIncline(floor, spot, down, up, mu, true, 0.3);
+      if (b < std::atan(mu)) {
+        // Sticking: once loaded, the spring holds a constant load without creep.
+        EXPECT_LT(std::abs(run.travelled), 1e-7) << "at " << spot.transpose();
+      } else {
+        const double expected = g * (std::sin(b) - mu * std::cos(b));
+        EXPECT_NEAR(run.acceleration, expected, 0.01 * expected) << "at " << spot.transpose();
+      }
+    }
+  }
+}
+
+// A free sphere rolling down a finely meshed incline crosses dozens of edges. Below
+// tan b = 7/2 mu it rolls without slipping, a = 5/7 g sin b, held by the tangential spring
+// (which, undamped, also rings about its mean 2/7 m g sin b from the start). On a flat
+// mesh the contact is the plane's at every step, so the force must be the plane's too: a
+// spring restarted at an edge would drop it to zero there.
+TEST(MeshWalls, SphereRollingAcrossEdgesFeelsTheForceItFeelsOnAPlane) {
+  const double mu = 0.37, g = 9.81, b = 20.0 * kPi / 180.0, r = 5e-3;
+  const Vec3 down(std::cos(b), 0, -std::sin(b)), across = Vec3::UnitY();
+  const Vec3 up = down.cross(across);
+  const Vec3 origin = Vec3(-0.02, -0.02, 0);
+  // Cells of 2 mm, legs shorter than the sphere's radius.
+  const Wall mesh = MakeRectangle("floor", origin, down * 0.2, across * 0.04, 0, 100, 20);
+  const Vec3 spot = origin + down * 0.0203 + across * 0.0207;
+  const InclineRun on_mesh = RunOnIncline(mesh, spot, down, up, mu, false, 0.2);
+  const InclineRun on_plane = RunOnIncline(MakePlane("plane", origin, up, 0), spot, down, up, mu, false, 0.2);
+  EXPECT_GT(on_mesh.travelled, 0.04);  // about 24 cells, 48 edges
+  const double expected = 5.0 / 7.0 * g * std::sin(b);
+  EXPECT_NEAR(on_mesh.acceleration, expected, 0.01 * expected);
+  ASSERT_EQ(on_mesh.force.size(), on_plane.force.size());
+  const double friction = 2.0 / 7.0 * SphereMass(r, 2830.0) * g * std::sin(b);
+  double worst = 0.0;
+  for (size_t k = 0; k < on_mesh.force.size(); ++k) {
+    worst = std::max(worst, std::abs(on_mesh.force[k] - on_plane.force[k]));
+  }
+  EXPECT_LT(worst, 1e-3 * friction);
 }
 
 TEST(Motion, TranslationProfileAcceleratesCruisesAndStopsAfterItsDistance) {
