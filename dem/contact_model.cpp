@@ -70,7 +70,8 @@ absl::StatusOr<std::unique_ptr<ContactModel>> ContactModel::Bind(
       return f.status();
     }
   }
-  // Gravity magnitude for effects that scale with weight.
+  // Gravity magnitude for effects that scale with weight (0 without a gravity effect).
+  context.gravity = 0.0;
   for (const EffectUse& b : spec.body) {
     if (b.info().name == "gravity") {
       absl::StatusOr<std::vector<ParamValues>> v = ResolvePairParams(b, {}, lookup, 1);
@@ -101,6 +102,9 @@ absl::StatusOr<std::unique_ptr<ContactModel>> ContactModel::Bind(
     absl::StatusOr<std::vector<ParamValues>> v = resolve(use);
     if (!v.ok()) return v.status();
     BoundContact bound{use.entry->factory.make_contact(context, *v), use.info().scope};
+    if (std::string problem = bound.effect->BindProblem(); !problem.empty()) {
+      return absl::InvalidArgumentError(problem);
+    }
     bound.effect->SetHistoryOffset(history);
     history += use.info().history_size;
     model->interaction_range_ = std::max(model->interaction_range_, bound.effect->InteractionRange());

@@ -89,7 +89,9 @@ struct BindContext {
   std::vector<double> poisson_ratio;   // per material
   double smallest_radius = 0.0;        // m, over the particles of the scene
   double largest_radius = 0.0;         // m
-  double gravity = kStandardGravity;   // m/s^2, magnitude
+  // Magnitude of the model's gravity effect, m/s^2; 0 when the model has none. Effects that
+  // scale with weight (adhesion_constant, adhesion_wall) read it.
+  double gravity = 0.0;
   int PairType(int a, int b) const { return a * material_count + b; }
 };
 
@@ -99,6 +101,9 @@ class ContactEffect {
   virtual void Compute(ContactBlock& block) const = 0;
   // Largest surface gap at which the effect still acts (0: contact only), m.
   virtual double InteractionRange() const { return 0.0; }
+  // Why the effect, as bound, cannot act in this scene ("" when it can): the model's
+  // Bind turns it into an error.
+  virtual std::string BindProblem() const { return ""; }
   void SetHistoryOffset(int offset) { history_offset_ = offset; }
 
  protected:

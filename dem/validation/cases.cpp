@@ -329,8 +329,10 @@ std::vector<ValidationRecord> AdhesionPairs() {
   const double r = 2.5e-3;
   const double mass = SphereMass(r, 2830.0);
   const double f = 0.58;
-  std::vector<ValidationRecord> out = AdhesionPull(absl::StrFormat("adhesion=adhesion_constant(f=%g)", f),
-                                                   f * mass * kStandardGravity, "constant");
+  // No gravity here (the pull is the load): the weight f m g is taken at an explicit g.
+  std::vector<ValidationRecord> out = AdhesionPull(
+      absl::StrFormat("adhesion=adhesion_constant(f=%g,reference_acceleration=%g)", f, kStandardGravity),
+      f * mass * kStandardGravity, "constant");
   // A liquid bridge holds with 2 pi R* gamma cos(theta) at contact.
   const double gamma = 0.072, theta = 0.349;
   const double bridge = 2.0 * kPi * (r / 2) * gamma * std::cos(theta);
