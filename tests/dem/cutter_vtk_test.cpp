@@ -47,7 +47,10 @@ int64_t Count(const VtuFile& f, const char* array, double value) {
 
 TEST(CutterVtk, TheLastFrameShowsEveryParticleWithTheFateItWasTallied) {
   CutterParams p = FramedRun("ascii", VtkFormat::kAscii);
-  p.cutter_angle_deg = 25.0;  // too shallow to drain: some of the sample is held at the end
+  // Too shallow to drain, well below the wall's friction angle (26.6 degrees), so that some
+  // of the sample is surely at rest, held, at the end: at 25 degrees it was still creeping at
+  // about the 5 cm/s that counts as held, and the count hung on round-off.
+  p.cutter_angle_deg = 20.0;
   absl::StatusOr<CutterResult> r = RunCutter(p, {});
   ASSERT_TRUE(r.ok()) << r.status();
   ASSERT_TRUE(r->mass_balance_ok) << r->mass_balance_note;
