@@ -167,11 +167,11 @@ std::vector<ValidationRecord> RestitutionHysteretic() {
 std::vector<ValidationRecord> RestitutionLinearDashpot() {
   std::vector<ValidationRecord> out;
   for (double e : {0.3, 0.9}) {
-    // An unclamped damped linear spring rebounds at exactly e. The dashpot sees the
-    // half-step velocity of velocity Verlet, a first-order error, hence 1000 steps a contact.
-    const ImpactResult r = Impact("linear_dashpot", e, "sphere_wall", 1000);
+    // An unclamped damped linear spring rebounds at exactly e; the law's default
+    // (damping_velocity=force_level) keeps it within 1 % at the default step, N = 10.
+    const ImpactResult r = Impact("linear_dashpot", e, "sphere_wall", 10);
     out.push_back(Check(absl::StrFormat("restitution_linear_dashpot_rebound_ratio_e%g", e), e,
-                        r.rebound_ratio, 0.02 * e, "-"));
+                        r.rebound_ratio, 0.01 * e, "-"));
   }
   return out;
 }

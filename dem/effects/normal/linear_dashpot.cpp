@@ -2,12 +2,14 @@
 
 #include "dem/effects/normal/body_stiffness.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dem {
 namespace {
 
 enum StiffnessRule { kHooke = 0, kRocky = 1 };
+enum DampingVelocity { kForceLevel = 0, kHalfStep = 1 };
 
 struct PairConstants {
   double youngs_i, youngs_j, poisson_i, poisson_j;
@@ -15,7 +17,61 @@ struct PairConstants {
   int rule;
   double characteristic_velocity;
   bool limit_force;
+  int damping_velocity;
 };
+
+// History of a contact, in the effect's slice.
+enum History {
+  kStiffness = 0,      // k_n, cached at the first call
+  kDamping = 1,        // gamma_n, cached with it
+  kLastVelocity = 2,   // normal velocity seen at the previous call, m/s
+  kLastForce = 3,      // normal force returned at the previous call, N
+  kWindowEnd = 4,      // the overlap at the end of the previous call's window (0 once it ended), m
+  kState = 5,          // 0 no previous call, 1 apart at it, 2 touching at it
+  kHistorySize = 6,
+};
+
+// The force at one step with the velocity at the force's time level and the impact's start
+// and end resolved within the step (docs/physics.md, "linear_dashpot and the time step").
+//
+// Velocity Verlet applies the force F_n computed at t_n as the impulse F_n dt of the window
+// [t_n - dt/2, t_n + dt/2]. Over a window the dashpot's impulse is exactly
+// gamma (s_end - s_start) (its force is gamma ds/dt), the spring's k s_n dt; the law takes
+// s_start from the previous call (0 at a new contact, whose spring impulse then only counts
+// from the moment of contact, s_n / |v| ago) and s_end = s_n - u dt / 2, u the velocity of the
+// coming drift. u depends on F_n itself: u = v + dt (a_other + F_n / m*), solved for F_n, with
+// a_other, the relative acceleration from everything but this contact, taken from the last
+// step. A contact that will have parted by the next step takes the rest of its impulse now
+// (s_end = 0, the spring up to the moment of parting), since the next call sees no overlap.
+double ForceLevelForce(double s, double v, double dt, double m, double* h) {
+  const double k = h[kStiffness], gamma = h[kDamping];
+  const double a_other = h[kState] != 0.0 ? (v - h[kLastVelocity]) / dt - h[kLastForce] / m : 0.0;
+  double spring_before, window_start;  // spring impulse of [t_n - dt/2, t_n]; s at its start
+  if (h[kState] == 2.0) {
+    spring_before = 0.5 * k * s * dt;
+    window_start = h[kWindowEnd];
+  } else if (v < 0.0) {
+    spring_before = 0.5 * k * s * std::min(s / -v, dt);  // from the moment of contact
+    window_start = 0.0;
+  } else {
+    // Overlapping without having approached (created so): no moment of contact to count from.
+    spring_before = 0.5 * k * s * dt;
+    window_start = s + 0.5 * dt * v;
+  }
+  const double c = 0.5 * gamma * dt / m;
+  double force = ((spring_before + 0.5 * k * s * dt) / dt + gamma * (s - window_start) / dt -
+                  0.5 * gamma * (v + dt * a_other)) /
+                 (1.0 + c);
+  const double u = v + dt * (a_other + force / m);
+  double window_end = s - 0.5 * dt * u;
+  if (u > 0.0 && s - dt * u <= 0.0) {
+    const double until_parted = std::min(dt, s / u);
+    force = (spring_before + 0.5 * k * s * until_parted - gamma * window_start) / dt;
+    window_end = 0.0;
+  }
+  h[kWindowEnd] = window_end;
+  return force;
+}
 
 class LinearDashpot final : public NormalEffect {
  public:
@@ -37,27 +93,38 @@ class LinearDashpot final : public NormalEffect {
   void Compute(ContactBlock& b) const override {
     for (int k = 0; k < b.count; ++k) {
       const PairConstants& c = pairs_[b.pair_type[k]];
-      double* h = b.history[k] + history_offset_;  // [0] k_n, [1] gamma_n, cached per contact
-      if (h[0] == 0.0) {
-        h[0] = Stiffness(c, b.radius_i[k], b.radius_j[k], b.reduced_radius[k], b.reduced_mass[k]);
-        h[1] = std::sqrt(c.damping_factor * b.reduced_mass[k] * h[0]);
+      double* h = b.history[k] + history_offset_;
+      if (h[kStiffness] == 0.0) {
+        h[kStiffness] =
+            Stiffness(c, b.radius_i[k], b.radius_j[k], b.reduced_radius[k], b.reduced_mass[k]);
+        h[kDamping] = std::sqrt(c.damping_factor * b.reduced_mass[k] * h[kStiffness]);
       }
-      b.normal_stiffness[k] = h[0];
-      b.normal_damping[k] = h[1];
+      b.normal_stiffness[k] = h[kStiffness];
+      b.normal_damping[k] = h[kDamping];
       const double s = b.overlap[k];
-      if (s <= 0.0) {
-        b.normal_force[k] = 0.0;
-        b.elastic_energy[k] = 0.0;
-        continue;
+      const double v = b.normal_velocity[k];
+      double force = 0.0;
+      if (s > 0.0) {
+        force = c.damping_velocity == kHalfStep
+                    ? h[kStiffness] * s - h[kDamping] * v  // LIGGGHTS: v of half a step ago
+                    : ForceLevelForce(s, v, b.dt, b.reduced_mass[k], h);
+        if (c.limit_force && force < 0.0) force = 0.0;
       }
-      double force = h[0] * s - h[1] * b.normal_velocity[k];
-      if (c.limit_force && force < 0.0) force = 0.0;
+      h[kLastVelocity] = v;
+      h[kLastForce] = force;
+      h[kState] = s > 0.0 ? 2.0 : 1.0;
       b.normal_force[k] = force;
-      b.elastic_energy[k] = 0.5 * h[0] * s * s;
+      b.elastic_energy[k] = s > 0.0 ? 0.5 * h[kStiffness] * s * s : 0.0;
     }
   }
 
-  double ResolvedTime(const PairProbe& p) const override { return ContactDuration(p); }
+  // The law's own error at the force level falls as 1/N^2; resolving two thirds of the
+  // contact in N steps (15 a contact at the default N = 10) keeps every e from 0.1 to 1
+  // within 1 % (docs/physics.md). LIGGGHTS' half-step law keeps the whole contact.
+  double ResolvedTime(const PairProbe& p) const override {
+    const bool force_level = pairs_[p.pair_type].damping_velocity == kForceLevel;
+    return force_level ? ContactDuration(p) * (2.0 / 3.0) : ContactDuration(p);
+  }
   double ContactDuration(const PairProbe& p) const override {
     const PairConstants& c = pairs_[p.pair_type];
     const double radius_j = p.is_wall ? p.radius_i : p.radius_j;
@@ -83,7 +150,7 @@ std::unique_ptr<NormalEffect> Make(const BindContext& ctx, const std::vector<Par
       const double damping_factor = v[0] >= 1.0 ? 0.0 : 4.0 / (1.0 + (kPi / log_e) * (kPi / log_e));
       pairs[t] = {ctx.youngs_modulus[a], ctx.youngs_modulus[b], ctx.poisson_ratio[a],
                   ctx.poisson_ratio[b],  damping_factor,        static_cast<int>(v[1]),
-                  v[2],                  v[3] > 0.5};
+                  v[2],                  v[3] > 0.5,            static_cast<int>(v[4])};
     }
   }
   return std::make_unique<LinearDashpot>(std::move(pairs));
@@ -106,8 +173,13 @@ EffectEntry LinearDashpotEffect() {
       {"characteristic_velocity", "m/s", "V of the Hooke rule", 2.0, 1e-6, 1e3},
       {"limit_force", "-", "clamp the force at 0 (no attraction at the end of an impact)", 0, 0,
        1, false, "", {"off", "on"}},
+      {"damping_velocity", "-",
+       "force_level: the dashpot acts on the velocity at the force's time and impacts start and "
+       "end within a step (e within 1 % at the default step); half_step: LIGGGHTS' F = k s - "
+       "gamma v(t - dt/2)",
+       0, 0, 1, false, "", {"force_level", "half_step"}},
   };
-  info.history_size = 2;
+  info.history_size = kHistorySize;
   return {info, {.make_normal = Make}};
 }
 
