@@ -178,6 +178,10 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
       return absl::InvalidArgumentError(absl::StrFormat(
           "wall %s: material=%d must be in [0, %d)", w.name, w.material, material_count));
     }
+    if (!(w.remove_at >= 0.0)) {
+      return absl::InvalidArgumentError(
+          absl::StrFormat("wall %s: remove_at=%g must be >= 0 s", w.name, w.remove_at));
+    }
   }
   if (config.steps_per_resolved_time < 10) {
     return absl::InvalidArgumentError(absl::StrFormat(
@@ -359,7 +363,7 @@ bool Simulation::NeedsRebuild() const {
   const double particle_move = std::sqrt(particle_sq);
   double wall_move = 0.0;
   for (size_t w = 0; w < walls_.size(); ++w) {
-    if (walls_[w].motion.kind == Motion::Kind::kNone) continue;
+    if (walls_[w].motion.kind == Motion::Kind::kNone || walls_[w].RemovedAt(time_)) continue;
     const auto& before = wall_vertices_at_build_[w];
     for (size_t v = 0; v < before.size(); ++v) {
       wall_move = std::max(wall_move, (walls_[w].vertices[v] - before[v]).norm());
@@ -650,6 +654,7 @@ void Simulation::BuildWallCandidates() {
       for (size_t e = chunk * 64; e < std::min(element_count, (chunk + 1) * 64); ++e) {
         const WallElement& el = elements_[e];
         const Wall& w = walls_[el.wall];
+        if (w.RemovedAt(time_)) continue;
         if (el.triangle == kNoTriangle) {
           for (uint32_t k = 0; k < n; ++k) {
             if ((p.position[k] - w.plane_point).dot(w.plane_normal) < p.radius[k] + margin) {
@@ -860,6 +865,16 @@ void Simulation::ComputeForces() {
         int hit_count = 0;
         uint32_t group_end = c;
         while (group_end < c_end && elements_[wall_element_[group_end]].wall == wall_index) ++group_end;
+        if (w.RemovedAt(time_)) {
+          // Gone since the last list build: its contacts end here, with their history.
+          for (uint32_t cand = c; cand < group_end; ++cand) {
+            if (!wall_active_[cand]) continue;
+            std::fill_n(wall_history_.begin() + size_t{cand} * h, h, 0.0);
+            wall_active_[cand] = 0;
+          }
+          c = group_end;
+          continue;
+        }
         for (uint32_t cand = c; cand < group_end; ++cand) {
           const WallElement& el = elements_[wall_element_[cand]];
           MeshHit hit;

@@ -48,6 +48,10 @@ struct Wall {
   int material = 0;
   Motion motion;
   Vec3 surface_velocity = Vec3::Zero();  // conveyor: tangential velocity of the surface, m/s
+  // From this time on the wall is gone (a gate opened, a trapdoor dropped): no contacts, no
+  // drawing. Removing beats moving a wall away fast, whose dashpot drags touching spheres.
+  double remove_at = std::numeric_limits<double>::infinity();  // s
+  bool RemovedAt(double t) const { return t >= remove_at; }
 
   // Plane (static, one-sided): the sphere lives on the side the normal points to.
   Vec3 plane_point = Vec3::Zero();

@@ -363,6 +363,7 @@ absl::Status WriteWallsVtu(const Simulation& sim, const std::string& path, VtkFo
       for (const std::string& piece : wall.part_names)
         part_names.push_back(piece == wall.name ? wall.name : wall.name + "." + piece);
     }
+    if (wall.RemovedAt(sim.time())) continue;  // keeps its names, draws nothing
     const std::vector<Vec3>& v = wall.vertices.empty() ? wall.reference_vertices : wall.vertices;
     const auto base = static_cast<int64_t>(points.size());
     points.insert(points.end(), v.begin(), v.end());

@@ -583,7 +583,7 @@ absl::Status SceneParser::ParseWall(const YAML::Node& n, const std::string& path
       !s.ok()) {
     return s;
   }
-  std::vector<std::string> keys = {"type", "name", "material", "surface_velocity"};
+  std::vector<std::string> keys = {"type", "name", "material", "surface_velocity", "remove_at"};
   if (type != "plane") keys.push_back("motion");
   if (type == "plane") keys.insert(keys.end(), {"point", "normal"});
   if (type == "rectangle") keys.insert(keys.end(), {"origin", "u", "v", "divisions"});
@@ -683,6 +683,9 @@ absl::Status SceneParser::ParseWall(const YAML::Node& n, const std::string& path
   const Field motion = Get(n, path, "motion");
   if (motion.present()) {
     if (s = ParseMotion(motion, &wall.motion); !s.ok()) return s;
+  }
+  if (s = Number(Get(n, path, "remove_at"), Closed(0, kInf, "s"), &wall.remove_at, false); !s.ok()) {
+    return s;
   }
   scene_.config.walls.push_back(std::move(wall));
   return absl::OkStatus();
