@@ -209,14 +209,17 @@ absl::Status WriteParticlesCsv(const Simulation& sim, const std::string& path) {
   Buffer out;
   fmt::format_to(std::back_inserter(out),
                  "id,size_group,material,radius_m,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,"
-                 "wy_rad_s,wz_rad_s\n");
+                 "wy_rad_s,wz_rad_s,time_s\n");
+  // The state's own time on every row: an output time is met to the nearest whole step, so
+  // the file, not the requested time, says when the state is from.
+  const double t = sim.time();
   for (uint32_t k : OrderById(p)) {
     const Vec3& x = p.position[k];
     const Vec3& v = p.velocity[k];
     const Vec3& w = p.angular_velocity[k];
-    fmt::format_to(std::back_inserter(out), "{},{},{},{},{},{},{},{},{},{},{},{},{}\n", p.id[k],
-                   int{p.size_group[k]}, int{p.material[k]}, p.radius[k], x.x(), x.y(), x.z(),
-                   v.x(), v.y(), v.z(), w.x(), w.y(), w.z());
+    fmt::format_to(std::back_inserter(out), "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+                   p.id[k], int{p.size_group[k]}, int{p.material[k]}, p.radius[k], x.x(), x.y(),
+                   x.z(), v.x(), v.y(), v.z(), w.x(), w.y(), w.z(), t);
   }
   return WriteFileAtomically(path, fmt::to_string(out));
 }

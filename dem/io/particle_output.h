@@ -17,7 +17,8 @@
 namespace dem {
 
 // CSV, one row per particle sorted by persistent id:
-// id,size_group,material,radius_m,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s
+// id,size_group,material,radius_m,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,time_s
+// (time_s: the simulation time of the state, the same on every row).
 // Numbers are printed in their shortest round-trip form, so equal states give equal files.
 absl::Status WriteParticlesCsv(const Simulation& sim, const std::string& path);
 

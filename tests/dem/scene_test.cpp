@@ -115,7 +115,9 @@ TEST(SceneFile, AFewParticlesDroppedInABoxParseRunAndSettleWithNoneBelowTheFloor
   ASSERT_EQ(rows.size(), 10u);
   double max_speed = 0.0;
   for (size_t k = 1; k < rows.size(); ++k) {
-    ASSERT_EQ(rows[k].size(), 13u);
+    ASSERT_EQ(rows[k].size(), 14u);
+    // State 1 was asked for at 0.3 s and written at the nearest whole step.
+    EXPECT_NEAR(std::stod(rows[k][13]), 0.3, 0.5 * summary->time_step);
     const double radius = std::stod(rows[k][3]);
     const double z = std::stod(rows[k][6]);
     EXPECT_GT(z - radius, -0.05 * radius) << "particle " << rows[k][0] << " sank into the floor";
@@ -341,10 +343,13 @@ TEST(SceneOutput, CsvAndVtuFilesAreWrittenAndTheCsvHasOneRowPerParticle) {
   const auto rows = ReadCsv(dir + "/p.csv");
   ASSERT_EQ(rows.size(), n + 1);
   EXPECT_EQ(rows[0].front(), "id");
-  EXPECT_EQ(rows[0].back(), "wz_rad_s");
+  EXPECT_EQ(rows[0][12], "wz_rad_s");
+  EXPECT_EQ(rows[0].back(), "time_s");
   for (size_t k = 1; k < rows.size(); ++k) {
-    ASSERT_EQ(rows[k].size(), 13u);
+    ASSERT_EQ(rows[k].size(), 14u);
     EXPECT_EQ(std::stoul(rows[k][0]), k - 1) << "rows are sorted by id";
+    // The state's time: 20 steps, in shortest round-trip form.
+    EXPECT_EQ(std::stod(rows[k][13]), (*sim)->time());
   }
   const std::string vtu = ReadAll(dir + "/p.vtu");
   EXPECT_NE(vtu.find("NumberOfPoints=\"" + std::to_string(n) + "\""), std::string::npos);
