@@ -1,0 +1,65 @@
+#pragma once
+// The mouth's account (docs/cutter.md): which particles passed between the lips (Gy's
+// delimited increment) and what decided it. A particle falling through a plane 2 d_max
+// above the lips, high enough that nothing there has yet struck them or been thrown back
+// by them (a rebound at restitution 0.3 rises well under 2 d_max), is projected in free
+// fall to the lip plane and set against where the cutter will be then. Per group,
+// delimited = ballistic - turned away (at the edges, in the clear) + gained, exactly.
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "dem/scenarios/cutter_geometry.h"
+#include "dem/scenarios/cutter_stroke.h"
+#include "dem/scenarios/cutter_tally.h"
+
+namespace dem::scenario {
+
+// Where a particle was heading, judged in free fall from the mouth plane: outside the
+// aperture, inside it clear of the edges, or inside within one radius of an edge (a
+// sphere there strikes the edge on its way in).
+enum class MouthPrediction : uint8_t { kNone, kOutside, kInsideClear, kInsideEdgeBand };
+
+class CutterMouth {
+ public:
+  CutterMouth(const CutterShape& shape, double d_max, size_t groups)
+      : half_aperture_(shape.half_aperture),
+        half_length_(shape.half_length),
+        plane_z_(2.0 * d_max),
+        counts_(groups) {}
+
+  // A particle fed in (ids are consecutive from 0), not yet predicted.
+  void Add() {
+    prediction_.push_back(MouthPrediction::kNone);
+    delimited_.push_back(0);
+  }
+  // A particle's move from height `last_z` to `x` at time `t`: predicted once, when it
+  // first falls through the mouth plane.
+  void Watch(uint32_t id, uint8_t group, float last_z, const Vec3& x, const Vec3& v, double radius,
+             double t, const CutterTrack& track) {
+    if (prediction_[id] == MouthPrediction::kNone && last_z > plane_z_ && x.z() <= plane_z_)
+      Predict(id, group, x, v, radius, t, track);
+  }
+  // Down through the lip plane at `x` with the cutter at `cutter_x`: delimited the first
+  // time it passes between the lips. Any passage counts: a particle that first crossed on
+  // a lip face and bounced back over the slot is taken through it all the same.
+  void Pass(uint32_t id, uint8_t group, const Vec3& x, double cutter_x) {
+    if (!delimited_[id] && std::abs(x.x() - cutter_x) < half_aperture_ &&
+        std::abs(x.y()) < half_length_)
+      Delimit(id, group);
+  }
+  bool delimited(uint32_t id) const { return delimited_[id] != 0; }
+  const MouthCounts& counts(size_t group) const { return counts_[group]; }
+
+ private:
+  void Predict(uint32_t id, uint8_t group, const Vec3& x, const Vec3& v, double radius, double t,
+               const CutterTrack& track);
+  void Delimit(uint32_t id, uint8_t group);
+
+  double half_aperture_, half_length_, plane_z_;
+  std::vector<MouthPrediction> prediction_;  // by id
+  std::vector<uint8_t> delimited_;           // by id
+  std::vector<MouthCounts> counts_;          // by group
+};
+
+}  // namespace dem::scenario
