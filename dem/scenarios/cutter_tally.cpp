@@ -2,6 +2,7 @@
 
 #include <limits>
 
+#include "absl/strings/str_format.h"
 #include "fmt/format.h"
 
 namespace dem::scenario {
@@ -81,6 +82,55 @@ CutterTally TallyCutter(const std::vector<GroupCounts>& groups, double lot_windo
                            ? 100.0 * (all.sample_grade_g_t - all.lot_grade_g_t) / all.lot_grade_g_t
                            : 0.0;
   return all;
+}
+
+absl::StatusOr<std::vector<PooledGroupTally>> PoolCutterRuns(
+    const std::vector<CutterResult>& runs) {
+  std::vector<PooledGroupTally> pooled;
+  if (runs.empty()) return pooled;
+  const size_t n_groups = runs.front().groups.size();
+  pooled.resize(n_groups);
+  double lot_all_kg = 0.0, sample_all_kg = 0.0;
+  for (size_t k = 0; k < runs.size(); ++k) {
+    const CutterResult& run = runs[k];
+    if (run.groups.size() != n_groups)
+      return absl::InvalidArgumentError(
+          absl::StrFormat("pooling cutter runs: run %d has %d size groups, run 0 has %d", k,
+                          run.groups.size(), n_groups));
+    for (size_t g = 0; g < n_groups; ++g) {
+      const GroupTally& t = run.groups[g];
+      PooledGroupTally& p = pooled[g];
+      if (k == 0) {
+        p.ore_diameter_mm = t.ore_diameter_mm;
+        p.simulated_diameter_mm = t.simulated_diameter_mm;
+      }
+      if (t.ore_diameter_mm != p.ore_diameter_mm)
+        return absl::InvalidArgumentError(
+            absl::StrFormat("pooling cutter runs: group %d of run %d is %g mm, of run 0 %g mm", g,
+                            k, t.ore_diameter_mm, p.ore_diameter_mm));
+      p.lot_count += t.lot_count;
+      p.delimited_count += t.delimited_count;
+      p.sample_count += t.sample_count;
+      p.ballistic_count += t.ballistic_count;
+      p.turned_away_at_edges_count += t.turned_away_at_edges_count;
+      p.turned_away_in_clear_count += t.turned_away_in_clear_count;
+      p.gained_count += t.gained_count;
+      p.lot_mass_kg += t.lot_mass_kg;
+      p.sample_mass_kg += t.sample_mass_kg;
+    }
+    lot_all_kg += run.lot_mass_kg;
+    sample_all_kg += run.sample_mass_kg;
+  }
+  for (PooledGroupTally& p : pooled) {
+    p.extraction_pct =
+        p.lot_mass_kg > 0 && sample_all_kg > 0
+            ? 100.0 * (p.sample_mass_kg / sample_all_kg) / (p.lot_mass_kg / lot_all_kg)
+            : 0.0;
+    p.retention_pct = p.delimited_count > 0
+                          ? 100.0 * static_cast<double>(p.sample_count) / p.delimited_count
+                          : std::numeric_limits<double>::quiet_NaN();
+  }
+  return pooled;
 }
 
 }  // namespace dem::scenario
