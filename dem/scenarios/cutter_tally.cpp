@@ -1,0 +1,136 @@
+#include "dem/scenarios/cutter_tally.h"
+
+#include <limits>
+
+#include "absl/strings/str_format.h"
+#include "fmt/format.h"
+
+namespace dem::scenario {
+namespace {
+
+GroupTally CountedGroup(const GroupCounts& c) {
+  GroupTally t;
+  t.ore_diameter_mm = c.ore_diameter_mm;
+  t.simulated_diameter_mm = c.simulated_diameter_mm;
+  t.particle_mass_kg = c.particle_mass_kg;
+  t.grade_g_t = c.grade_g_t;
+  t.inserted_count = c.inserted;
+  t.lot_count = c.lot;
+  t.sample_count = c.sample;
+  t.delimited_count = c.mouth.delimited;
+  t.ballistic_count = c.mouth.ballistic;
+  t.turned_away_at_edges_count = c.mouth.turned_away_at_edges;
+  t.turned_away_in_clear_count = c.mouth.turned_away_in_clear;
+  t.gained_count = c.mouth.gained;
+  t.sample_held_count = c.sample_held;
+  t.reject_count = c.reject;
+  t.left_count = c.left;
+  t.in_flight_count = c.in_flight;
+  t.on_lips_count = c.on_lips;
+  // A group's particles weigh alike: its masses are counts times one particle's mass.
+  t.lot_mass_kg = c.lot * c.particle_mass_kg;
+  t.sample_mass_kg = c.sample * c.particle_mass_kg;
+  return t;
+}
+
+// The group's shares of the lot and the sample, Eq. 1, and its figures against the ideal.
+void AddRatios(GroupTally& t, const CutterTally& all, double lot_window_s,
+               double ideal_exposure_s) {
+  t.lot_percent = all.lot_mass_kg > 0 ? 100.0 * t.lot_mass_kg / all.lot_mass_kg : 0.0;
+  t.sample_percent = all.sample_mass_kg > 0 ? 100.0 * t.sample_mass_kg / all.sample_mass_kg : 0.0;
+  t.extraction_pct = t.lot_percent > 0 ? 100.0 * t.sample_percent / t.lot_percent : 0.0;
+  const double ideal = lot_window_s > 0 ? t.lot_mass_kg / lot_window_s * ideal_exposure_s : 0.0;
+  t.ideal_mass_kg = ideal;
+  t.absolute_extraction_pct = ideal > 0 ? 100.0 * t.sample_mass_kg / ideal : 0.0;
+  const double delimited_kg = t.delimited_count * t.particle_mass_kg;
+  t.delimitation_pct = ideal > 0 ? 100.0 * delimited_kg / ideal : 0.0;
+  // Undefined, not 0 %, when nothing was delimited: the cutter lost nothing it took. The
+  // ratio of counts is the ratio of masses, and a cutter that kept all it delimited reads
+  // 100 exactly, not 100.00000000000001.
+  t.retention_pct = t.delimited_count > 0
+                        ? 100.0 * static_cast<double>(t.sample_count) / t.delimited_count
+                        : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+CutterTally TallyCutter(const std::vector<GroupCounts>& groups, double lot_window_s,
+                        double ideal_exposure_s) {
+  CutterTally all;
+  double lot_grade = 0.0, sample_grade = 0.0;  // mass times grade
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const GroupTally t = CountedGroup(groups[g]);
+    all.lot_mass_kg += t.lot_mass_kg;
+    all.sample_mass_kg += t.sample_mass_kg;
+    lot_grade += t.lot_mass_kg * t.grade_g_t;
+    sample_grade += t.sample_mass_kg * t.grade_g_t;
+    const int64_t accounted = t.sample_count + t.reject_count + t.left_count + t.in_flight_count;
+    if (accounted != t.inserted_count) {
+      all.unbalanced_groups +=
+          fmt::format("group {} ({} mm): inserted {} but sample + reject + left + in flight = {}; ",
+                      g + 1, t.ore_diameter_mm, t.inserted_count, accounted);
+    }
+    all.groups.push_back(t);
+  }
+  all.ideal_increment_kg =
+      lot_window_s > 0.0 ? all.lot_mass_kg / lot_window_s * ideal_exposure_s : 0.0;
+  for (GroupTally& t : all.groups) AddRatios(t, all, lot_window_s, ideal_exposure_s);
+  const double lot_total = all.lot_mass_kg, sample_total = all.sample_mass_kg;
+  all.lot_grade_g_t = lot_total > 0 ? lot_grade / lot_total : 0.0;
+  all.sample_grade_g_t = sample_total > 0 ? sample_grade / sample_total : 0.0;
+  all.grade_bias_pct = all.lot_grade_g_t > 0
+                           ? 100.0 * (all.sample_grade_g_t - all.lot_grade_g_t) / all.lot_grade_g_t
+                           : 0.0;
+  return all;
+}
+
+absl::StatusOr<std::vector<PooledGroupTally>> PoolCutterRuns(
+    const std::vector<CutterResult>& runs) {
+  std::vector<PooledGroupTally> pooled;
+  if (runs.empty()) return pooled;
+  const size_t n_groups = runs.front().groups.size();
+  pooled.resize(n_groups);
+  double lot_all_kg = 0.0, sample_all_kg = 0.0;
+  for (size_t k = 0; k < runs.size(); ++k) {
+    const CutterResult& run = runs[k];
+    if (run.groups.size() != n_groups)
+      return absl::InvalidArgumentError(
+          absl::StrFormat("pooling cutter runs: run %d has %d size groups, run 0 has %d", k,
+                          run.groups.size(), n_groups));
+    for (size_t g = 0; g < n_groups; ++g) {
+      const GroupTally& t = run.groups[g];
+      PooledGroupTally& p = pooled[g];
+      if (k == 0) {
+        p.ore_diameter_mm = t.ore_diameter_mm;
+        p.simulated_diameter_mm = t.simulated_diameter_mm;
+      }
+      if (t.ore_diameter_mm != p.ore_diameter_mm)
+        return absl::InvalidArgumentError(
+            absl::StrFormat("pooling cutter runs: group %d of run %d is %g mm, of run 0 %g mm", g,
+                            k, t.ore_diameter_mm, p.ore_diameter_mm));
+      p.lot_count += t.lot_count;
+      p.delimited_count += t.delimited_count;
+      p.sample_count += t.sample_count;
+      p.ballistic_count += t.ballistic_count;
+      p.turned_away_at_edges_count += t.turned_away_at_edges_count;
+      p.turned_away_in_clear_count += t.turned_away_in_clear_count;
+      p.gained_count += t.gained_count;
+      p.lot_mass_kg += t.lot_mass_kg;
+      p.sample_mass_kg += t.sample_mass_kg;
+    }
+    lot_all_kg += run.lot_mass_kg;
+    sample_all_kg += run.sample_mass_kg;
+  }
+  for (PooledGroupTally& p : pooled) {
+    p.extraction_pct =
+        p.lot_mass_kg > 0 && sample_all_kg > 0
+            ? 100.0 * (p.sample_mass_kg / sample_all_kg) / (p.lot_mass_kg / lot_all_kg)
+            : 0.0;
+    p.retention_pct = p.delimited_count > 0
+                          ? 100.0 * static_cast<double>(p.sample_count) / p.delimited_count
+                          : std::numeric_limits<double>::quiet_NaN();
+  }
+  return pooled;
+}
+
+}  // namespace dem::scenario
