@@ -1,10 +1,11 @@
 #include "db/migrations.h"
 
 namespace crosscut::db {
+namespace {
 
-const std::vector<Migration>& Migrations() {
-  static const std::vector<Migration> migrations = {
-      {1, "sweeps, jobs, results, tallies, observables; v_extraction and v_bias", R"sql(
+// Schema 1: the queue (sweeps, jobs), what a done job reports (results, tallies,
+// observables) and the dashboards' views of Eq. 1, the bias and the progress.
+constexpr char kSchema1[] = R"sql(
 CREATE TABLE sweeps (
   id          INTEGER PRIMARY KEY,
   name        TEXT NOT NULL,
@@ -148,9 +149,11 @@ SELECT s.id AS sweep_id, s.name, s.scenario, s.scale, s.created_at,
        SUM(j.state = 'cancelled') AS cancelled
 FROM sweeps s LEFT JOIN jobs j ON j.sweep_id = s.id
 GROUP BY s.id;
-)sql"},
-      {2, "tallies: Gy's delimitation and the mouth's account; v_job_delimitation, v_delimitation",
-       R"sql(
+)sql";
+
+// Schema 2: Gy's two stages per size group, delimitation and retention, and the mouth's
+// account of what crossed the lips.
+constexpr char kSchema2[] = R"sql(
 -- NULL for a lab test's rows, for a group absent from the lot, and for results reported
 -- before schema 2.
 ALTER TABLE tallies ADD COLUMN ideal_mass_kg REAL;               -- Q_i W / V
@@ -191,9 +194,11 @@ SELECT sweep_id, parameter, level, diameter_mm, COUNT(*) AS n,
        MIN(ordinal) AS first_ordinal, level_value, group_index
 FROM v_job_delimitation
 GROUP BY sweep_id, parameter, level, group_index;
-)sql"},
-      {3, "counts beside every extraction; scale and 95 % CI in v_extraction, v_bias, v_delimitation",
-       R"sql(
+)sql";
+
+// Schema 3: the particle counts behind every extraction, the sweep's scale and 95 %
+// confidence intervals in the per-level views.
+constexpr char kSchema3[] = R"sql(
 -- Student's t at 95 % two-sided for 1 to 20 degrees of freedom; beyond, 1.96 + 2.4 / dof
 -- (within 0.002 of the exact value), as client/summary_stats.h.
 CREATE TABLE student_t95 (dof INTEGER PRIMARY KEY, t REAL NOT NULL);
@@ -251,7 +256,18 @@ SELECT d.sweep_id, sw.scale, d.parameter, d.level, d.diameter_mm, COUNT(*) AS n,
        MIN(d.ordinal) AS first_ordinal, d.level_value, d.group_index
 FROM v_job_delimitation d JOIN sweeps sw ON sw.id = d.sweep_id
 GROUP BY d.sweep_id, d.parameter, d.level, d.group_index;
-)sql"},
+)sql";
+
+}  // namespace
+
+const std::vector<Migration>& Migrations() {
+  static const std::vector<Migration> migrations = {
+      {1, "sweeps, jobs, results, tallies, observables; v_extraction and v_bias", kSchema1},
+      {2, "tallies: Gy's delimitation and the mouth's account; v_job_delimitation, v_delimitation",
+       kSchema2},
+      {3,
+       "counts beside every extraction; scale and 95 % CI in v_extraction, v_bias, v_delimitation",
+       kSchema3},
   };
   return migrations;
 }
