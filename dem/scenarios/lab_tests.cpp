@@ -331,16 +331,21 @@ absl::Status ValidateLabTest(const LabTestParams& p) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
-                                         const std::function<void(double)>& progress) {
-  if (absl::Status s = ValidateLabTest(params); !s.ok()) return s;
-  const auto wall_start = std::chrono::steady_clock::now();
-  LabTestParams p = params;
-  LabTestResult result;
-  result.test = p.test;
+namespace {
 
-  // Presets (docs/lab-tests.md): the fines dominate the particle count (the paper's
-  // 2.5 mm group is 25 % of the mass and 92 % of the particles) and set the time step.
+// ---- Preset: what the scale changes, before anything is built ----------------------------
+
+// A lab test as it runs: its parameters after the preset's changes, and the sizes they give.
+struct Preset {
+  LabTestParams p;
+  double d_max = 0.0;  // largest simulated particle diameter, m
+  double width = 0.0;  // between a box's side walls, m (the cylinder does not use it)
+};
+
+// The fines dominate the particle count (the paper's 2.5 mm group is 25 % of the mass and
+// 92 % of the particles) and set the time step: every group finer than the preset's
+// finest diameter is coarsened to it, keeping its mass share.
+void CoarsenFines(LabTestParams& p, std::vector<std::string>* changes) {
   const double finest = p.finest_diameter_mm > 0.0    ? p.finest_diameter_mm
                         : p.scale == Scale::kSmoke    ? 10.0
                         : p.scale == Scale::kStandard ? 6.3
@@ -350,292 +355,384 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
     original_smallest = std::min(original_smallest, g.diameter_mm);
   for (SizeGroup& g : p.ore.groups) {
     if (g.diameter_mm < finest) {
-      result.preset_changes.push_back(
-          fmt::format("size group {:g} mm ({:g} % of the mass) coarsened to {:g} mm", g.diameter_mm,
-                      100.0 * g.mass_fraction, finest));
+      changes->push_back(fmt::format("size group {:g} mm ({:g} % of the mass) coarsened to {:g} mm",
+                                     g.diameter_mm, 100.0 * g.mass_fraction, finest));
       g.diameter_mm = finest;
     }
   }
-  if (finest > original_smallest) {
-    // The constant adhesion law pulls with f weights of the lighter particle, so coarsening
-    // by k multiplies each bond by k^3 and the bulk cohesive stress (bond / d^2) by k: a
-    // coarsened cohesive ore stands as a plug in the cylinder. f / k keeps the cohesive
-    // stress of the finest particles' contacts, which are most of the contacts.
-    const double k = finest / original_smallest;
-    absl::StatusOr<double> f = AttractiveForce(p.ore);
-    if (f.ok()) {
-      p.ore.attractive_force = *f / k;
-      result.preset_changes.push_back(fmt::format(
-          "attractive force f {:g} -> {:g} (/ {:.3g}, the finest group's coarsening): the bulk "
-          "cohesive stress of the real ore is kept",
-          *f, *p.ore.attractive_force, k));
-    }
-  }
-  if (p.scale == Scale::kSmoke && p.ore.particle_youngs > 1e6) {
+  if (finest <= original_smallest) return;
+  // The constant adhesion law pulls with f weights of the lighter particle, so coarsening
+  // by k multiplies each bond by k^3 and the bulk cohesive stress (bond / d^2) by k: a
+  // coarsened cohesive ore stands as a plug in the cylinder. f / k keeps the cohesive
+  // stress of the finest particles' contacts, which are most of the contacts.
+  const double k = finest / original_smallest;
+  absl::StatusOr<double> f = AttractiveForce(p.ore);
+  if (!f.ok()) return;
+  p.ore.attractive_force = *f / k;
+  changes->push_back(fmt::format(
+      "attractive force f {:g} -> {:g} (/ {:.3g}, the finest group's coarsening): the bulk "
+      "cohesive stress of the real ore is kept",
+      *f, *p.ore.attractive_force, k));
+}
+
+// Smoke softens the particles and, for the shear box, halves the box.
+void SmokeShortcuts(LabTestParams& p, std::vector<std::string>* changes) {
+  if (p.scale != Scale::kSmoke) return;
+  if (p.ore.particle_youngs > 1e6) {
     // Quasi-static angles do not depend on the stiffness while overlaps stay small (here
     // below 0.3 % of a diameter); the time step grows as 1 / sqrt(E).
-    result.preset_changes.push_back(
-        fmt::format("particle Young's modulus {:g} -> 1e+06 Pa (time step x {:.2f})",
-                    p.ore.particle_youngs, std::sqrt(p.ore.particle_youngs / 1e6)));
+    changes->push_back(fmt::format("particle Young's modulus {:g} -> 1e+06 Pa (time step x {:.2f})",
+                                   p.ore.particle_youngs, std::sqrt(p.ore.particle_youngs / 1e6)));
     p.ore.particle_youngs = 1e6;
   }
-  if (p.scale == Scale::kSmoke && p.test == LabTest::kShearBox) {
+  if (p.test == LabTest::kShearBox) {
     // The box holds 12 000 smoke particles at its full size; its slope needs a fraction of
     // that length and height (13 largest diameters at half size).
-    result.preset_changes.push_back(fmt::format(
-        "shear box {:g} x {:g} m (length x height) -> {:g} x {:g} m", p.shear_box_length_m,
-        p.shear_box_height_m, p.shear_box_length_m / 2.0, p.shear_box_height_m / 2.0));
+    changes->push_back(fmt::format("shear box {:g} x {:g} m (length x height) -> {:g} x {:g} m",
+                                   p.shear_box_length_m, p.shear_box_height_m,
+                                   p.shear_box_length_m / 2.0, p.shear_box_height_m / 2.0));
     p.shear_box_length_m /= 2.0;
     p.shear_box_height_m /= 2.0;
   }
-  if (p.fill_fraction == 0.0) {
-    p.fill_fraction = p.scale == Scale::kSmoke && p.test == LabTest::kLiftingCylinder ? 0.5 : 1.0;
-  }
-  const double d_max = LargestDiameter(p.ore.groups);
+}
+
+// The fill height and the settling criteria the user left to the preset.
+void FillAndSettleDefaults(LabTestParams& p, std::vector<std::string>* changes) {
+  const bool cylinder = p.test == LabTest::kLiftingCylinder;
+  if (p.fill_fraction == 0.0) p.fill_fraction = p.scale == Scale::kSmoke && cylinder ? 0.5 : 1.0;
   if (p.static_hold_s == 0.0) p.static_hold_s = p.scale == Scale::kSmoke ? 0.1 : 0.5;
   if (p.max_settle_s == 0.0) {
     // The cylinder's heap forms while it is lifted; a box keeps flowing after it opens.
-    const bool cylinder = p.test == LabTest::kLiftingCylinder;
     p.max_settle_s = p.scale == Scale::kSmoke ? (cylinder ? 0.6 : 2.5) : (cylinder ? 2.0 : 3.0);
   }
   if (p.static_hold_s != 0.5) {
-    result.preset_changes.push_back(
-        fmt::format("static after {:g} s below {:g} mm/s (PHYSICS.md: 0.5 s)", p.static_hold_s,
-                    p.static_speed_m_s * 1e3));
+    changes->push_back(fmt::format("static after {:g} s below {:g} mm/s (PHYSICS.md: 0.5 s)",
+                                   p.static_hold_s, p.static_speed_m_s * 1e3));
   }
+}
+
+// The width between a box's side walls: the user's, or the preset's narrowing.
+double SimulatedWidth(const LabTestParams& p, double d_max, std::vector<std::string>* changes) {
   const double box_width = p.test == LabTest::kShearBox ? p.shear_box_width_m : p.upper_box_width_m;
-  double width = box_width;
-  if (p.test != LabTest::kLiftingCylinder) {
-    const double preset_width = p.scale == Scale::kSmoke      ? 6.0 * d_max
-                                : p.scale == Scale::kStandard ? 8.0 * d_max
-                                                              : box_width;
-    width = p.simulated_width_m > 0.0 ? p.simulated_width_m : std::min(box_width, preset_width);
-    if (width < box_width) {
-      result.preset_changes.push_back(fmt::format(
-          "box width {:.3f} m -> {:.3f} m between the side walls ({:.1f} largest diameters)",
-          box_width, width, width / d_max));
-    }
+  if (p.test == LabTest::kLiftingCylinder) return box_width;
+  const double preset_width = p.scale == Scale::kSmoke      ? 6.0 * d_max
+                              : p.scale == Scale::kStandard ? 8.0 * d_max
+                                                            : box_width;
+  const double width =
+      p.simulated_width_m > 0.0 ? p.simulated_width_m : std::min(box_width, preset_width);
+  if (width < box_width) {
+    changes->push_back(fmt::format(
+        "box width {:.3f} m -> {:.3f} m between the side walls ({:.1f} largest diameters)",
+        box_width, width, width / d_max));
   }
+  return width;
+}
+
+// Presets (docs/lab-tests.md); each change is listed in `changes`, in this order.
+Preset ApplyPreset(const LabTestParams& params, std::vector<std::string>* changes) {
+  Preset preset{params};
+  LabTestParams& p = preset.p;
+  CoarsenFines(p, changes);
+  SmokeShortcuts(p, changes);
+  FillAndSettleDefaults(p, changes);
+  preset.d_max = LargestDiameter(p.ore.groups);
+  preset.width = SimulatedWidth(p, preset.d_max, changes);
   if (p.fill_fraction < 1.0) {
-    result.preset_changes.push_back(
+    changes->push_back(
         fmt::format("filled to {:g} % of the apparatus height", 100.0 * p.fill_fraction));
   }
+  return preset;
+}
 
-  absl::StatusOr<BoundModel> bound = BindOreModel(p.ore);
-  if (!bound.ok()) return bound.status();
-  result.model_spec = bound->model.ToString();
+// ---- Fill: the particles placed loose in the apparatus ------------------------------------
 
-  // The fill: the mass the apparatus holds at kFillSolidFraction, placed at random in a
-  // region tall enough to hold it loose, above the floor of the fill region.
-  StratifiedFeed feeder(p.ore.groups, p.ore.density);
+// The apparatus with walls `wall_height` above the floor of its fill region.
+Apparatus BuildApparatus(const Preset& preset, double wall_height) {
+  switch (preset.p.test) {
+    case LabTest::kLiftingCylinder:
+      return LiftingCylinder(preset.p, preset.d_max, wall_height);
+    case LabTest::kShearBox:
+      return ShearBox(preset.p, preset.width, preset.d_max, wall_height);
+    case LabTest::kDrawDown:
+      return DrawDown(preset.p, preset.width, wall_height);
+  }
+  return Apparatus{};
+}
+
+// The particles of the fill, not yet placed: each one's radius and size group.
+struct FillDraw {
   std::vector<double> radii;
   std::vector<uint8_t> group_of;
-  // The apparatus with walls `wall_height` above the floor of its fill region.
-  const auto build = [&](double wall_height) {
-    switch (p.test) {
-      case LabTest::kLiftingCylinder:
-        return LiftingCylinder(p, d_max, wall_height);
-      case LabTest::kShearBox:
-        return ShearBox(p, width, d_max, wall_height);
-      case LabTest::kDrawDown:
-        return DrawDown(p, width, wall_height);
-    }
-    return Apparatus{};
-  };
-  Apparatus a = build(1.0);
-  {
-    const double mass = a.fill_volume * kFillSolidFraction * p.ore.density;
-    for (uint8_t g : feeder.Next(mass)) {
-      group_of.push_back(g);
-      radii.push_back(p.ore.groups[g].diameter_mm * 1e-3 / 2.0);
-    }
+};
+
+// The mass the apparatus holds at kFillSolidFraction, drawn from the ore.
+FillDraw DrawFill(const OreModel& ore, const Apparatus& a) {
+  StratifiedFeed feeder(ore.groups, ore.density);
+  FillDraw draw;
+  const double mass = a.fill_volume * kFillSolidFraction * ore.density;
+  for (uint8_t g : feeder.Next(mass)) {
+    draw.group_of.push_back(g);
+    draw.radii.push_back(ore.groups[g].diameter_mm * 1e-3 / 2.0);
   }
-  const double placement_height =
-      (a.fill_top_z - a.floor_z) * kFillSolidFraction / kPlacementSolidFraction;
-  a = build(placement_height + 2.0 * d_max);
-  std::mt19937_64 rng(p.seed);
+  return draw;
+}
+
+// Places the fill at random, layer by layer upwards from the floor of the fill region,
+// until every particle has its place: random sequential addition alone jams.
+absl::StatusOr<std::vector<ParticleInit>> PlaceInLayers(const FillDraw& draw, const Apparatus& a,
+                                                        double placement_height, double d_max,
+                                                        uint64_t seed) {
+  std::mt19937_64 rng(seed);
   std::vector<ParticleInit> inits;
-  {
-    // Layer by layer upwards until every particle has its place: RSA alone jams.
-    std::vector<size_t> unplaced(radii.size());
-    std::iota(unplaced.begin(), unplaced.end(), 0);
-    double z0 = a.floor_z;
-    const double layer = std::max(placement_height / 4.0, 4.0 * d_max);
-    std::vector<std::pair<Vec3, double>> below;
-    while (!unplaced.empty()) {
-      std::vector<double> r;
-      r.reserve(unplaced.size());
-      for (size_t k : unplaced) r.push_back(radii[k]);
-      Vec3 lo = a.fill_min, hi = a.fill_max;
-      lo.z() = z0;
-      hi.z() = z0 + layer;
-      Placement placed = PlaceSpheres(r, lo, hi, below, rng, 60, a.inside);
-      if (placed.placed.empty()) {
-        return absl::InternalError(
-            absl::StrFormat("fill: %d particles found no place in a %g m layer of the apparatus",
-                            unplaced.size(), layer));
-      }
-      std::vector<bool> done(unplaced.size(), false);
-      below.clear();
-      for (size_t k = 0; k < placed.placed.size(); ++k) {
-        const size_t idx = unplaced[placed.placed[k]];
-        done[placed.placed[k]] = true;
-        ParticleInit init;
-        init.position = placed.positions[k];
-        init.radius = radii[idx];
-        init.size_group = group_of[idx];
-        init.material = kOre;
-        inits.push_back(init);
-        if (init.position.z() > hi.z() - d_max) below.push_back({init.position, init.radius});
-      }
-      std::vector<size_t> rest;
-      for (size_t k = 0; k < unplaced.size(); ++k) {
-        if (!done[k]) rest.push_back(unplaced[k]);
-      }
-      unplaced.swap(rest);
-      z0 = hi.z();
+  std::vector<size_t> unplaced(draw.radii.size());
+  std::iota(unplaced.begin(), unplaced.end(), 0);
+  double z0 = a.floor_z;
+  const double layer = std::max(placement_height / 4.0, 4.0 * d_max);
+  std::vector<std::pair<Vec3, double>> below;  // the top of the layer beneath
+  while (!unplaced.empty()) {
+    std::vector<double> r;
+    r.reserve(unplaced.size());
+    for (size_t k : unplaced) r.push_back(draw.radii[k]);
+    Vec3 lo = a.fill_min, hi = a.fill_max;
+    lo.z() = z0;
+    hi.z() = z0 + layer;
+    Placement placed = PlaceSpheres(r, lo, hi, below, rng, 60, a.inside);
+    if (placed.placed.empty()) {
+      return absl::InternalError(
+          absl::StrFormat("fill: %d particles found no place in a %g m layer of the apparatus",
+                          unplaced.size(), layer));
     }
+    std::vector<bool> done(unplaced.size(), false);
+    below.clear();
+    for (size_t k = 0; k < placed.placed.size(); ++k) {
+      const size_t idx = unplaced[placed.placed[k]];
+      done[placed.placed[k]] = true;
+      ParticleInit init;
+      init.position = placed.positions[k];
+      init.radius = draw.radii[idx];
+      init.size_group = draw.group_of[idx];
+      init.material = kOre;
+      inits.push_back(init);
+      if (init.position.z() > hi.z() - d_max) below.push_back({init.position, init.radius});
+    }
+    std::vector<size_t> rest;
+    for (size_t k = 0; k < unplaced.size(); ++k) {
+      if (!done[k]) rest.push_back(unplaced[k]);
+    }
+    unplaced.swap(rest);
+    z0 = hi.z();
   }
+  return inits;
+}
+
+// The loose fill in an apparatus whose walls contain it.
+struct Fill {
+  Apparatus apparatus;
+  std::vector<ParticleInit> particles;
+  double placement_height = 0.0;  // m above the floor of the fill region, where it was placed
+};
+
+// The fill: the mass the apparatus holds at kFillSolidFraction, placed at random in a
+// region tall enough to hold it loose, above the floor of the fill region.
+absl::StatusOr<Fill> PlaceFill(const Preset& preset) {
+  const double d_max = preset.d_max;
+  Fill fill;
+  fill.apparatus = BuildApparatus(preset, 1.0);
+  const FillDraw draw = DrawFill(preset.p.ore, fill.apparatus);
+  Apparatus& a = fill.apparatus;
+  fill.placement_height = (a.fill_top_z - a.floor_z) * kFillSolidFraction / kPlacementSolidFraction;
+  a = BuildApparatus(preset, fill.placement_height + 2.0 * d_max);
+  absl::StatusOr<std::vector<ParticleInit>> placed =
+      PlaceInLayers(draw, a, fill.placement_height, d_max, preset.p.seed);
+  if (!placed.ok()) return placed.status();
+  fill.particles = std::move(*placed);
   // The walls must contain the placed fill.
   double placed_top = a.floor_z;
-  for (const ParticleInit& init : inits)
+  for (const ParticleInit& init : fill.particles)
     placed_top = std::max(placed_top, init.position.z() + init.radius);
-  if (placed_top - a.floor_z + d_max > placement_height + 2.0 * d_max) {
-    a = build(placed_top - a.floor_z + d_max);
+  if (placed_top - a.floor_z + d_max > fill.placement_height + 2.0 * d_max) {
+    a = BuildApparatus(preset, placed_top - a.floor_z + d_max);
   }
+  return fill;
+}
 
+SimulationConfig ConfigFor(const LabTestParams& p, const BoundModel& bound, const Apparatus& a) {
   SimulationConfig config;
-  config.materials = bound->materials;
-  config.model = bound->model;
-  config.overrides = bound->overrides;
+  config.materials = bound.materials;
+  config.model = bound.model;
+  config.overrides = bound.overrides;
   config.threads = p.threads;
   config.max_particles = p.max_particles;
   config.walls = a.walls;
   config.domain = a.domain;
   config.track_contact_forces = !p.vtk_directory.empty();  // for the frames only
-  absl::StatusOr<std::unique_ptr<Simulation>> created = Simulation::Create(config, inits);
-  if (!created.ok()) return created.status();
-  Simulation& sim = **created;
-  result.time_step_s = sim.time_step().time_step;
-  const int check_every =
-      std::max(1, static_cast<int>(std::lround(kCheckInterval / result.time_step_s)));
-  VtkSeries vtk(p.vtk_directory, p.vtk_interval_s, p.vtk_format);
-  // The ore's sizes beside the simulated ones, which the preset may have coarsened.
-  ParticleFrameExtras frame_extras;
-  for (const SizeGroup& g : params.ore.groups)
-    frame_extras.ore_diameter_mm.push_back(g.diameter_mm);
+  return config;
+}
 
-  // Estimated simulated time for the progress bar: fill, action, settle.
-  const double fill_estimate = std::sqrt(2.0 * placement_height / 9.81) + 0.3;
-  const double estimate = fill_estimate + a.action_duration + 1.0;
-  const auto report = [&] {
-    if (progress) progress(std::min(0.99, sim.time() / estimate));
-  };
-  // Speed that `quantile` of the particles in the apparatus do not exceed (1 = the fastest).
-  std::vector<double> speeds;
-  const auto speed_quantile = [&](double quantile) {
-    const ParticleStore& ps = sim.particles();
-    speeds.clear();
-    for (size_t k = 0; k < ps.size(); ++k) {
-      if (a.in_apparatus(ps.position[k])) speeds.push_back(ps.velocity[k].squaredNorm());
+// ---- The run the stages share ---------------------------------------------------------------
+
+// The running simulation of a lab test and what every stage does between its checks:
+// advance, write the VTK frames, move the progress bar, judge whether the particles are
+// still.
+class LabRun {
+ public:
+  // `ore` is the user's, before the preset: the frames show its sizes beside the simulated
+  // ones. `estimate` is the simulated time the whole test is expected to take, s.
+  LabRun(Simulation& sim, const Apparatus& a, const LabTestParams& p, const OreModel& ore,
+         double estimate, const std::function<void(double)>& progress)
+      : sim_(sim),
+        apparatus_(a),
+        check_every_(
+            std::max(1, static_cast<int>(std::lround(kCheckInterval / sim.time_step().time_step)))),
+        vtk_(p.vtk_directory, p.vtk_interval_s, p.vtk_format),
+        estimate_(estimate),
+        progress_(progress) {
+    for (const SizeGroup& g : ore.groups) frame_extras_.ore_diameter_mm.push_back(g.diameter_mm);
+  }
+
+  Simulation& sim() { return sim_; }
+
+  // A VTK frame, if one is due (or `force`).
+  absl::Status Frame(bool force) { return vtk_.Maybe(sim_, force, frame_extras_); }
+
+  // Runs to the next check (kCheckInterval), writing frames and reporting progress.
+  absl::Status Advance() {
+    if (absl::Status s = sim_.Run(check_every_); !s.ok()) return s;
+    if (absl::Status s = Frame(false); !s.ok()) return s;
+    if (progress_) progress_(std::min(0.99, sim_.time() / estimate_));
+    return absl::OkStatus();
+  }
+
+  // Runs until `stillness()` has stayed below `speed` for `hold` seconds, or for `limit`
+  // seconds; returns whether it got there.
+  absl::StatusOr<bool> Settle(const std::function<double()>& stillness, double speed, double hold,
+                              double limit) {
+    const double start = sim_.time();
+    double quiet_since = -1.0;
+    while (sim_.time() - start < limit) {
+      if (absl::Status s = Advance(); !s.ok()) return s;
+      if (stillness() < speed) {
+        if (quiet_since < 0.0) quiet_since = sim_.time();
+        if (sim_.time() - quiet_since >= hold) return true;
+      } else {
+        quiet_since = -1.0;
+      }
     }
-    if (speeds.empty()) return 0.0;
-    const size_t rank = std::min(speeds.size() - 1,
-                                 static_cast<size_t>(std::floor(quantile * (speeds.size() - 1))));
-    std::nth_element(speeds.begin(), speeds.begin() + rank, speeds.end());
-    return std::sqrt(speeds[rank]);
-  };
-  const auto max_speed = [&] { return speed_quantile(1.0); };
+    return false;
+  }
+
+  // Speed that `quantile` of the particles in the apparatus do not exceed (1 = the fastest).
+  double SpeedQuantile(double quantile) {
+    const ParticleStore& ps = sim_.particles();
+    speeds_.clear();
+    for (size_t k = 0; k < ps.size(); ++k) {
+      if (apparatus_.in_apparatus(ps.position[k])) speeds_.push_back(ps.velocity[k].squaredNorm());
+    }
+    if (speeds_.empty()) return 0.0;
+    const size_t rank = std::min(speeds_.size() - 1,
+                                 static_cast<size_t>(std::floor(quantile * (speeds_.size() - 1))));
+    std::nth_element(speeds_.begin(), speeds_.begin() + rank, speeds_.end());
+    return std::sqrt(speeds_[rank]);
+  }
+
   // Static (docs/lab-tests.md): 99 % of the particles below the static speed. A few
   // particles of a frictional, cohesive bed keep oscillating in their contact springs
   // (the tangential and rolling springs have no dashpot, as in the paper's Rocky) at a
   // millimetre per second while the surface no longer changes.
-  const auto static_speed = [&] { return speed_quantile(0.99); };
-  // Runs until the fastest particle has stayed below `speed` for `hold` seconds, or for
-  // `limit` seconds; returns whether it got there.
-  const auto rms_speed = [&] {
-    const ParticleStore& ps = sim.particles();
+  double StaticSpeed() { return SpeedQuantile(0.99); }
+
+  // Mass-weighted rms speed of all particles.
+  double RmsSpeed() const {
+    const ParticleStore& ps = sim_.particles();
     double e = 0.0, m = 0.0;
     for (size_t k = 0; k < ps.size(); ++k) {
       e += ps.mass[k] * ps.velocity[k].squaredNorm();
       m += ps.mass[k];
     }
     return m > 0.0 ? std::sqrt(e / m) : 0.0;
-  };
-  const auto settle = [&](const std::function<double()>& measure, double speed, double hold,
-                          double limit) -> absl::StatusOr<bool> {
-    const double start = sim.time();
-    double quiet_since = -1.0;
-    while (sim.time() - start < limit) {
-      if (absl::Status s = sim.Run(check_every); !s.ok()) return s;
-      if (absl::Status s = vtk.Maybe(sim, false, frame_extras); !s.ok()) return s;
-      report();
-      if (measure() < speed) {
-        if (quiet_since < 0.0) quiet_since = sim.time();
-        if (sim.time() - quiet_since >= hold) return true;
-      } else {
-        quiet_since = -1.0;
-      }
-    }
-    return false;
-  };
+  }
 
-  // Fill: settle, then strike off what stands above the apparatus's fill height, as a lab
-  // operator levels a full cylinder or box.
-  if (absl::Status s = vtk.Maybe(sim, true, frame_extras); !s.ok()) return s;
+  absl::StatusOr<std::vector<std::string>> Finish() { return vtk_.Finish(); }
+
+ private:
+  Simulation& sim_;
+  const Apparatus& apparatus_;
+  const int check_every_;  // steps between checks
+  VtkSeries vtk_;
+  ParticleFrameExtras frame_extras_;
+  const double estimate_;
+  const std::function<void(double)>& progress_;
+  std::vector<double> speeds_;  // scratch of SpeedQuantile
+};
+
+// ---- Settle the fill, act, settle until static ----------------------------------------------
+
+// Lets the fill settle, then strikes off what stands above the apparatus's fill height,
+// as a lab operator levels a full cylinder or box.
+absl::Status SettleAndStrikeOff(LabRun& run, const Apparatus& a, double d_max) {
+  if (absl::Status s = run.Frame(true); !s.ok()) return s;
   // The fill is settled when it has stopped compacting (its mass-weighted rms speed is
   // below 5 mm/s); a few rattlers may still move.
-  absl::StatusOr<bool> filled = settle(rms_speed, 5e-3, 0.02, 2.0);
+  absl::StatusOr<bool> filled = run.Settle([&] { return run.RmsSpeed(); }, 5e-3, 0.02, 2.0);
   if (!filled.ok()) return filled.status();
-  {
-    std::vector<uint32_t> above;
-    const ParticleStore& ps = sim.particles();
-    double top = a.floor_z;
-    for (size_t k = 0; k < ps.size(); ++k) {
-      top = std::max(top, ps.position[k].z() + ps.radius[k]);
-      if (ps.position[k].z() > a.fill_top_z) above.push_back(ps.id[k]);
-    }
-    if (top < a.fill_top_z - d_max) {
-      return absl::InternalError(absl::StrFormat(
-          "the settled fill reaches %g m, short of the fill height %g m", top, a.fill_top_z));
-    }
-    sim.RemoveParticles(above);
-    if (absl::Status s = sim.Run(64); !s.ok()) return s;  // the removal takes effect
-    sim.ClearRemoved();
+  Simulation& sim = run.sim();
+  std::vector<uint32_t> above;
+  const ParticleStore& ps = sim.particles();
+  double top = a.floor_z;
+  for (size_t k = 0; k < ps.size(); ++k) {
+    top = std::max(top, ps.position[k].z() + ps.radius[k]);
+    if (ps.position[k].z() > a.fill_top_z) above.push_back(ps.id[k]);
   }
-  {
-    const ParticleStore& ps = sim.particles();
-    for (size_t k = 0; k < ps.size(); ++k) result.fill_mass_kg += ps.mass[k];
-    result.fill_count = static_cast<int64_t>(ps.size());
-    result.bulk_density_kg_m3 = result.fill_mass_kg / a.fill_volume;
+  if (top < a.fill_top_z - d_max) {
+    return absl::InternalError(absl::StrFormat(
+        "the settled fill reaches %g m, short of the fill height %g m", top, a.fill_top_z));
   }
-  spdlog::info(
-      "{}: fill {:.3f} kg in {} particles, bulk density {:.0f} kg/m^3, settled at {:.3f} s",
-      LabTestName(p.test), result.fill_mass_kg, result.fill_count, result.bulk_density_kg_m3,
-      sim.time());
+  sim.RemoveParticles(above);
+  if (absl::Status s = sim.Run(64); !s.ok()) return s;  // the removal takes effect
+  sim.ClearRemoved();
+  return absl::OkStatus();
+}
 
-  // Act, then settle until static.
+// The settled, levelled fill: its mass, count and bulk density.
+void WeighFill(const ParticleStore& ps, const Apparatus& a, LabTestResult* result) {
+  for (size_t k = 0; k < ps.size(); ++k) result->fill_mass_kg += ps.mass[k];
+  result->fill_count = static_cast<int64_t>(ps.size());
+  result->bulk_density_kg_m3 = result->fill_mass_kg / a.fill_volume;
+}
+
+// Lifts the cylinder, opens the flap or drops the trapdoor, and runs until it is clear.
+absl::Status Act(LabRun& run, const Apparatus& a) {
+  Simulation& sim = run.sim();
   Motion action = a.action;
   action.start_time = sim.time();
   if (absl::Status s = sim.SetWallMotion(a.moving_wall, action); !s.ok()) return s;
   const double action_end = sim.time() + a.action_duration;
   while (sim.time() < action_end) {
-    if (absl::Status s = sim.Run(check_every); !s.ok()) return s;
-    if (absl::Status s = vtk.Maybe(sim, false, frame_extras); !s.ok()) return s;
-    report();
+    if (absl::Status s = run.Advance(); !s.ok()) return s;
   }
-  const double settle_start = sim.time();
-  absl::StatusOr<bool> settled =
-      settle(static_speed, p.static_speed_m_s, p.static_hold_s, p.max_settle_s);
-  if (!settled.ok()) return settled.status();
-  result.static_reached = *settled;
-  result.settle_time_s = sim.time() - settle_start;
-  result.max_speed_m_s = max_speed();
-  result.p99_speed_m_s = static_speed();
-  if (absl::Status s = vtk.Maybe(sim, true, frame_extras); !s.ok()) return s;
+  return absl::OkStatus();
+}
 
-  // What moved, and the angles.
-  const ParticleStore& ps = sim.particles();
+// Settles until static, or for max_settle; notes how long and how still, and writes the
+// last frame.
+absl::Status SettleUntilStatic(LabRun& run, const LabTestParams& p, LabTestResult* result) {
+  const double settle_start = run.sim().time();
+  absl::StatusOr<bool> settled = run.Settle([&] { return run.StaticSpeed(); }, p.static_speed_m_s,
+                                            p.static_hold_s, p.max_settle_s);
+  if (!settled.ok()) return settled.status();
+  result->static_reached = *settled;
+  result->settle_time_s = run.sim().time() - settle_start;
+  result->max_speed_m_s = run.SpeedQuantile(1.0);
+  result->p99_speed_m_s = run.StaticSpeed();
+  return run.Frame(true);
+}
+
+// ---- Measure ----------------------------------------------------------------------------------
+
+// What left its place (out of the cylinder's footprint, out of the shear box, through
+// the draw-down opening, or out of the domain), and whether that makes a flow.
+void MeasureFlow(const ParticleStore& ps, const Apparatus& a, const LabTestParams& p,
+                 LabTestResult* result) {
   double kept = 0.0, moved = 0.0;
   for (size_t k = 0; k < ps.size(); ++k) {
     const Vec3& x = ps.position[k];
@@ -652,76 +749,140 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
         break;
     }
   }
-  moved += result.fill_mass_kg - kept;  // removed: left the apparatus
-  result.moved_mass_kg = moved;
-  result.flowed = moved >= kFlowedFraction * result.fill_mass_kg;
+  moved += result->fill_mass_kg - kept;  // removed: left the apparatus
+  result->moved_mass_kg = moved;
+  result->flowed = moved >= kFlowedFraction * result->fill_mass_kg;
+}
 
-  const double hw = width / 2.0;
-  const double moving = 50.0 * p.static_speed_m_s;  // 5 cm/s by default
-  switch (p.test) {
-    case LabTest::kLiftingCylinder: {
-      // The heap on the base plate; particles still hanging in the lifted cylinder are not
-      // part of it.
-      const double rim = sim.walls()[a.moving_wall].motion.Progress(sim.time());
-      HeapOptions o;
-      o.axis_point = Vec3::Zero();
-      o.floor_z = 0.0;
-      absl::StatusOr<AngleMeasurement> heap =
-          MeasureHeapAngle(Surface(
-                               ps, [&](const Vec3& x) { return x.z() < rim; }, moving),
-                           o);
-      if (!heap.ok()) return heap.status();
-      result.angles.push_back({LabTestAngleNames(p.test)[0], "heap on the base plate", *heap});
-      break;
-    }
-    case LabTest::kShearBox: {
-      const std::vector<SurfaceParticle> surface = Surface(
-          ps, [&](const Vec3& x) { return x.x() < p.shear_box_length_m; }, moving);
-      absl::StatusOr<AngleMeasurement> slope =
-          Slope(surface, Vec3::UnitX(), 0.0, p.shear_box_length_m, hw, 0.0, d_max);
-      if (!slope.ok()) return slope.status();
-      result.angles.push_back({LabTestAngleNames(p.test)[0], "slope left in the box", *slope});
-      break;
-    }
-    case LabTest::kDrawDown: {
-      const double zu = a.floor_z, l = p.upper_box_length_m;
-      const double slot = p.opening_fraction * l / 2.0;
-      const std::vector<SurfaceParticle> upper = Surface(
-          ps, [&](const Vec3& x) { return x.z() > zu; }, moving);
-      const std::vector<SurfaceParticle> lower = Surface(
-          ps, [&](const Vec3& x) { return x.z() < zu; }, moving);
-      std::vector<AngleMeasurement> upper_parts, lower_parts;
-      for (double side : {-1.0, 1.0}) {
-        // Each slope descends towards the opening; along coordinates grow towards it.
-        const Vec3 downhill = -side * Vec3::UnitX();
-        // The upper box is shallow (6.7 largest diameters at the paper's sizes): its slopes
-        // span about 3 diameters along the box, so they are binned by half a diameter.
-        absl::StatusOr<AngleMeasurement> u =
-            Slope(upper, downhill, -l / 2.0, -slot, hw, zu, d_max, d_max / 2.0);
-        if (!u.ok()) return u.status();
-        upper_parts.push_back(*u);
-        if (lower.empty()) continue;
-        // The heap under the opening descends away from it.
-        absl::StatusOr<AngleMeasurement> b =
-            Slope(lower, side * Vec3::UnitX(), 0.0, p.lower_box_length_m / 2.0, a.lower_half_width,
-                  0.0, d_max);
-        if (b.ok()) lower_parts.push_back(*b);
-      }
-      result.angles.push_back(
-          {LabTestAngleNames(p.test)[0], "slopes left in the upper box", Pool(upper_parts)});
-      AngleMeasurement heap = Pool(lower_parts);
-      if (lower_parts.empty()) heap.note = "nothing reached the lower box";
-      result.angles.push_back({LabTestAngleNames(p.test)[1], "heap in the lower box", heap});
-      break;
-    }
+// Surface particles faster than this are still flying or rolling down, not part of it.
+double MovingSpeed(const LabTestParams& p) { return 50.0 * p.static_speed_m_s; }  // 5 cm/s
+
+// The heap on the base plate; particles still hanging in the lifted cylinder are not part
+// of it.
+absl::StatusOr<AngleReport> CylinderHeap(const Simulation& sim, const LabTestParams& p,
+                                         const Apparatus& a) {
+  const double rim = sim.walls()[a.moving_wall].motion.Progress(sim.time());
+  HeapOptions o;
+  o.axis_point = Vec3::Zero();
+  o.floor_z = 0.0;
+  absl::StatusOr<AngleMeasurement> heap = MeasureHeapAngle(
+      Surface(
+          sim.particles(), [&](const Vec3& x) { return x.z() < rim; }, MovingSpeed(p)),
+      o);
+  if (!heap.ok()) return heap.status();
+  return AngleReport{LabTestAngleNames(p.test)[0], "heap on the base plate", *heap};
+}
+
+absl::StatusOr<AngleReport> ShearBoxSlope(const Simulation& sim, const Preset& preset) {
+  const LabTestParams& p = preset.p;
+  const std::vector<SurfaceParticle> surface = Surface(
+      sim.particles(), [&](const Vec3& x) { return x.x() < p.shear_box_length_m; }, MovingSpeed(p));
+  absl::StatusOr<AngleMeasurement> slope = Slope(surface, Vec3::UnitX(), 0.0, p.shear_box_length_m,
+                                                 preset.width / 2.0, 0.0, preset.d_max);
+  if (!slope.ok()) return slope.status();
+  return AngleReport{LabTestAngleNames(p.test)[0], "slope left in the box", *slope};
+}
+
+// The two slopes left in the upper box, pooled, and the heap in the lower box.
+absl::StatusOr<std::vector<AngleReport>> DrawDownSlopes(const Simulation& sim, const Preset& preset,
+                                                        const Apparatus& a) {
+  const LabTestParams& p = preset.p;
+  const double d_max = preset.d_max, hw = preset.width / 2.0;
+  const double zu = a.floor_z, l = p.upper_box_length_m;
+  const double slot = p.opening_fraction * l / 2.0;
+  const std::vector<SurfaceParticle> upper = Surface(
+      sim.particles(), [&](const Vec3& x) { return x.z() > zu; }, MovingSpeed(p));
+  const std::vector<SurfaceParticle> lower = Surface(
+      sim.particles(), [&](const Vec3& x) { return x.z() < zu; }, MovingSpeed(p));
+  std::vector<AngleMeasurement> upper_parts, lower_parts;
+  for (double side : {-1.0, 1.0}) {
+    // Each slope descends towards the opening; along coordinates grow towards it.
+    const Vec3 downhill = -side * Vec3::UnitX();
+    // The upper box is shallow (6.7 largest diameters at the paper's sizes): its slopes
+    // span about 3 diameters along the box, so they are binned by half a diameter.
+    absl::StatusOr<AngleMeasurement> u =
+        Slope(upper, downhill, -l / 2.0, -slot, hw, zu, d_max, d_max / 2.0);
+    if (!u.ok()) return u.status();
+    upper_parts.push_back(*u);
+    if (lower.empty()) continue;
+    // The heap under the opening descends away from it.
+    absl::StatusOr<AngleMeasurement> b =
+        Slope(lower, side * Vec3::UnitX(), 0.0, p.lower_box_length_m / 2.0, a.lower_half_width, 0.0,
+              d_max);
+    if (b.ok()) lower_parts.push_back(*b);
   }
+  AngleMeasurement heap = Pool(lower_parts);
+  if (lower_parts.empty()) heap.note = "nothing reached the lower box";
+  return std::vector<AngleReport>{
+      {LabTestAngleNames(p.test)[0], "slopes left in the upper box", Pool(upper_parts)},
+      {LabTestAngleNames(p.test)[1], "heap in the lower box", heap}};
+}
 
-  result.particles = static_cast<int64_t>(ps.size());
+// The angles of the settled apparatus, in the order LabTestAngleNames lists them.
+absl::StatusOr<std::vector<AngleReport>> MeasureAngles(const Simulation& sim, const Preset& preset,
+                                                       const Apparatus& a) {
+  absl::StatusOr<AngleReport> one;
+  switch (preset.p.test) {
+    case LabTest::kLiftingCylinder:
+      one = CylinderHeap(sim, preset.p, a);
+      break;
+    case LabTest::kShearBox:
+      one = ShearBoxSlope(sim, preset);
+      break;
+    case LabTest::kDrawDown:
+      return DrawDownSlopes(sim, preset, a);
+  }
+  if (!one.ok()) return one.status();
+  return std::vector<AngleReport>{*std::move(one)};
+}
+
+}  // namespace
+
+// Preset, fill, settle and strike off, act, settle until static, measure: each stage is
+// one function above, shared by the three tests; the apparatus is what differs.
+absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
+                                         const std::function<void(double)>& progress) {
+  if (absl::Status s = ValidateLabTest(params); !s.ok()) return s;
+  const auto wall_start = std::chrono::steady_clock::now();
+  LabTestResult result;
+  result.test = params.test;
+  const Preset preset = ApplyPreset(params, &result.preset_changes);
+  const LabTestParams& p = preset.p;
+  absl::StatusOr<BoundModel> bound = BindOreModel(p.ore);
+  if (!bound.ok()) return bound.status();
+  result.model_spec = bound->model.ToString();
+
+  absl::StatusOr<Fill> fill = PlaceFill(preset);
+  if (!fill.ok()) return fill.status();
+  const Apparatus& a = fill->apparatus;
+  absl::StatusOr<std::unique_ptr<Simulation>> created =
+      Simulation::Create(ConfigFor(p, *bound, a), fill->particles);
+  if (!created.ok()) return created.status();
+  Simulation& sim = **created;
+  result.time_step_s = sim.time_step().time_step;
+  // Estimated simulated time for the progress bar: fill, action, settle.
+  const double fill_estimate = std::sqrt(2.0 * fill->placement_height / 9.81) + 0.3;
+  LabRun run(sim, a, p, params.ore, fill_estimate + a.action_duration + 1.0, progress);
+
+  if (absl::Status s = SettleAndStrikeOff(run, a, preset.d_max); !s.ok()) return s;
+  WeighFill(sim.particles(), a, &result);
+  spdlog::info(
+      "{}: fill {:.3f} kg in {} particles, bulk density {:.0f} kg/m^3, settled at {:.3f} s",
+      LabTestName(p.test), result.fill_mass_kg, result.fill_count, result.bulk_density_kg_m3,
+      sim.time());
+  if (absl::Status s = Act(run, a); !s.ok()) return s;
+  if (absl::Status s = SettleUntilStatic(run, p, &result); !s.ok()) return s;
+  MeasureFlow(sim.particles(), a, p, &result);
+  absl::StatusOr<std::vector<AngleReport>> angles = MeasureAngles(sim, preset, a);
+  if (!angles.ok()) return angles.status();
+  result.angles = std::move(*angles);
+
+  result.particles = static_cast<int64_t>(sim.particles().size());
   result.steps = sim.step_count();
   result.simulated_time_s = sim.time();
   result.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  absl::StatusOr<std::vector<std::string>> files = vtk.Finish();
+  absl::StatusOr<std::vector<std::string>> files = run.Finish();
   if (!files.ok()) return files.status();
   result.files_written = std::move(*files);
   if (progress) progress(1.0);
