@@ -6,7 +6,10 @@
 #include <chrono>
 #include <condition_variable>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -43,6 +46,224 @@ std::string SpecLine(const v1::JobSpec& spec) {
   std::map<std::string, double> sorted(spec.parameters().begin(), spec.parameters().end());
   for (const auto& [k, v] : sorted) s += absl::StrFormat(" %s=%g", k, v);
   return s + absl::StrFormat(" %s seed %d", spec.scale(), spec.seed());
+}
+
+// Why a job stops before its end; a stopping worker returns the lease, a lost one is gone.
+constexpr char kLeaseLost[] = "lease lost";
+constexpr char kWorkerStopping[] = "worker stopping";
+
+// How one slot reaches the server: its stub, its name in the server's tables, the token.
+struct SlotLink {
+  std::unique_ptr<v1::Workers::Stub> server;
+  std::string me;  // host:pid:slot
+  std::string token;
+
+  // A context for one call, due `seconds` from now, with the bearer token if there is one.
+  std::unique_ptr<grpc::ClientContext> Context(double seconds) const {
+    auto context = std::make_unique<grpc::ClientContext>();
+    context->set_deadline(std::chrono::system_clock::now() +
+                          std::chrono::microseconds(int64_t(seconds * 1e6)));
+    if (!token.empty()) context->AddMetadata(kAuthorizationMetadataKey, BearerMetadataValue(token));
+    return context;
+  }
+};
+
+enum class LeaseAnswer { kGranted, kTryAgain, kRefused };
+
+// Asks the server for jobs, one call at a time. An empty queue is asked again after
+// `idle_poll_s`; a server that is away (restarting, busy) after a backoff that doubles
+// from 0.1 s to 5 s, with one warning until it is back; a refusal ends the slot.
+class LeaseAsker {
+ public:
+  LeaseAsker(const SlotLink& link, const std::string& address, double idle_poll_s)
+      : link_(link), address_(address), idle_poll_s_(idle_poll_s) {}
+
+  LeaseAnswer Ask(const std::atomic<bool>& stop, v1::LeaseResponse* lease) {
+    v1::LeaseRequest request;
+    request.set_worker(link_.me);
+    grpc::Status status = link_.server->LeaseJob(link_.Context(10).get(), request, lease);
+    if (!status.ok()) {
+      if (!Transient(status)) {
+        spdlog::error("worker {}: the server refuses us: {} ({})", link_.me, status.error_message(),
+                      static_cast<int>(status.error_code()));
+        return LeaseAnswer::kRefused;
+      }
+      if (!server_away_) {
+        spdlog::warn("worker {}: {}; retrying; {}", link_.me,
+                     UnreachableServer(address_, status.error_message()),
+                     StartServerHint(address_));
+      }
+      server_away_ = true;
+      Sleep(backoff_, stop);
+      backoff_ = std::min(5.0, backoff_ * 2);
+      return LeaseAnswer::kTryAgain;
+    }
+    if (server_away_) spdlog::info("worker {}: server back", link_.me);
+    server_away_ = false;
+    backoff_ = 0.1;
+    if (!lease->granted()) {
+      Sleep(idle_poll_s_, stop);
+      return LeaseAnswer::kTryAgain;
+    }
+    return LeaseAnswer::kGranted;
+  }
+
+ private:
+  const SlotLink& link_;
+  const std::string& address_;
+  const double idle_poll_s_;
+  double backoff_ = 0.1;
+  bool server_away_ = false;
+};
+
+// Beats beside a running job, every quarter of its lease (0.05 s to 5 s): sends the
+// job's progress and notes when the server answers that the job must stop.
+class Heartbeat {
+ public:
+  Heartbeat(const std::shared_ptr<grpc::Channel>& channel, const SlotLink& link,
+            const v1::LeaseResponse& lease)
+      : beat_(std::clamp(lease.lease_seconds() / 4.0, 0.05, 5.0)),
+        thread_([this, channel, &link, &lease] { Beat(channel, link, lease); }) {}
+  ~Heartbeat() { Stop(); }
+
+  // Returns once the last beat is over.
+  void Stop() {
+    {
+      std::lock_guard lock(m_);
+      finished_ = true;
+    }
+    finished_cv_.notify_all();
+    if (thread_.joinable()) thread_.join();
+  }
+  void set_progress(double fraction) { progress_ = fraction; }
+  bool lease_lost() const { return lease_lost_; }
+
+ private:
+  void Beat(const std::shared_ptr<grpc::Channel>& channel, const SlotLink& link,
+            const v1::LeaseResponse& lease) {
+    auto server = v1::Workers::NewStub(channel);
+    std::unique_lock lock(m_);
+    while (!finished_cv_.wait_for(lock, std::chrono::duration<double>(beat_),
+                                  [&] { return finished_; })) {
+      lock.unlock();
+      v1::HeartbeatRequest request;
+      request.set_job_id(lease.job_id());
+      request.set_attempt_token(lease.attempt_token());
+      request.set_progress(std::clamp(progress_.load(), 0.0, 1.0));
+      v1::HeartbeatResponse response;
+      grpc::Status s = server->Heartbeat(link.Context(5).get(), request, &response);
+      if (s.ok() && !response.keep_running()) {
+        spdlog::warn("worker {}: job {} stopped: {}", link.me, lease.job_id(), response.reason());
+        lease_lost_ = true;
+      }
+      lock.lock();
+    }
+  }
+
+  const double beat_;  // s between beats
+  std::atomic<double> progress_{0.0};
+  std::atomic<bool> lease_lost_{false};
+  std::mutex m_;
+  std::condition_variable finished_cv_;
+  bool finished_ = false;
+  std::thread thread_;  // last: it starts once the members above are ready
+};
+
+// What running a leased job came to: its result, or why it stopped before its end.
+struct JobOutcome {
+  absl::StatusOr<v1::JobResult> result;
+  std::optional<std::string> aborted;  // kLeaseLost, kWorkerStopping
+};
+
+// Runs a leased job with a heartbeat beside it. It stops early when the server takes the
+// lease away, or when the worker stops and is not to finish its jobs.
+JobOutcome RunLeased(const std::shared_ptr<grpc::Channel>& channel, const SlotLink& link,
+                     const v1::LeaseResponse& lease, const WorkerOptions& options,
+                     const std::atomic<bool>& stop) {
+  JobOutcome outcome;
+  Heartbeat heartbeat(channel, link, lease);
+  spdlog::info("worker {}: job {} {}", link.me, lease.job_id(), SpecLine(lease.spec()));
+  try {
+    outcome.result = RunJob(lease.spec(), options.threads, [&](double f) {
+      heartbeat.set_progress(f);
+      if (heartbeat.lease_lost()) throw JobAborted{kLeaseLost};
+      if (stop && !options.finish_on_stop) throw JobAborted{kWorkerStopping};
+    });
+  } catch (const JobAborted& e) {
+    outcome.aborted = e.reason;
+  }
+  heartbeat.Stop();
+  return outcome;
+}
+
+// Gives the lease of an unfinished job back, so that the job is queued again at once.
+void ReturnLease(const SlotLink& link, const v1::LeaseResponse& lease, const std::string& reason,
+                 WorkerStats& stats) {
+  v1::ReturnRequest request;
+  request.set_job_id(lease.job_id());
+  request.set_attempt_token(lease.attempt_token());
+  request.set_reason(reason);
+  v1::ReturnResponse response;
+  grpc::Status s = link.server->ReturnLease(link.Context(5).get(), request, &response);
+  ++stats.returned;
+  spdlog::info("worker {}: job {} returned to the queue{}", link.me, lease.job_id(),
+               s.ok() ? "" : " (server away: its lease will expire)");
+}
+
+// Counts and logs how the server took a report.
+void CountReportAnswer(const SlotLink& link, const v1::LeaseResponse& lease,
+                       const absl::StatusOr<v1::JobResult>& result,
+                       const v1::ReportResponse& response, double start, WorkerStats& stats) {
+  if (!response.accepted()) {
+    ++stats.ignored;
+    spdlog::warn("worker {}: report of job {} ignored: {}", link.me, lease.job_id(),
+                 response.reason());
+  } else if (result.ok()) {
+    ++stats.done;
+    spdlog::info("worker {}: job {} done in {:.1f} s", link.me, lease.job_id(), Now() - start);
+  } else {
+    ++stats.failed;
+    spdlog::error("worker {}: job {} failed: {}", link.me, lease.job_id(),
+                  result.status().ToString());
+  }
+}
+
+// Reports a finished job, its result or its failure. A finished result is worth waiting
+// for: retry while the server is away (it may be restarting). On stop, give it a minute
+// more.
+void Report(const SlotLink& link, const v1::LeaseResponse& lease,
+            const absl::StatusOr<v1::JobResult>& result, double start,
+            const std::atomic<bool>& stop, WorkerStats& stats) {
+  v1::ReportRequest report;
+  report.set_job_id(lease.job_id());
+  report.set_attempt_token(lease.attempt_token());
+  if (result.ok()) {
+    *report.mutable_result() = *result;
+  } else {
+    report.set_failed(true);
+    report.set_failure(result.status().ToString());
+  }
+  const double give_up = std::numeric_limits<double>::infinity();
+  double stop_deadline = give_up;
+  double backoff = 0.1;
+  while (true) {
+    v1::ReportResponse response;
+    grpc::Status s = link.server->ReportResult(link.Context(10).get(), report, &response);
+    if (s.ok()) return CountReportAnswer(link, lease, result, response, start, stats);
+    if (!Transient(s)) {
+      spdlog::error("worker {}: report of job {} refused: {}", link.me, lease.job_id(),
+                    s.error_message());
+      return;
+    }
+    if (stop && stop_deadline == give_up) stop_deadline = Now() + 60.0;
+    if (Now() > stop_deadline) {
+      spdlog::error("worker {}: server away; job {}'s result is lost (its lease will expire)",
+                    link.me, lease.job_id());
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(backoff));
+    backoff = std::min(5.0, backoff * 2);
+  }
 }
 
 }  // namespace
@@ -98,161 +319,27 @@ absl::Status Worker::Run(const std::atomic<bool>& stop) {
 }
 
 void Worker::Slot(int slot, const std::atomic<bool>& stop) {
-  auto server = v1::Workers::NewStub(channel_);
-  const std::string me = absl::StrFormat("%s:%d", options_.name, slot);
-  auto context_for = [this](double seconds) {
-    auto context = std::make_unique<grpc::ClientContext>();
-    context->set_deadline(std::chrono::system_clock::now() +
-                          std::chrono::microseconds(int64_t(seconds * 1e6)));
-    if (!options_.token.empty()) context->AddMetadata(kAuthorizationMetadataKey, BearerMetadataValue(options_.token));
-    return context;
-  };
-  double backoff = 0.1;
-  bool server_away = false;
+  const SlotLink link{v1::Workers::NewStub(channel_), absl::StrFormat("%s:%d", options_.name, slot),
+                      options_.token};
+  LeaseAsker asker(link, options_.server, options_.idle_poll_s);
   while (!stop) {
     if (options_.exit_when_idle_s > 0 && Now() - last_activity_ > options_.exit_when_idle_s) {
-      spdlog::info("worker {}: idle for {:.1f} s, leaving", me, options_.exit_when_idle_s);
+      spdlog::info("worker {}: idle for {:.1f} s, leaving", link.me, options_.exit_when_idle_s);
       return;
     }
-    v1::LeaseRequest lease_request;
-    lease_request.set_worker(me);
     v1::LeaseResponse lease;
-    grpc::Status status = server->LeaseJob(context_for(10).get(), lease_request, &lease);
-    if (!status.ok()) {
-      if (!Transient(status)) {
-        spdlog::error("worker {}: the server refuses us: {} ({})", me, status.error_message(),
-                      static_cast<int>(status.error_code()));
-        return;
-      }
-      if (!server_away) {
-        spdlog::warn("worker {}: {}; retrying; {}", me,
-                     UnreachableServer(options_.server, status.error_message()),
-                     StartServerHint(options_.server));
-      }
-      server_away = true;
-      Sleep(backoff, stop);
-      backoff = std::min(5.0, backoff * 2);
-      continue;
-    }
-    if (server_away) spdlog::info("worker {}: server back", me);
-    server_away = false;
-    backoff = 0.1;
-    if (!lease.granted()) {
-      Sleep(options_.idle_poll_s, stop);
-      continue;
-    }
+    const LeaseAnswer answer = asker.Ask(stop, &lease);
+    if (answer == LeaseAnswer::kRefused) return;
+    if (answer == LeaseAnswer::kTryAgain) continue;
     last_activity_ = Now();
-
-    // The job, with a heartbeat beside it.
-    std::atomic<double> progress{0.0};
-    std::atomic<bool> lease_lost{false};
-    std::mutex m;
-    std::condition_variable finished_cv;
-    bool finished = false;
-    const double beat = std::clamp(lease.lease_seconds() / 4.0, 0.05, 5.0);
-    std::thread heartbeat([&] {
-      auto heartbeat_server = v1::Workers::NewStub(channel_);
-      std::unique_lock lock(m);
-      while (!finished_cv.wait_for(lock, std::chrono::duration<double>(beat),
-                                   [&] { return finished; })) {
-        lock.unlock();
-        v1::HeartbeatRequest request;
-        request.set_job_id(lease.job_id());
-        request.set_attempt_token(lease.attempt_token());
-        request.set_progress(std::clamp(progress.load(), 0.0, 1.0));
-        v1::HeartbeatResponse response;
-        grpc::Status s = heartbeat_server->Heartbeat(context_for(5).get(), request, &response);
-        if (s.ok() && !response.keep_running()) {
-          spdlog::warn("worker {}: job {} stopped: {}", me, lease.job_id(), response.reason());
-          lease_lost = true;
-        }
-        lock.lock();
-      }
-    });
     const double start = Now();
-    bool aborted = false;
-    std::string abort_reason;
-    absl::StatusOr<v1::JobResult> result;
-    spdlog::info("worker {}: job {} {}", me, lease.job_id(), SpecLine(lease.spec()));
-    try {
-      result = RunJob(lease.spec(), options_.threads, [&](double f) {
-        progress = f;
-        if (lease_lost) throw JobAborted{"lease lost"};
-        if (stop && !options_.finish_on_stop) throw JobAborted{"worker stopping"};
-      });
-    } catch (const JobAborted& e) {
-      aborted = true;
-      abort_reason = e.reason;
-    }
-    {
-      std::lock_guard lock(m);
-      finished = true;
-    }
-    finished_cv.notify_all();
-    heartbeat.join();
+    JobOutcome outcome = RunLeased(channel_, link, lease, options_, stop);
     last_activity_ = Now();
-
-    if (aborted) {
-      if (abort_reason == "worker stopping") {
-        v1::ReturnRequest request;
-        request.set_job_id(lease.job_id());
-        request.set_attempt_token(lease.attempt_token());
-        request.set_reason(abort_reason);
-        v1::ReturnResponse response;
-        grpc::Status s = server->ReturnLease(context_for(5).get(), request, &response);
-        ++stats_.returned;
-        spdlog::info("worker {}: job {} returned to the queue{}", me, lease.job_id(),
-                     s.ok() ? "" : " (server away: its lease will expire)");
-      }
+    if (outcome.aborted) {
+      if (*outcome.aborted == kWorkerStopping) ReturnLease(link, lease, *outcome.aborted, stats_);
       continue;
     }
-
-    v1::ReportRequest report;
-    report.set_job_id(lease.job_id());
-    report.set_attempt_token(lease.attempt_token());
-    if (result.ok()) {
-      *report.mutable_result() = *result;
-    } else {
-      report.set_failed(true);
-      report.set_failure(result.status().ToString());
-    }
-    // A finished result is worth waiting for: retry while the server is away (it may be
-    // restarting). On stop, give it a minute more.
-    const double give_up = std::numeric_limits<double>::infinity();
-    double stop_deadline = give_up;
-    double report_backoff = 0.1;
-    while (true) {
-      v1::ReportResponse response;
-      grpc::Status s = server->ReportResult(context_for(10).get(), report, &response);
-      if (s.ok()) {
-        if (!response.accepted()) {
-          ++stats_.ignored;
-          spdlog::warn("worker {}: report of job {} ignored: {}", me, lease.job_id(),
-                       response.reason());
-        } else if (result.ok()) {
-          ++stats_.done;
-          spdlog::info("worker {}: job {} done in {:.1f} s", me, lease.job_id(), Now() - start);
-        } else {
-          ++stats_.failed;
-          spdlog::error("worker {}: job {} failed: {}", me, lease.job_id(),
-                        result.status().ToString());
-        }
-        break;
-      }
-      if (!Transient(s)) {
-        spdlog::error("worker {}: report of job {} refused: {}", me, lease.job_id(),
-                      s.error_message());
-        break;
-      }
-      if (stop && stop_deadline == give_up) stop_deadline = Now() + 60.0;
-      if (Now() > stop_deadline) {
-        spdlog::error("worker {}: server away; job {}'s result is lost (its lease will expire)", me,
-                      lease.job_id());
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::duration<double>(report_backoff));
-      report_backoff = std::min(5.0, report_backoff * 2);
-    }
+    Report(link, lease, outcome.result, start, stop, stats_);
   }
 }
 
