@@ -26,3 +26,15 @@ target_compile_definitions(crosscut_service_tests PRIVATE
 add_dependencies(crosscut_service_tests crosscut-server crosscut-worker crosscut)
 gtest_discover_tests(crosscut_service_tests PROPERTIES LABELS integration RUN_SERIAL TRUE
   DISCOVERY_TIMEOUT 60)
+
+# The bit-identical record (docs/golden/README.md): the smoke cutter and the smoke lifting
+# cylinder must reproduce docs/golden/ byte for byte; `scripts/golden.sh check full` adds
+# every validation case and the paper preset at smoke (outside CI, before and after a
+# structural change).
+add_test(NAME golden_quick COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/golden.sh check quick)
+set_tests_properties(golden_quick PROPERTIES LABELS golden TIMEOUT 900
+  ENVIRONMENT "CROSSCUT_CLI=$<TARGET_FILE:crosscut>")
+
+# Style: no function in dem/, server/, worker/ or db/ over 150 lines (universal-ctags).
+add_test(NAME function_length COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-function-length.sh)
+set_tests_properties(function_length PROPERTIES LABELS style TIMEOUT 120)
