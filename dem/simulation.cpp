@@ -763,229 +763,271 @@ void Simulation::FlushWallBlock(ContactBlock& b, const uint32_t* owner, double& 
   b.count = 0;
 }
 
+// What one chunk's contact pass accumulates: its pair and wall blocks, the particle (and
+// partner, and neighbour-list entry) behind each block entry, and the chunk's sums.
+struct Simulation::ChunkPass {
+  ContactBlock& pairs;
+  ContactBlock& walls;
+  uint32_t pair_owner[kBlockCapacity], pair_partner[kBlockCapacity], pair_index[kBlockCapacity];
+  uint32_t wall_owner[kBlockCapacity];
+  double energy = 0.0;
+  int64_t touching_pp = 0, touching_pw = 0;
+};
+
+// Particle i's contacts with its neighbour-list partners, gathered into the chunk's pair
+// block (flushed whenever it fills); pairs that have parted lose their history.
+void Simulation::GatherPairContacts(size_t i, ChunkPass& pass) {
+  ParticleStore& p = particles_;
+  ContactBlock& pb = pass.pairs;
+  const int h = history_size_;
+  const int material_count = static_cast<int>(config_.materials.size());
+  // Locals, not members: stores through uint8_t flags may alias anything, and would
+  // otherwise force a reload of every array pointer in the loop.
+  const uint32_t* pair_start = pair_start_.data();
+  const uint32_t* pair_j = pair_j_.data();
+  const Eigen::Vector4d* packed = position_radius_.data();
+  uint8_t* pair_active = pair_active_.data();
+  const uint32_t pair_count = static_cast<uint32_t>(pair_j_.size());
+  double* pair_history = pair_history_.data();
+  const double range = range_;
+  const Vec3& xi = p.position[i];
+  const Vec3& vi = p.velocity[i];
+  const Vec3& wi = p.angular_velocity[i];
+  const double ri = p.radius[i];
+  const int type_row = p.material[i] * material_count;
+  const uint32_t q_end = pair_start[i + 1];
+  for (uint32_t q = pair_start[i]; q < q_end; ++q) {
+    // The partner's position is the one load of the loop that misses the cache.
+    // Pairs of consecutive owners are contiguous: look 8 pairs ahead across owners.
+    __builtin_prefetch(&packed[pair_j[q + 8 < pair_count ? q + 8 : q]]);
+    const uint32_t j = pair_j[q];
+    const Eigen::Vector4d& partner = packed[j];
+    const Vec3 d = xi - partner.head<3>();
+    const double rj = partner[3];
+    const double reach = ri + rj + range;
+    const double dist_sq = d.squaredNorm();
+    if (dist_sq >= reach * reach) {
+      if (pair_active[q]) {
+        std::fill_n(pair_history + size_t{q} * h, h, 0.0);
+        pair_active[q] = 0;
+        if (reaction_slot_[q] != kNoSlot) slot_active_[reaction_slot_[q]] = 0;
+      }
+      continue;
+    }
+    pair_active[q] = 1;
+    const int k = pb.count++;
+    const double dist = std::sqrt(dist_sq);
+    const Vec3 nrm = d / dist;
+    const double s = ri + rj - dist;
+    const double lever_i = ri - 0.5 * s, lever_j = rj - 0.5 * s;
+    const Vec3 v_rel = vi - p.velocity[j];
+    const double v_n = v_rel.dot(nrm);
+    const Vec3& wj = p.angular_velocity[j];
+    const Vec3 w_rel = wi - wj;
+    pb.pair_type[k] = static_cast<uint16_t>(type_row + p.material[j]);
+    pb.is_wall[k] = false;
+    pb.overlap[k] = s;
+    pb.normal[k] = nrm;
+    pb.normal_velocity[k] = v_n;
+    pb.tangential_velocity[k] = v_rel - v_n * nrm - (lever_i * wi + lever_j * wj).cross(nrm);
+    pb.rolling_velocity[k] = w_rel - w_rel.dot(nrm) * nrm;
+    pb.radius_i[k] = ri;
+    pb.radius_j[k] = rj;
+    pb.mass_i[k] = p.mass[i];
+    pb.mass_j[k] = p.mass[j];
+    pb.reduced_radius[k] = ri * rj / (ri + rj);
+    pb.reduced_mass[k] = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+    pb.reduced_inertia[k] = p.inertia[i] * p.inertia[j] / (p.inertia[i] + p.inertia[j]);
+    pb.lever_i[k] = lever_i;
+    pb.lever_j[k] = lever_j;
+    pb.history[k] = pair_history + size_t{q} * h;
+    pass.pair_owner[k] = static_cast<uint32_t>(i);
+    pass.pair_partner[k] = j;
+    pass.pair_index[k] = q;
+    if (pb.count == kBlockCapacity) {
+      FlushPairBlock(pb, pass.pair_owner, pass.pair_partner, pass.pair_index, pass.energy,
+                     pass.touching_pp);
+    }
+  }
+}
+
+// Ends the contacts of wall candidates [c, c_end): their history goes.
+void Simulation::EndWallContacts(uint32_t c, uint32_t c_end) {
+  const int h = history_size_;
+  for (uint32_t cand = c; cand < c_end; ++cand) {
+    if (!wall_active_[cand]) continue;
+    std::fill_n(wall_history_.begin() + size_t{cand} * h, h, 0.0);
+    wall_active_[cand] = 0;
+  }
+}
+
+// Particle i's wall contacts, one wall at a time so that a mesh's features can be
+// reconciled (ReconcileMeshHits), gathered into the chunk's wall block.
+void Simulation::GatherWallContacts(size_t i, ChunkPass& pass) {
+  ParticleStore& p = particles_;
+  ContactBlock& wb = pass.walls;
+  const int h = history_size_;
+  const Vec3& xi = p.position[i];
+  const Vec3& vi = p.velocity[i];
+  const Vec3& wi = p.angular_velocity[i];
+  const double ri = p.radius[i];
+  const int type_row = p.material[i] * static_cast<int>(config_.materials.size());
+  MeshHit hits[16];
+  int accepted[16];
+  uint32_t c = wall_start_[i];
+  const uint32_t c_end = wall_start_[i + 1];
+  while (c < c_end) {
+    const uint32_t wall_index = elements_[wall_element_[c]].wall;
+    const Wall& w = walls_[wall_index];
+    int hit_count = 0;
+    uint32_t group_end = c;
+    while (group_end < c_end && elements_[wall_element_[group_end]].wall == wall_index) ++group_end;
+    if (w.RemovedAt(time_)) {
+      EndWallContacts(c, group_end);  // gone since the last list build
+      c = group_end;
+      continue;
+    }
+    for (uint32_t cand = c; cand < group_end; ++cand) {
+      const WallElement& el = elements_[wall_element_[cand]];
+      MeshHit hit;
+      if (el.triangle == kNoTriangle) {
+        hit.distance = (xi - w.plane_point).dot(w.plane_normal);
+        hit.normal = w.plane_normal;
+        hit.point = xi - hit.distance * w.plane_normal;
+        hit.feature = Feature::kFace;
+      } else {
+        const auto& t = w.triangles[el.triangle];
+        const ClosestPoint cp = ClosestPointOnTriangle(xi, w.vertices[t[0]], w.vertices[t[1]], w.vertices[t[2]]);
+        hit.point = cp.point;
+        hit.feature = cp.feature;
+        const Vec3 d = xi - cp.point;
+        hit.distance = d.norm();
+        hit.normal = hit.distance > 0.0 ? Vec3(d / hit.distance) : Vec3::UnitZ();
+      }
+      hit.candidate = cand;
+      if (hit.distance - ri < range_ && hit_count < 16) {
+        hits[hit_count++] = hit;
+      } else if (wall_active_[cand]) {
+        EndWallContacts(cand, cand + 1);
+      }
+    }
+    const int accepted_count = ReconcileMeshHits(hits, hit_count, 1e-6 * ri, h,
+                                                 wall_history_.data(), wall_active_.data(),
+                                                 accepted);
+    for (int a = 0; a < accepted_count; ++a) {
+      const MeshHit& hit = hits[accepted[a]];
+      const int b = wb.count++;
+      const double s = ri - hit.distance;
+      const double lever = ri - 0.5 * s;
+      const Vec3 v_rel = vi - w.PointVelocity(hit.point);
+      const double v_n = v_rel.dot(hit.normal);
+      const Vec3 w_rel = wi - w.angular_velocity;
+      wb.pair_type[b] = static_cast<uint16_t>(type_row + w.material);
+      wb.is_wall[b] = true;
+      wb.overlap[b] = s;
+      wb.normal[b] = hit.normal;
+      wb.normal_velocity[b] = v_n;
+      wb.tangential_velocity[b] = v_rel - v_n * hit.normal - lever * wi.cross(hit.normal);
+      wb.rolling_velocity[b] = w_rel - w_rel.dot(hit.normal) * hit.normal;
+      wb.radius_i[b] = wb.radius_j[b] = ri;
+      wb.mass_i[b] = p.mass[i];
+      wb.mass_j[b] = 0.0;
+      wb.reduced_radius[b] = ri;
+      wb.reduced_mass[b] = p.mass[i];
+      wb.reduced_inertia[b] = p.inertia[i];
+      wb.lever_i[b] = lever;
+      wb.lever_j[b] = 0.0;
+      wb.history[b] = wall_history_.data() + size_t{hit.candidate} * h;
+      pass.wall_owner[b] = static_cast<uint32_t>(i);
+      if (wb.count == kBlockCapacity) FlushWallBlock(wb, pass.wall_owner, pass.energy, pass.touching_pw);
+    }
+    c = group_end;
+  }
+}
+
+// The second pass over a chunk: reactions on the partners, then body forces, in a fixed
+// order per particle; then the closing half kick of velocity Verlet (and, when the next
+// step's drift is fused in, the opening kick and the drift), while the particle is in cache.
+void Simulation::FinishForcesAndKick(size_t chunk, size_t begin, size_t end) {
+  ParticleStore& p = particles_;
+  for (size_t j = begin; j < end; ++j) {
+    for (uint32_t slot = incoming_start_[j]; slot < incoming_start_[j + 1]; ++slot) {
+      if (!slot_active_[slot]) continue;
+      p.force[j] += reaction_force_[slot];
+      p.torque[j] += reaction_torque_[slot];
+      if (config_.track_contact_forces) contact_force_sum_[j] += reaction_force_[slot].norm();
+    }
+  }
+  for (const auto& effect : model_->body_effects()) effect->AddForces(p, begin, end, p.force.data());
+  const Integrate integrate = integrate_;
+  if (integrate == Integrate::kNone) return;
+  const double half_dt = 0.5 * dt_;
+  Vec3* velocity = p.velocity.data();
+  Vec3* spin = p.angular_velocity.data();
+  const Vec3* force = p.force.data();
+  const Vec3* torque = p.torque.data();
+  const double* inv_mass = p.inv_mass.data();
+  const double* inv_inertia = p.inv_inertia.data();
+  if (integrate == Integrate::kKick) {
+    for (size_t k = begin; k < end; ++k) {
+      velocity[k] += (half_dt * inv_mass[k]) * force[k];
+      spin[k] += (half_dt * inv_inertia[k]) * torque[k];
+    }
+    return;
+  }
+  Vec3* position = p.position.data();
+  const Vec3* at_build = position_at_build_.data();
+  Eigen::Vector4d* packed = position_radius_.data();
+  double max_sq = 0.0;
+  for (size_t k = begin; k < end; ++k) {
+    velocity[k] += (half_dt * inv_mass[k]) * force[k];
+    spin[k] += (half_dt * inv_inertia[k]) * torque[k];
+    velocity[k] += (half_dt * inv_mass[k]) * force[k];
+    spin[k] += (half_dt * inv_inertia[k]) * torque[k];
+    position[k] += dt_ * velocity[k];
+    packed[k].head<3>() = position[k];
+    max_sq = std::max(max_sq, (position[k] - at_build[k]).squaredNorm());
+  }
+  chunk_max_displacement_sq_[chunk] = max_sq;
+}
+
 void Simulation::ComputeForces() {
   ParticleStore& p = particles_;
   const size_t n = p.size();
   const size_t chunks = (n + kChunk - 1) / kChunk;
-  const int h = history_size_;
-  const int material_count = static_cast<int>(config_.materials.size());
   std::vector<double> chunk_energy(chunks, 0.0);
   std::vector<int64_t> chunk_pp(chunks, 0), chunk_pw(chunks, 0);
   if (config_.track_contact_forces) contact_force_sum_.assign(n, 0.0);
 
   ForEachChunk(n, [&](size_t chunk, size_t begin, size_t end) {
-    ContactBlock& pb = pair_blocks_.local();
-    ContactBlock& wb = wall_blocks_.local();
-    pb.count = wb.count = 0;
-    pb.dt = wb.dt = dt_;
-    pb.compute_energy = wb.compute_energy = track_energy_;
-    uint32_t pair_owner[kBlockCapacity], pair_partner[kBlockCapacity], pair_index[kBlockCapacity];
-    uint32_t wall_owner[kBlockCapacity];
-    double energy = 0.0;
-    int64_t touching_pp = 0, touching_pw = 0;
+    ChunkPass pass{pair_blocks_.local(), wall_blocks_.local()};
+    for (ContactBlock* block : {&pass.pairs, &pass.walls}) {
+      block->count = 0;
+      block->dt = dt_;
+      block->compute_energy = track_energy_;
+    }
     for (size_t i = begin; i < end; ++i) {
       p.force[i] = p.external_force[i];
       p.torque[i].setZero();
     }
-    MeshHit hits[16];
-    int accepted[16];
-    // Locals, not members: stores through uint8_t flags may alias anything, and would
-    // otherwise force a reload of every array pointer in the loop.
-    const uint32_t* pair_start = pair_start_.data();
-    const uint32_t* pair_j = pair_j_.data();
-    const Eigen::Vector4d* packed = position_radius_.data();
-    uint8_t* pair_active = pair_active_.data();
-    const uint32_t pair_count = static_cast<uint32_t>(pair_j_.size());
-    double* pair_history = pair_history_.data();
-    const double range = range_;
     for (size_t i = begin; i < end; ++i) {
-      const Vec3& xi = p.position[i];
-      const Vec3& vi = p.velocity[i];
-      const Vec3& wi = p.angular_velocity[i];
-      const double ri = p.radius[i];
-      const int type_row = p.material[i] * material_count;
-      const uint32_t q_end = pair_start[i + 1];
-      for (uint32_t q = pair_start[i]; q < q_end; ++q) {
-        // The partner's position is the one load of the loop that misses the cache.
-        // Pairs of consecutive owners are contiguous: look 8 pairs ahead across owners.
-        __builtin_prefetch(&packed[pair_j[q + 8 < pair_count ? q + 8 : q]]);
-        const uint32_t j = pair_j[q];
-        const Eigen::Vector4d& partner = packed[j];
-        const Vec3 d = xi - partner.head<3>();
-        const double rj = partner[3];
-        const double reach = ri + rj + range;
-        const double dist_sq = d.squaredNorm();
-        if (dist_sq >= reach * reach) {
-          if (pair_active[q]) {
-            std::fill_n(pair_history + size_t{q} * h, h, 0.0);
-            pair_active[q] = 0;
-            if (reaction_slot_[q] != kNoSlot) slot_active_[reaction_slot_[q]] = 0;
-          }
-          continue;
-        }
-        pair_active[q] = 1;
-        const int k = pb.count++;
-        const double dist = std::sqrt(dist_sq);
-        const Vec3 nrm = d / dist;
-        const double s = ri + rj - dist;
-        const double lever_i = ri - 0.5 * s, lever_j = rj - 0.5 * s;
-        const Vec3 v_rel = vi - p.velocity[j];
-        const double v_n = v_rel.dot(nrm);
-        const Vec3& wj = p.angular_velocity[j];
-        const Vec3 w_rel = wi - wj;
-        pb.pair_type[k] = static_cast<uint16_t>(type_row + p.material[j]);
-        pb.is_wall[k] = false;
-        pb.overlap[k] = s;
-        pb.normal[k] = nrm;
-        pb.normal_velocity[k] = v_n;
-        pb.tangential_velocity[k] = v_rel - v_n * nrm - (lever_i * wi + lever_j * wj).cross(nrm);
-        pb.rolling_velocity[k] = w_rel - w_rel.dot(nrm) * nrm;
-        pb.radius_i[k] = ri;
-        pb.radius_j[k] = rj;
-        pb.mass_i[k] = p.mass[i];
-        pb.mass_j[k] = p.mass[j];
-        pb.reduced_radius[k] = ri * rj / (ri + rj);
-        pb.reduced_mass[k] = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-        pb.reduced_inertia[k] = p.inertia[i] * p.inertia[j] / (p.inertia[i] + p.inertia[j]);
-        pb.lever_i[k] = lever_i;
-        pb.lever_j[k] = lever_j;
-        pb.history[k] = pair_history + size_t{q} * h;
-        pair_owner[k] = static_cast<uint32_t>(i);
-        pair_partner[k] = j;
-        pair_index[k] = q;
-        if (pb.count == kBlockCapacity) FlushPairBlock(pb, pair_owner, pair_partner, pair_index, energy, touching_pp);
-      }
-
-      // Wall contacts, one wall at a time so that a mesh's features can be reconciled.
-      uint32_t c = wall_start_[i];
-      const uint32_t c_end = wall_start_[i + 1];
-      while (c < c_end) {
-        const uint32_t wall_index = elements_[wall_element_[c]].wall;
-        const Wall& w = walls_[wall_index];
-        int hit_count = 0;
-        uint32_t group_end = c;
-        while (group_end < c_end && elements_[wall_element_[group_end]].wall == wall_index) ++group_end;
-        if (w.RemovedAt(time_)) {
-          // Gone since the last list build: its contacts end here, with their history.
-          for (uint32_t cand = c; cand < group_end; ++cand) {
-            if (!wall_active_[cand]) continue;
-            std::fill_n(wall_history_.begin() + size_t{cand} * h, h, 0.0);
-            wall_active_[cand] = 0;
-          }
-          c = group_end;
-          continue;
-        }
-        for (uint32_t cand = c; cand < group_end; ++cand) {
-          const WallElement& el = elements_[wall_element_[cand]];
-          MeshHit hit;
-          if (el.triangle == kNoTriangle) {
-            hit.distance = (xi - w.plane_point).dot(w.plane_normal);
-            hit.normal = w.plane_normal;
-            hit.point = xi - hit.distance * w.plane_normal;
-            hit.feature = Feature::kFace;
-          } else {
-            const auto& t = w.triangles[el.triangle];
-            const ClosestPoint cp = ClosestPointOnTriangle(xi, w.vertices[t[0]], w.vertices[t[1]], w.vertices[t[2]]);
-            hit.point = cp.point;
-            hit.feature = cp.feature;
-            const Vec3 d = xi - cp.point;
-            hit.distance = d.norm();
-            hit.normal = hit.distance > 0.0 ? Vec3(d / hit.distance) : Vec3::UnitZ();
-          }
-          hit.candidate = cand;
-          if (hit.distance - ri < range_ && hit_count < 16) {
-            hits[hit_count++] = hit;
-          } else if (wall_active_[cand]) {
-            std::fill_n(wall_history_.begin() + size_t{cand} * h, h, 0.0);
-            wall_active_[cand] = 0;
-          }
-        }
-        const int accepted_count = ReconcileMeshHits(hits, hit_count, 1e-6 * ri, h,
-                                                     wall_history_.data(), wall_active_.data(),
-                                                     accepted);
-        for (int a = 0; a < accepted_count; ++a) {
-          const MeshHit& hit = hits[accepted[a]];
-          const int b = wb.count++;
-          const double s = ri - hit.distance;
-          const double lever = ri - 0.5 * s;
-          const Vec3 v_rel = vi - w.PointVelocity(hit.point);
-          const double v_n = v_rel.dot(hit.normal);
-          const Vec3 w_rel = wi - w.angular_velocity;
-          wb.pair_type[b] = static_cast<uint16_t>(type_row + w.material);
-          wb.is_wall[b] = true;
-          wb.overlap[b] = s;
-          wb.normal[b] = hit.normal;
-          wb.normal_velocity[b] = v_n;
-          wb.tangential_velocity[b] = v_rel - v_n * hit.normal - lever * wi.cross(hit.normal);
-          wb.rolling_velocity[b] = w_rel - w_rel.dot(hit.normal) * hit.normal;
-          wb.radius_i[b] = wb.radius_j[b] = ri;
-          wb.mass_i[b] = p.mass[i];
-          wb.mass_j[b] = 0.0;
-          wb.reduced_radius[b] = ri;
-          wb.reduced_mass[b] = p.mass[i];
-          wb.reduced_inertia[b] = p.inertia[i];
-          wb.lever_i[b] = lever;
-          wb.lever_j[b] = 0.0;
-          wb.history[b] = wall_history_.data() + size_t{hit.candidate} * h;
-          wall_owner[b] = static_cast<uint32_t>(i);
-          if (wb.count == kBlockCapacity) FlushWallBlock(wb, wall_owner, energy, touching_pw);
-        }
-        c = group_end;
-      }
+      GatherPairContacts(i, pass);
+      GatherWallContacts(i, pass);
     }
-    if (pb.count > 0) FlushPairBlock(pb, pair_owner, pair_partner, pair_index, energy, touching_pp);
-    if (wb.count > 0) FlushWallBlock(wb, wall_owner, energy, touching_pw);
-    chunk_energy[chunk] = energy;
-    chunk_pp[chunk] = touching_pp;
-    chunk_pw[chunk] = touching_pw;
+    if (pass.pairs.count > 0) {
+      FlushPairBlock(pass.pairs, pass.pair_owner, pass.pair_partner, pass.pair_index, pass.energy,
+                     pass.touching_pp);
+    }
+    if (pass.walls.count > 0) FlushWallBlock(pass.walls, pass.wall_owner, pass.energy, pass.touching_pw);
+    chunk_energy[chunk] = pass.energy;
+    chunk_pp[chunk] = pass.touching_pp;
+    chunk_pw[chunk] = pass.touching_pw;
   });
 
-  // Reactions on the partners, then body forces, in a fixed order per particle; then the
-  // closing half kick of velocity Verlet, while the particle is in cache.
-  const auto& body = model_->body_effects();
-  const double half_dt = 0.5 * dt_;
-  const Integrate integrate = integrate_;
-  if (integrate == Integrate::kKickAndDrift) chunk_max_displacement_sq_.assign(chunks, 0.0);
-  ForEachChunk(n, [&](size_t chunk, size_t begin, size_t end) {
-    for (size_t j = begin; j < end; ++j) {
-      for (uint32_t slot = incoming_start_[j]; slot < incoming_start_[j + 1]; ++slot) {
-        if (!slot_active_[slot]) continue;
-        p.force[j] += reaction_force_[slot];
-        p.torque[j] += reaction_torque_[slot];
-        if (config_.track_contact_forces) contact_force_sum_[j] += reaction_force_[slot].norm();
-      }
-    }
-    for (const auto& effect : body) effect->AddForces(p, begin, end, p.force.data());
-    if (integrate == Integrate::kNone) return;
-    Vec3* velocity = p.velocity.data();
-    Vec3* spin = p.angular_velocity.data();
-    const Vec3* force = p.force.data();
-    const Vec3* torque = p.torque.data();
-    const double* inv_mass = p.inv_mass.data();
-    const double* inv_inertia = p.inv_inertia.data();
-    if (integrate == Integrate::kKick) {
-      for (size_t k = begin; k < end; ++k) {
-        velocity[k] += (half_dt * inv_mass[k]) * force[k];
-        spin[k] += (half_dt * inv_inertia[k]) * torque[k];
-      }
-      return;
-    }
-    Vec3* position = p.position.data();
-    const Vec3* at_build = position_at_build_.data();
-    Eigen::Vector4d* packed = position_radius_.data();
-    double max_sq = 0.0;
-    for (size_t k = begin; k < end; ++k) {
-      velocity[k] += (half_dt * inv_mass[k]) * force[k];
-      spin[k] += (half_dt * inv_inertia[k]) * torque[k];
-      velocity[k] += (half_dt * inv_mass[k]) * force[k];
-      spin[k] += (half_dt * inv_inertia[k]) * torque[k];
-      position[k] += dt_ * velocity[k];
-      packed[k].head<3>() = position[k];
-      max_sq = std::max(max_sq, (position[k] - at_build[k]).squaredNorm());
-    }
-    chunk_max_displacement_sq_[chunk] = max_sq;
-  });
+  if (integrate_ == Integrate::kKickAndDrift) chunk_max_displacement_sq_.assign(chunks, 0.0);
+  ForEachChunk(n, [&](size_t chunk, size_t begin, size_t end) { FinishForcesAndKick(chunk, begin, end); });
 
+  // Fixed-order sums over chunks.
   contacts_ = {};
   elastic_energy_ = 0.0;
   for (size_t c = 0; c < chunks; ++c) {

@@ -131,6 +131,11 @@ class Simulation {
   void StepOnce(bool drifted, bool drift_next);
   void Drift();
   void ComputeForces();
+  struct ChunkPass;  // one chunk's contact blocks, their owners and its sums
+  void GatherPairContacts(size_t i, ChunkPass& pass);
+  void GatherWallContacts(size_t i, ChunkPass& pass);
+  void EndWallContacts(uint32_t candidate, uint32_t candidate_end);
+  void FinishForcesAndKick(size_t chunk, size_t begin, size_t end);
   bool NeedsRebuild() const;
   void Rebuild();
   void BuildGrid();
