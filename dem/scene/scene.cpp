@@ -133,6 +133,16 @@ struct SizeClass {
   double mass_fraction = 0.0;
 };
 
+// A random pack as read, before its particles are placed.
+struct RandomPack {
+  Vec3 lo, hi;  // the box, m
+  std::vector<SizeClass> sizes;  // by descending diameter
+  std::vector<int64_t> counts;   // particles per size class
+  int64_t total = 0;
+  int64_t seed = 0;
+  int64_t max_attempts = 10000;
+};
+
 // Uniform double in [0, 1) from the top 53 bits: the same on every platform.
 double Uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
@@ -178,6 +188,12 @@ class SceneParser {
   absl::Status ParseParticles(const Field& f);
   absl::Status ParseGroup(const YAML::Node& n, const std::string& path);
   absl::Status ParseRandomPack(const Field& f, const ParticleInit& base, int size_group_base);
+  absl::Status ParsePackSizes(const Field& sizes_field, int size_group_base,
+                              std::vector<SizeClass>* out);
+  absl::Status CountPack(const Field& mass_field, int64_t count, double mass, int material,
+                         RandomPack* pack);
+  absl::Status PlaceRandomPack(const Field& f, const RandomPack& pack, const ParticleInit& base,
+                               int size_group_base);
   absl::Status ParseOutput(const Field& f);
 
   std::string source_, base_dir_;
@@ -704,21 +720,20 @@ absl::Status SceneParser::ParseWalls(const Field& f) {
 
 absl::Status SceneParser::ParseRandomPack(const Field& f, const ParticleInit& base,
                                           int size_group_base) {
-  const int material = base.material;
   const std::string& p = f.path;
   const YAML::Node& n = f.node;
   absl::Status s;
   if (s = Keys(n, p, {"min", "max", "count", "mass", "seed", "sizes", "max_attempts"}); !s.ok()) {
     return s;
   }
-  Vec3 lo, hi;
-  if (s = Vector(Get(n, p, "min"), kCoordinate, &lo, true); !s.ok()) return s;
+  RandomPack pack;
+  if (s = Vector(Get(n, p, "min"), kCoordinate, &pack.lo, true); !s.ok()) return s;
   const Field max = Get(n, p, "max");
-  if (s = Vector(max, kCoordinate, &hi, true); !s.ok()) return s;
+  if (s = Vector(max, kCoordinate, &pack.hi, true); !s.ok()) return s;
   for (int k = 0; k < 3; ++k) {
-    if (!(hi[k] > lo[k])) {
+    if (!(pack.hi[k] > pack.lo[k])) {
       return Error(max.node, absl::StrFormat("%s[%d]=%s must be > %s.min[%d]=%s", max.path, k,
-                                             Num(hi[k]), p, k, Num(lo[k])));
+                                             Num(pack.hi[k]), p, k, Num(pack.lo[k])));
     }
   }
   const Field count_field = Get(n, p, "count");
@@ -730,17 +745,40 @@ absl::Status SceneParser::ParseRandomPack(const Field& f, const ParticleInit& ba
   double mass = 0.0;
   if (s = Integer(count_field, 1, kMaxParticles, &count, false); !s.ok()) return s;
   if (s = Number(mass_field, OpenLow(0, 1e7, "kg"), &mass, false); !s.ok()) return s;
-  int64_t seed = 0;
-  if (s = Integer(Get(n, p, "seed"), 0, std::numeric_limits<int64_t>::max(), &seed, false); !s.ok()) {
+  if (s = Integer(Get(n, p, "seed"), 0, std::numeric_limits<int64_t>::max(), &pack.seed, false);
+      !s.ok()) {
     return s;
   }
-  int64_t max_attempts = 10000;
-  if (s = Integer(Get(n, p, "max_attempts"), 1, 1'000'000'000, &max_attempts, false); !s.ok()) {
+  if (s = Integer(Get(n, p, "max_attempts"), 1, 1'000'000'000, &pack.max_attempts, false); !s.ok()) {
     return s;
   }
+  if (s = ParsePackSizes(Get(n, p, "sizes"), size_group_base, &pack.sizes); !s.ok()) return s;
+  if (s = CountPack(mass_field, count, mass, base.material, &pack); !s.ok()) return s;
+  if (pack.total == 0) {
+    return Error(n, absl::StrFormat("%s: the count or mass gives no particle of any size", p));
+  }
+  if (pack.total + static_cast<int64_t>(scene_.particles.size()) > kMaxParticles) {
+    return Error(n, absl::StrFormat("%s: %d particles; a scene holds at most %d", p, pack.total,
+                                    kMaxParticles));
+  }
+  for (size_t k = 0; k < pack.sizes.size(); ++k) {
+    if (pack.counts[k] == 0) continue;
+    for (int d = 0; d < 3; ++d) {
+      if (!(pack.hi[d] - pack.lo[d] > pack.sizes[k].diameter)) {
+        return Error(max.node, absl::StrFormat("%s: the box (%s m along axis %d) is too small for "
+                                               "diameter %s m",
+                                               p, Num(pack.hi[d] - pack.lo[d]), d,
+                                               Num(pack.sizes[k].diameter)));
+      }
+    }
+  }
+  return PlaceRandomPack(f, pack, base, size_group_base);
+}
 
-  // Size classes, sorted by descending diameter (stable for equal diameters).
-  const Field sizes_field = Get(n, p, "sizes");
+// The size classes of a random pack, sorted by descending diameter (stable for equal ones).
+absl::Status SceneParser::ParsePackSizes(const Field& sizes_field, int size_group_base,
+                                         std::vector<SizeClass>* out) {
+  absl::Status s;
   if (!sizes_field.present()) return Missing(sizes_field, "a list of {diameter, mass_fraction}");
   if (!sizes_field.node.IsSequence() || sizes_field.node.size() == 0) {
     return Error(sizes_field.node, absl::StrFormat("%s: expected a list of {diameter, "
@@ -773,6 +811,15 @@ absl::Status SceneParser::ParseRandomPack(const Field& f, const ParticleInit& ba
   }
   std::stable_sort(sizes.begin(), sizes.end(),
                    [](const SizeClass& a, const SizeClass& b) { return a.diameter > b.diameter; });
+  *out = std::move(sizes);
+  return absl::OkStatus();
+}
+
+// How many particles of each size class a pack of `count` particles or `mass` kg holds
+// (mass fractions turned into numbers; largest remainders keep a count exact).
+absl::Status SceneParser::CountPack(const Field& mass_field, int64_t count, double mass,
+                                    int material, RandomPack* pack) {
+  const std::vector<SizeClass>& sizes = pack->sizes;
   const double density = scene_.config.materials[material].density;
   std::vector<int64_t> counts(sizes.size(), 0);
   std::vector<double> one_mass(sizes.size());
@@ -805,29 +852,26 @@ absl::Status SceneParser::ParseRandomPack(const Field& f, const ParticleInit& ba
       ++counts[remainders[r].second];
     }
   }
-  int64_t total = 0;
-  for (int64_t c : counts) total += c;
-  if (total == 0) {
-    return Error(n, absl::StrFormat("%s: the count or mass gives no particle of any size", p));
-  }
-  if (total + static_cast<int64_t>(scene_.particles.size()) > kMaxParticles) {
-    return Error(n, absl::StrFormat("%s: %d particles; a scene holds at most %d", p, total, kMaxParticles));
-  }
+  pack->counts = counts;
+  pack->total = 0;
+  for (int64_t c : counts) pack->total += c;
+  return absl::OkStatus();
+}
+
+// Random sequential addition, largest first, of the pack's particles into its box.
+absl::Status SceneParser::PlaceRandomPack(const Field& f, const RandomPack& pack,
+                                          const ParticleInit& base, int size_group_base) {
+  const std::string& p = f.path;
+  const YAML::Node& n = f.node;
+  const Vec3& lo = pack.lo;
+  const Vec3& hi = pack.hi;
+  const std::vector<SizeClass>& sizes = pack.sizes;
+  const std::vector<int64_t>& counts = pack.counts;
+  const int64_t total = pack.total, max_attempts = pack.max_attempts;
   double largest = 0.0;
   for (size_t k = 0; k < sizes.size(); ++k) {
     if (counts[k] > 0) largest = std::max(largest, sizes[k].diameter);
   }
-  for (size_t k = 0; k < sizes.size(); ++k) {
-    if (counts[k] == 0) continue;
-    for (int d = 0; d < 3; ++d) {
-      if (!(hi[d] - lo[d] > sizes[k].diameter)) {
-        return Error(max.node, absl::StrFormat("%s: the box (%s m along axis %d) is too small for "
-                                               "diameter %s m",
-                                               p, Num(hi[d] - lo[d]), d, Num(sizes[k].diameter)));
-      }
-    }
-  }
-
   // Random sequential addition, largest first, overlaps rejected with a hashed grid
   // of cells one largest diameter wide (so a neighbour is at most one cell away).
   const double cell = largest;
@@ -849,7 +893,7 @@ absl::Status SceneParser::ParseRandomPack(const Field& f, const ParticleInit& ba
   std::vector<double> radii;
   centres.reserve(total);
   radii.reserve(total);
-  std::mt19937_64 rng(static_cast<uint64_t>(seed));
+  std::mt19937_64 rng(static_cast<uint64_t>(pack.seed));
   double placed_volume = 0.0;
   const double box_volume = (hi - lo).prod();
   for (size_t k = 0; k < sizes.size(); ++k) {
@@ -1119,7 +1163,189 @@ struct Event {
 
 std::string Csv(double v) { return fmt::format("{}", v); }
 
+// The steps at which a scene writes its outputs: a state at each state time, an energy and
+// a contact row at every interval, and the end of the run.
+absl::StatusOr<std::map<int64_t, Event>> ScheduleOutputs(const Scene& scene, double dt,
+                                                        int64_t total) {
+  auto step_of = [&](double t) { return std::clamp<int64_t>(std::llround(t / dt), 0, total); };
+  const OutputSpec& out = scene.output;
+  std::map<int64_t, Event> events;
+  for (size_t k = 0; k < out.state_times.size(); ++k) {
+    Event& e = events[step_of(out.state_times[k])];
+    if (e.state >= 0) {
+      spdlog::warn("scene {}: state_times {} s and {} s fall on the same step; writing it once",
+                   scene.name, out.state_times[e.state], out.state_times[k]);
+      continue;
+    }
+    e.state = static_cast<int>(k);
+  }
+  for (auto [interval, is_energy] : {std::pair{out.energy_interval, true},
+                                     std::pair{out.contact_interval, false}}) {
+    if (!(interval > 0.0)) continue;
+    if (scene.duration / interval > double(kMaxSeriesRows)) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "scene %s: output.%s=%g s gives more than %d rows", scene.name,
+          is_energy ? "energy_interval" : "contact_interval", interval, kMaxSeriesRows));
+    }
+    for (int64_t k = 0;; ++k) {
+      const double t = double(k) * interval;
+      if (t > scene.duration * (1.0 + 1e-12)) break;
+      Event& e = events[step_of(t)];
+      (is_energy ? e.energy : e.contacts) = true;
+    }
+  }
+  events[total];  // the end of the run
+  return events;
+}
+
+// What a running scene writes: its states (CSV, VTU and ParaView collections) as they
+// come, and its series (energies, contacts, removed particles) at the end or on a failure.
+class SceneWriter {
+ public:
+  SceneWriter(const Scene& scene, const Simulation& sim, fs::path dir, SceneSummary& summary)
+      : scene_(scene), sim_(sim), dir_(std::move(dir)), summary_(summary) {
+    for (const Wall& w : sim.walls()) has_mesh_ = has_mesh_ || w.kind == Wall::Kind::kMesh;
+  }
+  absl::Status Handle(const Event& e);
+  absl::Status WriteSeries();
+
+ private:
+  absl::Status Write(const std::string& name, const std::string& contents);
+  absl::Status WriteState(int state);
+
+  const Scene& scene_;
+  const Simulation& sim_;
+  const fs::path dir_;
+  SceneSummary& summary_;
+  bool has_mesh_ = false;
+  std::string energy_rows_, contact_rows_;
+  std::vector<std::pair<double, std::string>> particle_frames_, wall_frames_;
+};
+
+absl::Status SceneWriter::Write(const std::string& name, const std::string& contents) {
+  const std::string path = (dir_ / name).string();
+  if (absl::Status s = WriteFileAtomically(path, contents); !s.ok()) return s;
+  summary_.files_written.push_back(path);
+  return absl::OkStatus();
+}
+
+absl::Status SceneWriter::WriteSeries() {
+  const OutputSpec& out = scene_.output;
+  if (out.energy_interval > 0.0) {
+    if (absl::Status s = Write("energies.csv",
+                               "time_s,translational_J,rotational_J,potential_J,elastic_J,total_J\n" +
+                                   energy_rows_);
+        !s.ok()) {
+      return s;
+    }
+  }
+  if (out.contact_interval > 0.0) {
+    if (absl::Status s = Write("contacts.csv", "time_s,particle_particle,particle_wall\n" + contact_rows_);
+        !s.ok()) {
+      return s;
+    }
+  }
+  for (auto [name, frames] : {std::pair{"particles.pvd", &particle_frames_},
+                              std::pair{"walls.pvd", &wall_frames_}}) {
+    if (frames->empty()) continue;
+    if (absl::Status s = Write(name, PvdCollection(*frames)); !s.ok()) return s;
+  }
+  if (!sim_.removed().empty()) {
+    std::string rows = "id,size_group,time_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,mass_kg\n";
+    for (const RemovedParticle& r : sim_.removed()) {
+      rows += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", r.id, int{r.size_group}, r.time,
+                          r.position.x(), r.position.y(), r.position.z(), r.velocity.x(),
+                          r.velocity.y(), r.velocity.z(), r.mass);
+    }
+    if (absl::Status s = Write("removed.csv", rows); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SceneWriter::WriteState(int state) {
+  const double t = sim_.time();
+  const OutputSpec& out = scene_.output;
+  const std::string stem = fmt::format("{:04d}", state);
+  const std::string csv = (dir_ / ("particles_" + stem + ".csv")).string();
+  const std::string vtu_name = "particles_" + stem + ".vtu";
+  const std::string vtu = (dir_ / vtu_name).string();
+  if (absl::Status s = WriteParticlesCsv(sim_, csv); !s.ok()) return s;
+  summary_.files_written.push_back(csv);
+  if (absl::Status s = WriteParticlesVtu(sim_, vtu, out.vtk_format); !s.ok()) return s;
+  summary_.files_written.push_back(vtu);
+  particle_frames_.emplace_back(t, vtu_name);
+  if (has_mesh_) {
+    const std::string walls_name = "walls_" + stem + ".vtu";
+    const std::string walls = (dir_ / walls_name).string();
+    if (absl::Status s = WriteWallsVtu(sim_, walls, out.vtk_format); !s.ok()) return s;
+    summary_.files_written.push_back(walls);
+    wall_frames_.emplace_back(t, walls_name);
+  }
+  spdlog::info("scene {}: t={:.6g} s, state {} written ({} particles)", scene_.name, t, stem,
+               sim_.particles().size());
+  return absl::OkStatus();
+}
+
+absl::Status SceneWriter::Handle(const Event& e) {
+  const double t = sim_.time();
+  if (e.state >= 0) {
+    if (absl::Status s = WriteState(e.state); !s.ok()) return s;
+  }
+  if (e.energy) {
+    const EnergyReport r = sim_.Energies();
+    energy_rows_ += fmt::format("{},{},{},{},{},{}\n", Csv(t), r.translational, r.rotational,
+                                r.potential, r.elastic, r.Total());
+  }
+  if (e.contacts) {
+    const ContactCounts c = sim_.contacts();
+    contact_rows_ += fmt::format("{},{},{}\n", Csv(t), c.particle_particle, c.particle_wall);
+  }
+  return absl::OkStatus();
+}
+
+// Runs the simulation to step `target` in chunks of at most `chunk` steps, reporting
+// progress. The elastic energy is that of the last force evaluation: with `needs_elastic`
+// it is tracked in the step that ends on the target.
+absl::Status AdvanceTo(Simulation& sim, int64_t target, bool needs_elastic, int64_t chunk,
+                       int64_t total, const std::function<void(double fraction)>& progress) {
+  while (sim.step_count() < target) {
+    const int64_t n = std::min(chunk, target - sim.step_count());
+    const bool last = sim.step_count() + n == target;
+    absl::Status s;
+    if (last && needs_elastic) {
+      if (n > 1) s = sim.Run(n - 1);
+      if (s.ok()) {
+        sim.TrackElasticEnergy(true);
+        s = sim.Run(1);
+        sim.TrackElasticEnergy(false);
+      }
+    } else {
+      s = sim.Run(n);
+    }
+    if (!s.ok()) return s;
+    if (progress) progress(double(sim.step_count()) / double(total));
+  }
+  return absl::OkStatus();
+}
+
+void LogTimeStep(const Scene& scene, const Simulation& sim) {
+  const TimeStepReport& ts = sim.time_step();
+  spdlog::info(
+      "scene {}: {} particles, {} walls, {} thread(s); time_step {:.4g} s{} (stable_time_step "
+      "{:.4g} s, resolved_time {:.4g} s, contact_duration {:.4g} s, critical radius {:.4g} mm "
+      "against {})",
+      scene.name, sim.particles().size(), sim.walls().size(), sim.threads(), ts.time_step,
+      ts.forced ? " FORCED above the stable step" : "", ts.stable_time_step, ts.resolved_time,
+      ts.contact_duration, 1e3 * ts.critical_radius, ts.critical_is_wall ? "a wall" : "a particle");
+  if (ts.forced) {
+    spdlog::warn("scene {}: time_step {:.4g} s is above the stable {:.4g} s (forced); the contact "
+                 "law is under-resolved",
+                 scene.name, ts.time_step, ts.stable_time_step);
+  }
+}
+
 }  // namespace
+
 
 absl::StatusOr<Scene> ParseScene(const std::string& yaml_text, const std::string& source_name,
                                  const std::string& base_dir) {
@@ -1163,57 +1389,18 @@ absl::StatusOr<SceneSummary> RunScene(Scene& scene,
                         absl::StrFormat("scene %s: %s", scene.name, created.status().message()));
   }
   Simulation& sim = **created;
-  const TimeStepReport& ts = sim.time_step();
-  spdlog::info(
-      "scene {}: {} particles, {} walls, {} thread(s); time_step {:.4g} s{} (stable_time_step "
-      "{:.4g} s, resolved_time {:.4g} s, contact_duration {:.4g} s, critical radius {:.4g} mm "
-      "against {})",
-      scene.name, sim.particles().size(), sim.walls().size(), sim.threads(), ts.time_step,
-      ts.forced ? " FORCED above the stable step" : "", ts.stable_time_step, ts.resolved_time,
-      ts.contact_duration, 1e3 * ts.critical_radius, ts.critical_is_wall ? "a wall" : "a particle");
-
-  if (ts.forced) {
-    spdlog::warn("scene {}: time_step {:.4g} s is above the stable {:.4g} s (forced); the contact "
-                 "law is under-resolved",
-                 scene.name, ts.time_step, ts.stable_time_step);
-  }
-  const double dt = ts.time_step;
+  LogTimeStep(scene, sim);
+  const double dt = sim.time_step().time_step;
   const double steps_exact = scene.duration / dt;
   if (steps_exact > 9e15) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "scene %s: duration %g s needs %g steps of %g s", scene.name, scene.duration, steps_exact, dt));
   }
   const int64_t total = std::max<int64_t>(1, std::llround(steps_exact));
-  auto step_of = [&](double t) { return std::clamp<int64_t>(std::llround(t / dt), 0, total); };
+  absl::StatusOr<std::map<int64_t, Event>> events = ScheduleOutputs(scene, dt, total);
+  if (!events.ok()) return events.status();
 
   const OutputSpec& out = scene.output;
-  std::map<int64_t, Event> events;
-  for (size_t k = 0; k < out.state_times.size(); ++k) {
-    Event& e = events[step_of(out.state_times[k])];
-    if (e.state >= 0) {
-      spdlog::warn("scene {}: state_times {} s and {} s fall on the same step; writing it once",
-                   scene.name, out.state_times[e.state], out.state_times[k]);
-      continue;
-    }
-    e.state = static_cast<int>(k);
-  }
-  for (auto [interval, is_energy] : {std::pair{out.energy_interval, true},
-                                     std::pair{out.contact_interval, false}}) {
-    if (!(interval > 0.0)) continue;
-    if (scene.duration / interval > double(kMaxSeriesRows)) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "scene %s: output.%s=%g s gives more than %d rows", scene.name,
-          is_energy ? "energy_interval" : "contact_interval", interval, kMaxSeriesRows));
-    }
-    for (int64_t k = 0;; ++k) {
-      const double t = double(k) * interval;
-      if (t > scene.duration * (1.0 + 1e-12)) break;
-      Event& e = events[step_of(t)];
-      (is_energy ? e.energy : e.contacts) = true;
-    }
-  }
-  events[total];  // the end of the run
-
   const std::string directory = out.directory.empty() ? "out/" + scene.name : out.directory;
   {
     std::error_code ec;
@@ -1224,89 +1411,12 @@ absl::StatusOr<SceneSummary> RunScene(Scene& scene,
                                                     scene.name, directory, ec.message()));
     }
   }
-  const fs::path dir(directory);
   SceneSummary summary;
   summary.time_step = dt;
-  bool has_mesh = false;
-  for (const Wall& w : sim.walls()) has_mesh = has_mesh || w.kind == Wall::Kind::kMesh;
-
-  std::string energy_rows, contact_rows;
-  std::vector<std::pair<double, std::string>> particle_frames, wall_frames;
-
-  auto write_series = [&]() -> absl::Status {
-    auto write = [&](const std::string& name, const std::string& contents) -> absl::Status {
-      const std::string path = (dir / name).string();
-      if (absl::Status s = WriteFileAtomically(path, contents); !s.ok()) return s;
-      summary.files_written.push_back(path);
-      return absl::OkStatus();
-    };
-    if (out.energy_interval > 0.0) {
-      if (absl::Status s = write("energies.csv",
-                                 "time_s,translational_J,rotational_J,potential_J,elastic_J,total_J\n" +
-                                     energy_rows);
-          !s.ok()) {
-        return s;
-      }
-    }
-    if (out.contact_interval > 0.0) {
-      if (absl::Status s = write("contacts.csv", "time_s,particle_particle,particle_wall\n" + contact_rows);
-          !s.ok()) {
-        return s;
-      }
-    }
-    for (auto [name, frames] : {std::pair{"particles.pvd", &particle_frames},
-                                std::pair{"walls.pvd", &wall_frames}}) {
-      if (frames->empty()) continue;
-      if (absl::Status s = write(name, PvdCollection(*frames)); !s.ok()) return s;
-    }
-    if (!sim.removed().empty()) {
-      std::string rows = "id,size_group,time_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,mass_kg\n";
-      for (const RemovedParticle& r : sim.removed()) {
-        rows += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", r.id, int{r.size_group}, r.time,
-                            r.position.x(), r.position.y(), r.position.z(), r.velocity.x(),
-                            r.velocity.y(), r.velocity.z(), r.mass);
-      }
-      if (absl::Status s = write("removed.csv", rows); !s.ok()) return s;
-    }
-    return absl::OkStatus();
-  };
-
-  auto handle = [&](const Event& e) -> absl::Status {
-    const double t = sim.time();
-    if (e.state >= 0) {
-      const std::string stem = fmt::format("{:04d}", e.state);
-      const std::string csv = (dir / ("particles_" + stem + ".csv")).string();
-      const std::string vtu_name = "particles_" + stem + ".vtu";
-      const std::string vtu = (dir / vtu_name).string();
-      if (absl::Status s = WriteParticlesCsv(sim, csv); !s.ok()) return s;
-      summary.files_written.push_back(csv);
-      if (absl::Status s = WriteParticlesVtu(sim, vtu, out.vtk_format); !s.ok()) return s;
-      summary.files_written.push_back(vtu);
-      particle_frames.emplace_back(t, vtu_name);
-      if (has_mesh) {
-        const std::string walls_name = "walls_" + stem + ".vtu";
-        const std::string walls = (dir / walls_name).string();
-        if (absl::Status s = WriteWallsVtu(sim, walls, out.vtk_format); !s.ok()) return s;
-        summary.files_written.push_back(walls);
-        wall_frames.emplace_back(t, walls_name);
-      }
-      spdlog::info("scene {}: t={:.6g} s, state {} written ({} particles)", scene.name, t, stem,
-                   sim.particles().size());
-    }
-    if (e.energy) {
-      const EnergyReport r = sim.Energies();
-      energy_rows += fmt::format("{},{},{},{},{},{}\n", Csv(t), r.translational, r.rotational,
-                                 r.potential, r.elastic, r.Total());
-    }
-    if (e.contacts) {
-      const ContactCounts c = sim.contacts();
-      contact_rows += fmt::format("{},{},{}\n", Csv(t), c.particle_particle, c.particle_wall);
-    }
-    return absl::OkStatus();
-  };
-
+  SceneWriter writer(scene, sim, fs::path(directory), summary);
+  // On a failure the series so far are still written.
   auto fail = [&](absl::Status status) -> absl::Status {
-    if (absl::Status s = write_series(); !s.ok()) {
+    if (absl::Status s = writer.WriteSeries(); !s.ok()) {
       spdlog::error("scene {}: {}", scene.name, std::string(s.message()));
     }
     return status;
@@ -1314,32 +1424,14 @@ absl::StatusOr<SceneSummary> RunScene(Scene& scene,
 
   if (progress) progress(0.0);
   const int64_t chunk = std::max<int64_t>(1, total / 200);
-  for (const auto& [target, event] : events) {
-    // The elastic energy is that of the last force evaluation: track it in the step
-    // that ends on an energy output (and the final step, for the summary).
-    const bool needs_elastic = event.energy || target == total;
-    while (sim.step_count() < target) {
-      const int64_t n = std::min(chunk, target - sim.step_count());
-      const bool last = sim.step_count() + n == target;
-      absl::Status s;
-      if (last && needs_elastic) {
-        if (n > 1) s = sim.Run(n - 1);
-        if (s.ok()) {
-          sim.TrackElasticEnergy(true);
-          s = sim.Run(1);
-          sim.TrackElasticEnergy(false);
-        }
-      } else {
-        s = sim.Run(n);
-      }
-      if (!s.ok()) {
-        return fail(absl::Status(s.code(), absl::StrFormat("scene %s: %s", scene.name, s.message())));
-      }
-      if (progress) progress(double(sim.step_count()) / double(total));
+  for (const auto& [target, event] : *events) {
+    const bool needs_elastic = event.energy || target == total;  // and the summary's
+    if (absl::Status s = AdvanceTo(sim, target, needs_elastic, chunk, total, progress); !s.ok()) {
+      return fail(absl::Status(s.code(), absl::StrFormat("scene %s: %s", scene.name, s.message())));
     }
-    if (absl::Status s = handle(event); !s.ok()) return fail(s);
+    if (absl::Status s = writer.Handle(event); !s.ok()) return fail(s);
   }
-  if (absl::Status s = write_series(); !s.ok()) return s;
+  if (absl::Status s = writer.WriteSeries(); !s.ok()) return s;
 
   summary.steps = sim.step_count();
   summary.simulated_time = sim.time();
