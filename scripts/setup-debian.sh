@@ -10,6 +10,7 @@ packages=(
   libsqlite3-dev sqlite3 libspdlog-dev libfmt-dev
   libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  universal-ctags
 )
 
 missing=()
