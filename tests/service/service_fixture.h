@@ -60,10 +60,12 @@ class ServiceTest : public ::testing::Test {
     EXPECT_EQ(code, expected_code) << ReadAll(Path("client.log"));
     return ReadAll(out);
   }
-  int64_t Submit(const std::string& spec_or_preset) {
+  // "paper" is the paper's preset at smoke with `replicates` seeds per level.
+  int64_t Submit(const std::string& spec_or_preset, int replicates = 3) {
     std::vector<std::string> args = {"submit", "--server", Address()};
     if (spec_or_preset == "paper") {
-      args.insert(args.end(), {"--preset", "paper", "--scale", "smoke"});
+      args.insert(args.end(), {"--preset", "paper", "--scale", "smoke", "--replicates",
+                               std::to_string(replicates)});
     } else {
       args.push_back(spec_or_preset);
     }

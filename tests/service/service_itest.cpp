@@ -19,24 +19,26 @@ using testing::ReadAll;
 using testing::ServiceTest;
 using testing::WaitFor;
 
+// One seed per level: the 3-replicate preset (75 runs) is CI's main job, embedded; here the
+// same 25 levels go through real server, worker and client processes.
 TEST_F(ServiceTest, PaperPresetAtSmokeScaleRunsThroughServerTwoWorkersAndClient) {
   const auto start = std::chrono::steady_clock::now();
   StartServer(0);
   StartWorker("worker-a");
   StartWorker("worker-b");
-  const int64_t sweep = Submit("paper");
+  const int64_t sweep = Submit("paper", 1);
   Client({"watch", std::to_string(sweep), "--server", Address()});
   const double minutes =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / 60;
-  std::cout << "paper preset, smoke scale, 2 workers x 1 thread: " << minutes << " min\n";
-  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 75);
-  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 75);
-  EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE mass_balance_ok = 1"), 75);
-  // The baseline is a level of all five parameters: of its 15 jobs, 3 (one per seed) ran
-  // and 12 took a copy of their twin's result.
-  EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE worker LIKE 'reused: job %'"), 12);
+  std::cout << "paper preset, smoke scale, 1 replicate, 2 workers x 1 thread: " << minutes << " min\n";
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 25);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 25);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE mass_balance_ok = 1"), 25);
+  // The baseline is a level of all five parameters: of its 5 jobs, 1 ran and 4 took a copy
+  // of their twin's result.
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE worker LIKE 'reused: job %'"), 4);
   EXPECT_EQ(Query("SELECT COUNT(DISTINCT worker) FROM results WHERE worker NOT LIKE 'reused%'"), 2);
-  EXPECT_EQ(DoneLines(), 63);
+  EXPECT_EQ(DoneLines(), 21);
   const std::string extraction = Client(
       {"table", "extraction", std::to_string(sweep), "--server", Address(), "--format", "csv"});
   EXPECT_EQ(Count(extraction, "\n"), 1 + 25 * 5);  // header, 25 levels x 5 size groups
@@ -50,7 +52,7 @@ TEST_F(ServiceTest, PaperPresetAtSmokeScaleRunsThroughServerTwoWorkersAndClient)
       Client({"table", "extraction", std::to_string(sweep), "--server", Address()});
   EXPECT_NE(table.find("15 mm"), std::string::npos) << table;
   Client({"export", std::to_string(sweep), "--server", Address(), "--csv", Path("export")});
-  EXPECT_EQ(Count(ReadAll(Path("export/tallies.csv")), "\n"), 1 + 75 * 5);
+  EXPECT_EQ(Count(ReadAll(Path("export/tallies.csv")), "\n"), 1 + 25 * 5);
   // Gy's two stages for every level and every size group that reached the lot.
   const int64_t level_groups_in_lot = Query(
       "SELECT COUNT(*) FROM (SELECT DISTINCT j.parameter, j.level, t.group_index FROM tallies t "
