@@ -5,10 +5,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 limit=${1:-150}
-command -v ctags >/dev/null || { echo "check-function-length: ctags not found (apt-get install universal-ctags)" >&2; exit 2; }
-ctags --version | grep -q "Universal Ctags" ||
+# Debian's universal-ctags installs ctags-universal (and ctags through alternatives).
+ctags=$(command -v ctags-universal || command -v ctags) ||
+  { echo "check-function-length: ctags not found (apt-get install universal-ctags)" >&2; exit 2; }
+"$ctags" --version | grep -q "Universal Ctags" ||
   { echo "check-function-length: ctags must be Universal Ctags (apt-get install universal-ctags)" >&2; exit 2; }
-functions=$(ctags -R -x --languages=C++ --kinds-C++=f --_xformat='%{end} %n %F %N' -f - dem server worker db)
+functions=$("$ctags" -R -x --languages=C++ --kinds-C++=f --_xformat='%{end} %n %F %N' -f - dem server worker db)
 # A run that finds no functions (ctags without end lines, a moved tree) must not pass.
 if (($(awk '$1 != ""' <<<"$functions" | wc -l) < 100)); then
   echo "check-function-length: ctags found under 100 functions with end lines; cannot check" >&2
