@@ -8,7 +8,7 @@ limit=${1:-150}
 # Debian's universal-ctags installs ctags-universal (and ctags through alternatives).
 ctags=$(command -v ctags-universal || command -v ctags) ||
   { echo "check-function-length: ctags not found (apt-get install universal-ctags)" >&2; exit 2; }
-"$ctags" --version | grep -q "Universal Ctags" ||
+[[ $("$ctags" --version) == *"Universal Ctags"* ]] ||
   { echo "check-function-length: ctags must be Universal Ctags (apt-get install universal-ctags)" >&2; exit 2; }
 functions=$("$ctags" -R -x --languages=C++ --kinds-C++=f --_xformat='%{end} %n %F %N' -f - dem server worker db)
 # A run that finds no functions (ctags without end lines, a moved tree) must not pass.
