@@ -14,6 +14,7 @@
 #include "client/scenario_commands.h"
 #include "client/sweep_commands.h"
 #include "client/calibrate_command.h"
+#include "client/loop/loop_commands.h"
 #include "client/table.h"
 #include "dem/effects/effect.h"
 #include "dem/model_spec.h"
@@ -191,11 +192,11 @@ int main(int argc, char** argv) {
   AddFormatOption(effects, &effects_format);
 
   std::string model_text;
-  CLI::App* model = app.add_subcommand("model", "check a model spec and print it in canonical form");
+  CLI::App* model = app.add_subcommand(
+      "model", "check a model spec and print it in canonical form; save, list, show versions");
   model->add_option("spec", model_text,
                     "a named model (paper, paper-solution-1, -2, -3) or a spec, e.g. "
-                    "\"normal=hysteretic_linear(restitution=0.3) body=gravity\"")
-      ->required();
+                    "\"normal=hysteretic_linear(restitution=0.3) body=gravity\"");
 
   std::string scene_path;
   Format sim_format = Format::kTable;
@@ -248,6 +249,8 @@ int main(int argc, char** argv) {
   crosscut::AddSweepCommands(app, sweep_commands);
   crosscut::CalibrateCommands calibrate_commands;
   crosscut::AddCalibrateCommands(app, calibrate_commands);
+  crosscut::LoopCommands loop_commands;
+  crosscut::AddLoopCommands(app, model, loop_commands);
 
   if (std::optional<int> rc = crosscut::ParseCommandLine(app, "crosscut", argc, argv)) return *rc;
   // Logs and progress go to stderr: stdout carries only the tables (or the CSV / JSON).
@@ -257,7 +260,12 @@ int main(int argc, char** argv) {
 
   if (validate->parsed()) return Validate(validate_filter, validate_format);
   if (effects->parsed()) return Effects(effects_format);
+  if (int rc = crosscut::RunLoopCommand(loop_commands); rc >= 0) return rc;
   if (model->parsed()) {
+    if (model_text.empty()) {
+      std::cerr << "model: give a spec to check, or save, list or show (crosscut model --help)\n";
+      return 2;
+    }
     absl::StatusOr<dem::ModelSpec> spec = dem::scenario::ParseModelOrName(model_text);
     if (!spec.ok()) {
       std::cerr << spec.status().message() << "\n";

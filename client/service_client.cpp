@@ -39,7 +39,9 @@ absl::StatusOr<Client> Client::Connect(const Connection& c) {
     ssl.pem_root_certs = *pem;
     credentials = grpc::SslCredentials(ssl);
   }
-  client.sweeps_ = v1::Sweeps::NewStub(grpc::CreateChannel(c.server, credentials));
+  std::shared_ptr<grpc::Channel> channel = grpc::CreateChannel(c.server, credentials);
+  client.sweeps_ = v1::Sweeps::NewStub(channel);
+  client.loop_ = v1::Loop::NewStub(channel);
   return client;
 }
 

@@ -21,6 +21,8 @@ absl::StatusOr<std::string> ReadText(const std::string& path, const std::string&
 
 // The generated client of the Sweeps service.
 using SweepsService = decltype(v1::Sweeps::NewStub(nullptr))::element_type;
+// And of the Loop service (measurements, model versions, comparisons).
+using LoopService = decltype(v1::Loop::NewStub(nullptr))::element_type;
 
 class Client {
  public:
@@ -28,10 +30,12 @@ class Client {
   // A context with the deadline (0 = the connection's) and the token.
   std::unique_ptr<grpc::ClientContext> Context(double deadline_s = 0.0) const;
   SweepsService& sweeps() { return *sweeps_; }
+  LoopService& loop() { return *loop_; }
   const std::string& server() const { return server_; }
 
  private:
   std::unique_ptr<SweepsService> sweeps_;
+  std::unique_ptr<LoopService> loop_;
   std::string server_;
   std::string token_;
   double deadline_s_ = 30.0;

@@ -258,6 +258,81 @@ FROM v_job_delimitation d JOIN sweeps sw ON sw.id = d.sweep_id
 GROUP BY d.sweep_id, d.parameter, d.level, d.group_index;
 )sql";
 
+
+// Schema 4: the model against measurements. Measurement sets as imported (the scenario,
+// condition and observable are names the client checked; the DB keeps them as text),
+// named model versions with their parent, and every comparison with its rows.
+constexpr char kSchema4[] = R"sql(
+CREATE TABLE measurement_sets (
+  id          INTEGER PRIMARY KEY,
+  name        TEXT NOT NULL UNIQUE,
+  source_file TEXT NOT NULL,          -- the file it was imported from
+  imported_at TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+);
+
+CREATE TABLE measurements (
+  set_id     INTEGER NOT NULL REFERENCES measurement_sets(id),
+  row_index  INTEGER NOT NULL,        -- 0-based, in the file's order
+  line       INTEGER NOT NULL,        -- its line in the imported file
+  scenario   TEXT NOT NULL,
+  condition  TEXT NOT NULL,           -- 'name=value ...' by name; '' = the defaults
+  observable TEXT NOT NULL,
+  value      REAL NOT NULL,
+  sd         REAL NOT NULL CHECK (sd > 0),
+  repeats    INTEGER NOT NULL CHECK (repeats >= 1),
+  unit       TEXT NOT NULL,
+  source     TEXT NOT NULL,
+  PRIMARY KEY (set_id, row_index),
+  UNIQUE (set_id, scenario, condition, observable)
+);
+
+CREATE TABLE model_versions (
+  id         INTEGER PRIMARY KEY,
+  name       TEXT NOT NULL UNIQUE,
+  spec       TEXT NOT NULL,           -- the full model spec, every parameter written out
+  parent     TEXT REFERENCES model_versions(name),
+  note       TEXT NOT NULL DEFAULT '',
+  created_at TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+);
+
+CREATE TABLE comparisons (
+  id              INTEGER PRIMARY KEY,
+  model           TEXT NOT NULL REFERENCES model_versions(name),
+  measurement_set TEXT NOT NULL REFERENCES measurement_sets(name),
+  scale           TEXT NOT NULL,
+  kernel_version  TEXT NOT NULL,
+  replicates      INTEGER NOT NULL,
+  sweep_id        INTEGER REFERENCES sweeps(id),   -- the runs it rests on
+  chi2            REAL NOT NULL,
+  dof             INTEGER NOT NULL,
+  created_at      TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+);
+
+CREATE TABLE comparison_rows (
+  comparison_id INTEGER NOT NULL REFERENCES comparisons(id),
+  row_index     INTEGER NOT NULL,
+  scenario      TEXT NOT NULL,
+  condition     TEXT NOT NULL,
+  observable    TEXT NOT NULL,
+  measured      REAL NOT NULL,
+  sd            REAL NOT NULL,
+  predicted     REAL,                 -- NULL: no replicate gave a value
+  se            REAL,                 -- NULL: fewer than 3 replicates, not estimated
+  n             INTEGER NOT NULL,     -- replicates behind the prediction
+  z             REAL,
+  PRIMARY KEY (comparison_id, row_index)
+);
+
+-- One row per comparison: the model version (and its parent), the set, chi^2 per degree
+-- of freedom, oldest model first (the error falling as effects are added).
+CREATE VIEW v_comparisons AS
+SELECT c.id AS comparison_id, c.model, m.parent, m.created_at AS model_created_at,
+       c.measurement_set, c.scale, c.kernel_version, c.replicates, c.sweep_id,
+       c.chi2, c.dof, CASE WHEN c.dof > 0 THEN c.chi2 / c.dof END AS chi2_per_dof,
+       c.created_at
+FROM comparisons c JOIN model_versions m ON m.name = c.model;
+)sql";
+
 }  // namespace
 
 const std::vector<Migration>& Migrations() {
@@ -268,6 +343,7 @@ const std::vector<Migration>& Migrations() {
       {3,
        "counts beside every extraction; scale and 95 % CI in v_extraction, v_bias, v_delimitation",
        kSchema3},
+      {4, "measurement sets, model versions, comparisons; v_comparisons", kSchema4},
   };
   return migrations;
 }

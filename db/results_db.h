@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "db/loop_records.h"
 #include "dem/scenarios/delimitation.h"
 
 struct sqlite3;
@@ -161,6 +162,22 @@ class ResultsDb {
   // v_delimitation: cutter groups with a recorded delimitation only.
   absl::StatusOr<std::vector<DelimitationPoolRow>> Delimitation(int64_t sweep_id);
   absl::StatusOr<std::vector<JobRow>> Jobs(int64_t sweep_id);
+
+  // The loop (loop_store.cpp). A set is stored whole in one transaction or not at all;
+  // AlreadyExists for a name taken, InvalidArgument naming the row for a duplicate
+  // scenario + condition + observable.
+  absl::Status ImportMeasurements(const MeasurementSet& set);
+  absl::StatusOr<std::vector<MeasurementSet>> ListMeasurementSets();  // without their rows
+  absl::StatusOr<MeasurementSet> GetMeasurementSet(const std::string& name);
+  // AlreadyExists for a name taken; NotFound for a parent that is not a version.
+  absl::Status SaveModelVersion(const ModelVersion& version);
+  absl::StatusOr<std::vector<ModelVersion>> ListModelVersions();  // oldest first
+  absl::StatusOr<ModelVersion> GetModelVersion(const std::string& name);
+  absl::StatusOr<int64_t> RecordComparison(const Comparison& comparison);
+  absl::StatusOr<Comparison> GetComparison(int64_t id);
+  // v_comparisons, oldest model version first; `measurement_set` empty: every set.
+  absl::StatusOr<std::vector<ComparisonSummary>> ListComparisons(
+      const std::string& measurement_set);
 
  private:
   ResultsDb(sqlite3* handle, Clock clock) : db_(handle), clock_(std::move(clock)) {}

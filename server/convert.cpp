@@ -338,6 +338,36 @@ v1::JobResult ToJobResult(const dem::scenario::ScenarioOutcome& outcome,
   return result;
 }
 
+dem::scenario::ScenarioOutcome ToScenarioOutcome(const v1::JobResult& result) {
+  dem::scenario::ScenarioOutcome out;
+  for (const v1::GroupTally& t : result.groups()) {
+    dem::scenario::GroupOutcome g;
+    g.diameter_mm = t.diameter_mm();
+    g.simulated_diameter_mm = t.simulated_diameter_mm();
+    g.grade_g_t = t.grade_g_t();
+    g.lot_mass_kg = t.lot_mass_kg();
+    g.lot_count = t.lot_count();
+    g.sample_mass_kg = t.sample_mass_kg();
+    g.sample_count = t.sample_count();
+    if (t.has_delimitation()) g.delimitation = FromDelimitation(t.delimitation());
+    out.groups.push_back(g);
+  }
+  out.observables.insert(result.observables().begin(), result.observables().end());
+  const v1::Diagnostics& d = result.diagnostics();
+  out.particles = d.particles();
+  out.steps = d.steps();
+  out.time_step_s = d.time_step_s();
+  out.simulated_time_s = d.simulated_time_s();
+  out.wall_seconds = d.wall_seconds();
+  out.obstructed = d.obstructed();
+  out.overflowed = d.overflowed();
+  out.held_mass_kg = d.held_mass_kg();
+  out.mass_balance_ok = d.mass_balance_ok();
+  out.flowed = d.flowed();
+  out.static_reached = d.static_reached();
+  return out;
+}
+
 v1::ReportRequest ToReportRequest(int64_t job_id, const std::string& attempt_token,
                                   const absl::StatusOr<v1::JobResult>& result) {
   v1::ReportRequest report;

@@ -46,6 +46,9 @@ void ToReturnResponse(db::Outcome outcome, v1::ReturnResponse* response);
 absl::StatusOr<dem::scenario::ScenarioRun> ToScenarioRun(const v1::JobSpec& spec, int threads);
 v1::JobResult ToJobResult(const dem::scenario::ScenarioOutcome& outcome,
                           const std::string& kernel_version);
+// Client: a job's result as the scenario's outcome (without the delimitation), for the
+// observables a measurement names (dem/scenarios/measurable.h).
+dem::scenario::ScenarioOutcome ToScenarioOutcome(const v1::JobResult& result);
 // Worker: the report of a finished job, its result or its failure.
 v1::ReportRequest ToReportRequest(int64_t job_id, const std::string& attempt_token,
                                   const absl::StatusOr<v1::JobResult>& result);

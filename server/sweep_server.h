@@ -15,6 +15,7 @@
 
 namespace grpc {
 class Server;
+class Service;
 }
 
 namespace crosscut {
@@ -61,6 +62,7 @@ class SweepServer {
   std::unique_ptr<db::ResultsDb> db_;
   std::unique_ptr<SweepsService> sweeps_;
   std::unique_ptr<WorkersService> workers_;
+  std::unique_ptr<grpc::Service> loop_;  // the Loop service (server/loop_service.h)
   std::unique_ptr<grpc::Server> server_;
   std::atomic<bool> stopping_{false};
   std::thread reaper_;

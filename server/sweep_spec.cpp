@@ -23,8 +23,9 @@ using dem::YamlReader;
 
 // Ordered name -> value pairs of a YAML map of numbers (the parameters of `base` and of a
 // list design's point); the names are checked against the scenario later.
-absl::StatusOr<std::vector<std::pair<std::string, double>>> NumberMap(const YamlReader& reader,
-                                                                      const YamlField& f) {
+// `skip` names a key that is not a parameter (a list point's `scenario`).
+absl::StatusOr<std::vector<std::pair<std::string, double>>> NumberMap(
+    const YamlReader& reader, const YamlField& f, const std::string& skip = "") {
   std::vector<std::pair<std::string, double>> out;
   if (!f.present()) return out;
   if (!f.node.IsMap()) return reader.MustBe(f.node, f.path, "a map of parameter: number");
@@ -33,6 +34,7 @@ absl::StatusOr<std::vector<std::pair<std::string, double>>> NumberMap(const Yaml
       return reader.MustBe(entry.first, f.path + " key", "a plain parameter name");
     }
     const std::string key = entry.first.Scalar();
+    if (!skip.empty() && key == skip) continue;
     double v = 0.0;
     if (absl::Status s = reader.Number({entry.second, f.node, dem::YamlPath(f.path, key)},
                                        YamlRange::Finite(), &v, true);
@@ -58,6 +60,7 @@ struct DesignPoint {
   std::vector<std::pair<std::string, double>> values;
   std::string field;  // where in the spec, for errors
   YAML::Node node;    // the point's node, for the line of its errors
+  std::string scenario;  // a list point's own scenario; empty: every scenario of the sweep
 };
 
 // The levels of `design.factors`, in the spec's order.
@@ -118,9 +121,22 @@ absl::StatusOr<std::vector<DesignPoint>> ExpandDesign(const YamlReader& reader,
     }
     for (size_t k = 0; k < list.node.size(); ++k) {
       const YamlField item = YamlReader::Item(list, k);
-      absl::StatusOr<std::vector<std::pair<std::string, double>>> values = NumberMap(reader, item);
+      absl::StatusOr<std::vector<std::pair<std::string, double>>> values =
+          NumberMap(reader, item, "scenario");
       if (!values.ok()) return values.status();
-      points.push_back({"design", Point(*values), std::nullopt, *values, item.path, item.node});
+      // A point may name the one scenario it runs in (a comparison's conditions differ
+      // from scenario to scenario); the scenario must be among the sweep's.
+      std::string scenario;
+      if (item.node.IsMap()) {
+        if (absl::Status s = reader.Text(YamlReader::Get(item.node, item.path, "scenario"),
+                                         &scenario, false);
+            !s.ok()) {
+          return s;
+        }
+      }
+      const std::string level = values->empty() ? "defaults" : Point(*values);
+      points.push_back(
+          {"design", level, std::nullopt, *values, item.path, item.node, scenario});
     }
     return points;
   }
@@ -327,18 +343,33 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
   absl::StatusOr<std::vector<DesignPoint>> points = ExpandDesign(reader, design, base_node);
   if (!points.ok()) return points.status();
 
-  const int64_t total =
-      static_cast<int64_t>(plan.scenarios.size() * points->size()) * plan.replicates;
+  int64_t runs = 0;
+  for (const DesignPoint& point : *points) {
+    if (point.scenario.empty()) {
+      runs += static_cast<int64_t>(plan.scenarios.size());
+      continue;
+    }
+    if (std::find(plan.scenarios.begin(), plan.scenarios.end(), point.scenario) ==
+        plan.scenarios.end()) {
+      return reader.MustBe(point.node["scenario"], point.field + ".scenario",
+                           "one of the sweep's scenarios: " + plan.scenario,
+                           dem::ClosestName(point.scenario, plan.scenarios));
+    }
+    ++runs;
+  }
+  const int64_t total = runs * plan.replicates;
   if (total > limits.max_jobs) {
     return reader.Error(design.present() ? design.node : root,
-                        absl::StrFormat("design: %d scenarios x %d points x %d replicates = %d "
-                                        "jobs exceeds the server's cap of %d jobs per sweep",
-                                        plan.scenarios.size(), points->size(), plan.replicates,
-                                        total, limits.max_jobs));
+                        absl::StrFormat("design: %d runs of %d points in %d scenarios x %d "
+                                        "replicates = %d jobs exceeds the server's cap of %d "
+                                        "jobs per sweep",
+                                        runs, points->size(), plan.scenarios.size(),
+                                        plan.replicates, total, limits.max_jobs));
   }
   int64_t ordinal = 0;
   for (const std::string& scenario : plan.scenarios) {
     for (const DesignPoint& point : *points) {
+      if (!point.scenario.empty() && point.scenario != scenario) continue;
       for (int r = 1; r <= plan.replicates; ++r, ++ordinal) {
         PlannedJob job;
         job.parameter = point.parameter;

@@ -4,7 +4,7 @@ include(GoogleTest)
 # Unit tests: every tests/**/*_test.cpp file joins one binary, labelled `unit`.
 file(GLOB_RECURSE CROSSCUT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(crosscut_tests ${CROSSCUT_TEST_SOURCES})
-target_link_libraries(crosscut_tests PRIVATE crosscut_dem crosscut_server crosscut_worker crosscut_analysis GTest::gtest GTest::gtest_main)
+target_link_libraries(crosscut_tests PRIVATE crosscut_loop crosscut_dem crosscut_server crosscut_worker crosscut_analysis GTest::gtest GTest::gtest_main)
 target_compile_definitions(crosscut_tests PRIVATE CROSSCUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(crosscut_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 

@@ -87,12 +87,12 @@ class ResultsDbTest : public ::testing::Test {
 };
 
 TEST_F(ResultsDbTest, MigratesToTheLatestSchemaAndReopensWithoutChange) {
-  EXPECT_EQ(db_->schema_version(), 3);
+  EXPECT_EQ(db_->schema_version(), static_cast<int>(Migrations().size()));
   Sweep(2);
   db_.reset();
   auto again = ResultsDb::Open(path_.string());
   ASSERT_TRUE(again.ok()) << again.status();
-  EXPECT_EQ((*again)->schema_version(), 3);
+  EXPECT_EQ((*again)->schema_version(), static_cast<int>(Migrations().size()));
   EXPECT_EQ((*again)->GetSweep(1)->jobs, 2);
 }
 
@@ -257,7 +257,7 @@ TEST_F(ResultsDbTest, AVersionOneDatabaseKeepsItsResultsAndGainsEmptyDelimitatio
   sqlite3_close(raw);
   auto db = ResultsDb::Open(path_.string());
   ASSERT_TRUE(db.ok()) << db.status();
-  EXPECT_EQ((*db)->schema_version(), 3);
+  EXPECT_EQ((*db)->schema_version(), static_cast<int>(Migrations().size()));
   auto jobs = (*db)->Jobs(1);
   ASSERT_TRUE(jobs.ok()) << jobs.status();
   ASSERT_EQ(jobs->size(), 1u);

@@ -71,7 +71,7 @@ TEST(SchemaDoc, DbMdListsEveryColumnOfEveryViewInTheSchemasOrder) {
   std::stringstream text;
   text << in.rdbuf();
   const auto documented = DocumentedColumns(text.str());
-  ASSERT_EQ(schema.size(), 7u);
+  ASSERT_EQ(schema.size(), 8u);
   for (const auto& [view, columns] : schema) {
     ASSERT_TRUE(documented.count(view)) << view << " has no row in docs/db.md";
     EXPECT_EQ(documented.at(view), columns) << view;

@@ -161,14 +161,17 @@ grpc::Status CallWithoutToken(const std::shared_ptr<grpc::Channel>& channel,
   return status;
 }
 
-TEST_F(SweepServerTest, EveryMethodOfBothServicesRefusesACallWithoutTheToken) {
+TEST_F(SweepServerTest, EveryMethodOfEveryServiceRefusesACallWithoutTheToken) {
   StartServer("0123456789abcdef-secret");
   auto channel = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
   int methods = 0;
-  for (const char* name : {"crosscut.v1.Sweeps", "crosscut.v1.Workers"}) {
-    const google::protobuf::ServiceDescriptor* service =
-        google::protobuf::DescriptorPool::generated_pool()->FindServiceByName(name);
-    ASSERT_NE(service, nullptr) << name;
+  // Every service the proto file declares (Sweeps, Workers, Loop), so a new one is
+  // walked without a change here.
+  const google::protobuf::FileDescriptor* file = google::protobuf::DescriptorPool::generated_pool()
+                                                     ->FindServiceByName("crosscut.v1.Sweeps")
+                                                     ->file();
+  for (int s = 0; s < file->service_count(); ++s) {
+    const google::protobuf::ServiceDescriptor* service = file->service(s);
     for (int k = 0; k < service->method_count(); ++k, ++methods) {
       const std::string method = "/" + service->full_name() + "/" + service->method(k)->name();
       const grpc::Status s = CallWithoutToken(channel, method);
@@ -177,7 +180,7 @@ TEST_F(SweepServerTest, EveryMethodOfBothServicesRefusesACallWithoutTheToken) {
           << method;
     }
   }
-  EXPECT_GE(methods, 13);
+  EXPECT_GE(methods, 22);
   EXPECT_EQ(SweepCount("0123456789abcdef-secret"), 0);
 }
 

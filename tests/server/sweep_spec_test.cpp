@@ -247,3 +247,29 @@ TEST(SweepSpec, AnOreFileNamedInTheSpecIsInlinedRelativeToTheSpec) {
 
 }  // namespace
 }  // namespace crosscut
+
+namespace crosscut {
+namespace {
+
+TEST(SweepSpec, AListPointNamingItsScenarioRunsInThatScenarioOnly) {
+  absl::StatusOr<SweepPlan> plan = PlanSweep(
+      "scenario: [lifting_cylinder, cutter]\nreplicates: 2\ndesign:\n  kind: list\n  points:\n"
+      "    - {scenario: lifting_cylinder}\n    - {scenario: cutter, aperture_mm: 15}\n"
+      "    - {rolling_friction: 0.3}\n",
+      SweepLimits{});
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  // 1 point in the cylinder, 1 in the cutter, 1 in both; 2 replicates each.
+  ASSERT_EQ(plan->jobs.size(), 8u);
+  EXPECT_EQ(plan->jobs[0].run.scenario, "lifting_cylinder");
+  EXPECT_EQ(plan->jobs[0].level, "defaults");
+  EXPECT_TRUE(plan->jobs[0].run.parameters.empty());
+  EXPECT_EQ(plan->jobs[4].run.scenario, "cutter");
+  EXPECT_EQ(plan->jobs[4].run.parameters.at("aperture_mm"), 15.0);
+  EXPECT_TRUE(RefusedNaming(
+      "scenario: cutter\ndesign:\n  kind: list\n  points:\n    - {scenario: shear_box}\n",
+      {"sweep spec:5: design.points[0].scenario=shear_box must be one of the sweep's scenarios: "
+       "cutter"}));
+}
+
+}  // namespace
+}  // namespace crosscut

@@ -1,0 +1,113 @@
+#pragma once
+// The results database's SQLite helpers, for its .cpp files only: a prepared statement
+// with positional binds, one-shot execution and a BEGIN IMMEDIATE transaction.
+#include <sqlite3.h>
+
+#include <optional>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_format.h"
+
+namespace crosscut::db::sqlite {
+
+inline absl::Status SqlError(sqlite3* db, const std::string& what) {
+  return absl::InternalError(absl::StrFormat("results db: %s: %s", what, sqlite3_errmsg(db)));
+}
+
+// A prepared statement with positional binds; finalized on scope exit.
+class Statement {
+ public:
+  Statement(sqlite3* db, const char* sql) : db_(db) {
+    if (sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr) != SQLITE_OK) {
+      status_ = SqlError(db, std::string("prepare ") + sql);
+    }
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  const absl::Status& status() const { return status_; }
+  Statement& Bind(int64_t v) { return Check(sqlite3_bind_int64(stmt_, ++next_, v)); }
+  Statement& Bind(int v) { return Bind(static_cast<int64_t>(v)); }
+  Statement& Bind(bool v) { return Bind(static_cast<int64_t>(v)); }
+  Statement& Bind(uint64_t v) { return Bind(static_cast<int64_t>(v)); }
+  Statement& Bind(double v) { return Check(sqlite3_bind_double(stmt_, ++next_, v)); }
+  Statement& Bind(const std::string& v) {
+    return Check(
+        sqlite3_bind_text(stmt_, ++next_, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
+  }
+  Statement& BindBlob(const std::string& v) {
+    return Check(
+        sqlite3_bind_blob(stmt_, ++next_, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
+  }
+  Statement& BindNull() { return Check(sqlite3_bind_null(stmt_, ++next_)); }
+  Statement& Bind(const std::optional<double>& v) { return v ? Bind(*v) : BindNull(); }
+
+  // True while there is a row; false at the end (or on error: see status()).
+  bool Step() {
+    if (!status_.ok()) return false;
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc != SQLITE_DONE) status_ = SqlError(db_, "step");
+    return false;
+  }
+  absl::Status Run() {
+    while (Step()) {
+    }
+    return status_;
+  }
+  int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
+  double Real(int col) const { return sqlite3_column_double(stmt_, col); }
+  bool IsNull(int col) const { return sqlite3_column_type(stmt_, col) == SQLITE_NULL; }
+  std::string Text(int col) const {
+    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt_, col));
+    return p ? std::string(p, sqlite3_column_bytes(stmt_, col)) : std::string();
+  }
+  std::string Blob(int col) const {
+    const auto* p = static_cast<const char*>(sqlite3_column_blob(stmt_, col));
+    return p ? std::string(p, sqlite3_column_bytes(stmt_, col)) : std::string();
+  }
+
+ private:
+  Statement& Check(int rc) {
+    if (rc != SQLITE_OK && status_.ok()) status_ = SqlError(db_, "bind");
+    return *this;
+  }
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+  int next_ = 0;
+  absl::Status status_;
+};
+
+inline absl::Status Exec(sqlite3* db, const char* sql) {
+  char* message = nullptr;
+  if (sqlite3_exec(db, sql, nullptr, nullptr, &message) != SQLITE_OK) {
+    const std::string text = message ? message : "unknown error";
+    sqlite3_free(message);
+    return absl::InternalError(absl::StrFormat("results db: %s: %s", sql, text));
+  }
+  return absl::OkStatus();
+}
+
+// BEGIN IMMEDIATE (the write lock at once, so two writers never deadlock on upgrade);
+// rolls back unless committed.
+class Transaction {
+ public:
+  explicit Transaction(sqlite3* db) : db_(db) { status_ = Exec(db, "BEGIN IMMEDIATE"); }
+  ~Transaction() {
+    if (status_.ok() && !committed_) Exec(db_, "ROLLBACK").IgnoreError();
+  }
+  const absl::Status& status() const { return status_; }
+  absl::Status Commit() {
+    committed_ = true;
+    return Exec(db_, "COMMIT");
+  }
+
+ private:
+  sqlite3* db_;
+  absl::Status status_;
+  bool committed_ = false;
+};
+
+}  // namespace crosscut::db::sqlite
