@@ -22,7 +22,8 @@ target_link_libraries(crosscut_service_tests PRIVATE crosscut_db GTest::gtest GT
 target_compile_definitions(crosscut_service_tests PRIVATE
   CROSSCUT_SERVER_BIN="$<TARGET_FILE:crosscut-server>"
   CROSSCUT_WORKER_BIN="$<TARGET_FILE:crosscut-worker>"
-  CROSSCUT_CLI_BIN="$<TARGET_FILE:crosscut>")
+  CROSSCUT_CLI_BIN="$<TARGET_FILE:crosscut>"
+  CROSSCUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(crosscut_service_tests crosscut-server crosscut-worker crosscut)
 gtest_discover_tests(crosscut_service_tests PROPERTIES LABELS integration RUN_SERIAL TRUE
   DISCOVERY_TIMEOUT 60)
@@ -38,6 +39,12 @@ set_tests_properties(golden_quick PROPERTIES LABELS golden TIMEOUT 900
 # Style: no function in dem/, server/, worker/ or db/ over 150 lines (universal-ctags).
 add_test(NAME function_length COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-function-length.sh)
 set_tests_properties(function_length PROPERTIES LABELS style TIMEOUT 120)
+
+# Is compare's uncertainty honest? 20 synthetic sets from one truth (the sphere drop:
+# seconds); the lifting cylinder's 20 sets at smoke are the benchmark's (docs/measurements.md).
+add_test(NAME loop_calibration_quick COMMAND bash ${PROJECT_SOURCE_DIR}/bench/loop-calibration.sh
+  --preset sphere-drop --sets 20 --crosscut $<TARGET_FILE:crosscut>)
+set_tests_properties(loop_calibration_quick PROPERTIES LABELS integration TIMEOUT 300)
 
 # The tutorial's example effects (docs/adding-an-effect.md) in a test binary of their own.
 add_subdirectory(${PROJECT_SOURCE_DIR}/examples/effects ${CMAKE_BINARY_DIR}/examples/effects)
