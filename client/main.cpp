@@ -192,11 +192,15 @@ int main(int argc, char** argv) {
   AddFormatOption(effects, &effects_format);
 
   std::string model_text;
+  bool model_given_only = false;
   CLI::App* model = app.add_subcommand(
       "model", "check a model spec and print it in canonical form; save, list, show versions");
   model->add_option("spec", model_text,
                     "a named model (paper, paper-solution-1, -2, -3) or a spec, e.g. "
                     "\"normal=hysteretic_linear(restitution=0.3) body=gravity\"");
+  model->add_flag("--given", model_given_only,
+                  "print only the parameters the spec gives (default: every parameter, its "
+                  "default written out, as a saved model version keeps it)");
 
   std::string scene_path;
   Format sim_format = Format::kTable;
@@ -271,7 +275,7 @@ int main(int argc, char** argv) {
       std::cerr << spec.status().message() << "\n";
       return 2;
     }
-    std::cout << spec->ToString() << "\n";
+    std::cout << (model_given_only ? *spec : dem::WithEveryParameter(*spec)).ToString() << "\n";
     return 0;
   }
   if (sim_scene->parsed()) return Sim(scene_path, sim_format);

@@ -19,6 +19,7 @@
 #include "client/summary_stats.h"
 #include "crosscut.grpc.pb.h"
 #include "dem/scenarios/catalog.h"
+#include "dem/scenarios/measurable.h"
 #include "fmt/format.h"
 #include "server/sweep_server.h"
 #include "server/sweep_spec.h"
@@ -440,6 +441,21 @@ int PrintTables(Client& client, int64_t sweep_id, const std::string& scenario, F
   return PrintDelimitation(client, sweep_id, format, std::cout);
 }
 
+// What a measurement may name (docs/measurements.md): each scenario's observables with
+// their units; the cutter's per size group of the paper's ore.
+int Observables(Format format) {
+  Table t;
+  t.columns = {"scenario", "observable", "unit", "help"};
+  for (const std::string& name : dem::scenario::ScenarioNames()) {
+    absl::StatusOr<std::vector<dem::scenario::ObservableSpec>> specs =
+        dem::scenario::MeasurableObservables(name, dem::scenario::PaperOre());
+    if (!specs.ok()) continue;
+    for (const dem::scenario::ObservableSpec& o : *specs) t.rows.push_back({name, o.name, o.unit, o.help});
+  }
+  t.Print(std::cout, format);
+  return 0;
+}
+
 int Scenarios(Format format) {
   Table t;
   t.columns = {"scenario", "parameter", "unit", "default", "help"};
@@ -579,11 +595,13 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   AddFormatOption(c.run, &c.format);
   c.scenarios =
       app.add_subcommand("scenarios", "every scenario a sweep can run, with its parameters");
+  c.scenarios->add_flag("--observables", c.observables,
+                        "list what each scenario reports that a measurement may name, with units");
   AddFormatOption(c.scenarios, &c.format);
 }
 
 int RunSweepCommand(SweepCommands& c) {
-  if (c.scenarios->parsed()) return Scenarios(c.format);
+  if (c.scenarios->parsed()) return c.observables ? Observables(c.format) : Scenarios(c.format);
   if (c.run->parsed()) return RunEmbedded(c);
   const bool any = c.submit->parsed() || c.watch->parsed() || c.status->parsed() ||
                    c.cancel->parsed() || c.table->parsed() || c.exporter->parsed();

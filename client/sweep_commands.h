@@ -22,6 +22,7 @@ struct SweepCommands {
   std::string csv_directory;
   double reconnect_s = 300.0;
   bool quiet = false;
+  bool observables = false;  // scenarios --observables
   // run
   std::string db_path = "crosscut-run.db";
   int jobs = 0;  // 0 = one per core

@@ -309,6 +309,17 @@ std::vector<EffectUse*> ModelSpec::MutableEffects() {
   return out;
 }
 
+ModelSpec WithEveryParameter(ModelSpec spec) {
+  for (EffectUse* use : spec.MutableEffects()) {
+    for (size_t k = 0; k < use->info().params.size(); ++k) {
+      const ParamSpec& p = use->info().params[k];
+      if (p.required || !p.follows.empty()) continue;
+      use->given.emplace(static_cast<int>(k), p.default_value);
+    }
+  }
+  return spec;
+}
+
 std::string ModelSpec::ToString() const {
   std::string out;
   for (const EffectUse* use : Effects()) {

@@ -35,6 +35,12 @@ struct ModelSpec {
 
 absl::StatusOr<ModelSpec> ParseModelSpec(std::string_view text);
 
+// The same model with every parameter written out: the default of each one not given,
+// except a required one (given already) and one that follows another's value (it stays
+// tied to it). Runs as the original does; a saved model version keeps this form, so a
+// later change of a default cannot change what the version means.
+ModelSpec WithEveryParameter(ModelSpec spec);
+
 // Parses one parameter value: a number in range, or a choice name. `where` prefixes errors.
 absl::StatusOr<double> ParseParamValue(const ParamSpec& spec, std::string_view text,
                                        std::string_view where);

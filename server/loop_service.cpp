@@ -67,7 +67,8 @@ class LoopService final : public v1::Loop::Service {
       if (!spec.ok()) {
         return ToGrpc(absl::InvalidArgumentError("model save: " + std::string(spec.status().message())));
       }
-      db::ModelVersion version{request->name(), spec->ToString(), std::nullopt, request->note(), ""};
+      db::ModelVersion version{request->name(), dem::WithEveryParameter(*spec).ToString(),
+                               std::nullopt, request->note(), ""};
       if (request->has_parent()) version.parent = request->parent();
       if (absl::Status s = db_.SaveModelVersion(version); !s.ok()) return ToGrpc(s);
       absl::StatusOr<db::ModelVersion> saved = db_.GetModelVersion(version.name);
@@ -153,7 +154,7 @@ absl::Status EnsurePaperModelVersion(db::ResultsDb& db) {
   absl::StatusOr<dem::ModelSpec> spec = dem::scenario::ParseModelOrName("paper");
   if (!spec.ok()) return spec.status();
   absl::Status s = db.SaveModelVersion(
-      {"paper", spec->ToString(), std::nullopt,
+      {"paper", dem::WithEveryParameter(*spec).ToString(), std::nullopt,
        "the paper's Solution 2 (Table 6): rolling friction 0.69, sliding friction 0.90, "
        "attractive force 0.58",
        ""});

@@ -52,7 +52,7 @@ std::map<std::string, Runs> CollectRuns(const std::vector<Measurement>& rows,
   return runs;
 }
 
-std::string Num(double v) { return absl::StrFormat("%.3g", v); }
+std::string Num(double v) { return absl::StrFormat("%.4g", v); }
 
 // " deg", " %", or nothing for a ratio.
 std::string Unit(const std::string& unit) { return unit == "1" ? "" : " " + unit; }

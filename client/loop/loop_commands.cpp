@@ -161,7 +161,7 @@ int SaveModel(const LoopCommands& c) {
   if (!session) return 1;
   v1::ModelVersion version;
   version.set_name(c.version);
-  version.set_spec(spec->ToString());
+  version.set_spec(dem::WithEveryParameter(*spec).ToString());
   if (c.has_parent) version.set_parent(c.parent);
   version.set_note(c.note);
   v1::ModelVersion saved;

@@ -34,13 +34,21 @@ std::vector<ObservableSpec> CutterObservables(const Ore& ore) {
   return out;
 }
 
+// Where each lab test takes its angle (docs/lab-tests.md).
+std::string AngleHelp(const std::string& scenario, const std::string& angle) {
+  if (scenario == "lifting_cylinder") return "the heap's repose angle, paper Table 3";
+  if (scenario == "shear_box") return "the slope left when the flap opens, paper Table 3";
+  return angle == "repose_angle" ? "the lower box's heap, paper Table 3"
+                                 : "the upper box's two slopes, paper Table 3";
+}
+
 std::vector<ObservableSpec> LabObservables(const std::string& scenario) {
   std::vector<ObservableSpec> out;
   for (const std::string& angle : LabTestAngleNames(*ParseLabTest(scenario))) {
-    out.push_back({angle + "_deg", "deg", "the " + angle + " angle (docs/lab-tests.md)"});
+    out.push_back({angle + "_deg", "deg", AngleHelp(scenario, angle)});
   }
-  out.push_back({"bulk_density_kg_m3", "kg/m3", "the fill's bulk density"});
-  out.push_back({"fill_mass_kg", "kg", "the mass filled in"});
+  out.push_back({"bulk_density_kg_m3", "kg/m3", "the poured fill's bulk density"});
+  out.push_back({"fill_mass_kg", "kg", "the mass poured in"});
   return out;
 }
 

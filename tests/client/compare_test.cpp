@@ -92,7 +92,7 @@ TEST(Compare, WordsNameTheWorstRowWithItsDirectionAndATrendTheModelGetsBackwards
   const std::vector<std::string> words = WhereItFails(r);
   ASSERT_EQ(words.size(), 3u);
   EXPECT_EQ(words[0].rfind("lifting_cylinder.repose_angle_deg at rolling_friction=0.3: measured "
-                           "22 +/- 0.5 deg, predicted 30.1 +/- 0.0577 deg (z = +16.1): the model "
+                           "22 +/- 0.5 deg, predicted 30.1 +/- 0.05774 deg (z = +16.1): the model "
                            "is too high",
                            0),
             0u)

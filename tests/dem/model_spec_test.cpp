@@ -72,4 +72,31 @@ TEST(ModelSpec, NormalSlotIsRequiredAndSingleSlotsHoldOneEffect) {
 }
 
 }  // namespace
+TEST(ModelSpec, EveryParameterWrittenOutParsesBackAndKeepsWhatWasGiven) {
+  // Every effect of the catalogue with all its parameters at their defaults: the full
+  // form parses and prints back unchanged (no default lies outside its own range).
+  for (const EffectEntry& e : EffectCatalogue()) {
+    std::string given;
+    for (const ParamSpec& p : e.info.params) {
+      if (p.required) given += (given.empty() ? "" : ",") + p.name + "=" + FormatParamValue(p, p.min);
+    }
+    const std::string use = std::string(SlotName(e.info.slot)) + "=" + e.info.name +
+                            (given.empty() ? "" : "(" + given + ")");
+    // A model needs its normal law; other effects join the paper's.
+    const std::string text =
+        e.info.slot == Slot::kNormal ? use : "normal=hysteretic_linear(restitution=0.3) " + use;
+    absl::StatusOr<ModelSpec> spec = ParseModelSpec(text);
+    ASSERT_TRUE(spec.ok()) << text << ": " << spec.status();
+    const std::string full = WithEveryParameter(*spec).ToString();
+    absl::StatusOr<ModelSpec> back = ParseModelSpec(full);
+    ASSERT_TRUE(back.ok()) << full << ": " << back.status();
+    EXPECT_EQ(back->ToString(), full);
+  }
+  absl::StatusOr<ModelSpec> paper = ParseModelSpec(kPaperModel);
+  ASSERT_TRUE(paper.ok()) << paper.status();
+  const std::string full = WithEveryParameter(*paper).ToString();
+  EXPECT_NE(full.find(" rolling=rolling_epsd(mu_r=0.69,stiffness_ratio=1,"), std::string::npos)
+      << full;
+}
+
 }  // namespace dem

@@ -4,6 +4,9 @@
 // tests at smoke, and synth's files, which carry no trace of their truth.
 #include <sqlite3.h>
 
+#include <map>
+#include <sstream>
+
 #include "tests/service/service_fixture.h"
 
 namespace crosscut::testing {
@@ -116,6 +119,60 @@ TEST_F(LoopTest, SynthWritesAMeasurementSetWithNoTraceOfItsTruth) {
           Path("model.db")});
   EXPECT_EQ(Rows(Path("model.db"), "SELECT COUNT(*) FROM sweeps"), "0\n");
   EXPECT_EQ(Rows(Path("model.db"), "SELECT COUNT(*) FROM measurements"), "4\n");
+}
+
+
+// docs/lab-tests.md's smoke rows with the paper's Solution 2: the angle of seed 1 and the
+// mean +- SE of seeds 1 to 3.
+struct PageAngle {
+  std::string scenario, observable;
+  double seed1 = 0, mean = 0, se = 0;
+};
+
+std::vector<PageAngle> LabTestsPageAngles() {
+  const std::map<std::string, std::pair<std::string, std::string>> names = {
+      {"lifting cylinder|repose", {"lifting_cylinder", "repose_angle_deg"}},
+      {"shear box|internal friction", {"shear_box", "internal_friction_angle_deg"}},
+      {"draw-down|upper slopes", {"draw_down", "internal_friction_angle_deg"}},
+      {"draw-down|lower heap", {"draw_down", "repose_angle_deg"}}};
+  const std::regex row(
+      R"(^\| ([a-z -]+), smoke \| ([a-z ]+) \| ([0-9.]+),[^|]*\| ([0-9.]+) \+- ([0-9.]+) \|.*)");
+  std::vector<PageAngle> out;
+  std::istringstream lines(ReadAll(CROSSCUT_SOURCE_DIR "/docs/lab-tests.md"));
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (!std::regex_match(line, m, row)) continue;
+    const auto name = names.find(m[1].str() + "|" + m[2].str());
+    if (name == names.end()) continue;
+    out.push_back({name->second.first, name->second.second, std::stod(m[3]), std::stod(m[4]),
+                   std::stod(m[5])});
+  }
+  return out;
+}
+
+TEST_F(LoopTest, ThePapersModelOnThePapersLabTestsAtSmokeGivesTheAnglesOfTheLabTestsPage) {
+  const std::vector<PageAngle> page = LabTestsPageAngles();
+  ASSERT_EQ(page.size(), 4u) << "docs/lab-tests.md lost its smoke rows";
+  Client({"measurements", "import", kData + "/measurements/paper-lab.csv", "--name", "paper-lab",
+          "--db", Path("lab.db")});
+  Client({"compare", "--model", "paper", "--measurements", "paper-lab", "--db", Path("lab.db"),
+          "--jobs", "2", "--quiet"});
+  for (const PageAngle& a : page) {
+    SCOPED_TRACE(a.scenario + "." + a.observable);
+    const std::string where = " WHERE scenario = '" + a.scenario + "' AND observable = '" +
+                              a.observable + "'";
+    const double predicted = std::stod(Rows(Path("lab.db"), "SELECT predicted FROM comparison_rows" + where));
+    const double se = std::stod(Rows(Path("lab.db"), "SELECT se FROM comparison_rows" + where));
+    // The page's seed 1 (crosscut sim) is the comparison's seed 1, run through the service.
+    const double seed1 = std::stod(Rows(
+        Path("lab.db"), "SELECT o.value FROM observables o JOIN jobs j ON j.id = o.job_id WHERE "
+                        "j.seed = 1 AND j.scenario = '" + a.scenario + "' AND o.name = '" +
+                            a.observable + "'"));
+    EXPECT_NEAR(seed1, a.seed1, 0.05);
+    // The mean over seeds 1 to 3 is the page's, within its replicate SE.
+    EXPECT_NEAR(predicted, a.mean, se);
+    EXPECT_NEAR(se, a.se, 0.006);  // the page rounds to 0.01
+  }
 }
 
 }  // namespace

@@ -57,7 +57,9 @@ TEST_F(UsageTest, MinusOneIsAShortcutValueAndIsRefused) {
 
 TEST_F(UsageTest, NamedModelsAreAccepted) {
   const std::string spec = Client({"model", "paper"});
-  EXPECT_NE(spec.find("rolling_epsd(mu_r=0.69)"), std::string::npos) << spec;
+  EXPECT_NE(spec.find("rolling_epsd(mu_r=0.69,"), std::string::npos) << spec;
+  EXPECT_NE(Client({"model", "paper", "--given"}).find("rolling_epsd(mu_r=0.69)"),
+            std::string::npos);
   EXPECT_NE(Client({"model", "paper-solution-1"}).find("mu_r=0.89"), std::string::npos);
   const std::string err = Refused({"model", "papr"});
   EXPECT_NE(err.find("did you mean 'paper'?"), std::string::npos) << err;
