@@ -143,3 +143,30 @@ TEST_F(MeasurementImport, ASetIsStoredWholeOnceAndReadsBackToTheSameCsv) {
 
 }  // namespace
 }  // namespace crosscut
+
+namespace crosscut {
+namespace {
+
+TEST(ShippedData, EveryMeasurementSetAndConditionsFileReadsAndCitesItsSource) {
+  int sets = 0, conditions = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(CROSSCUT_SOURCE_DIR "/data/measurements")) {
+    absl::StatusOr<std::vector<dem::scenario::Measurement>> rows =
+        ReadMeasurementFile(entry.path().string());
+    ASSERT_TRUE(rows.ok()) << rows.status();
+    for (const auto& m : *rows) EXPECT_FALSE(m.source.empty()) << entry.path() << ":" << m.line;
+    ++sets;
+  }
+  for (const auto& entry :
+       std::filesystem::directory_iterator(CROSSCUT_SOURCE_DIR "/data/conditions")) {
+    absl::StatusOr<std::vector<dem::scenario::Measurement>> rows =
+        ReadConditionsFile(entry.path().string());
+    ASSERT_TRUE(rows.ok()) << rows.status();
+    ++conditions;
+  }
+  EXPECT_GE(sets, 2);
+  EXPECT_GE(conditions, 3);
+}
+
+}  // namespace
+}  // namespace crosscut
