@@ -89,7 +89,8 @@ awk -v preset="$preset" -v scale="$scale" -v elapsed="$elapsed" -v repeats="$rep
         if (lo > ks) ks = lo; if (hi > ks) ks = hi }
     }
     ks_critical = 1.36 / sqrt(n)
-    ok = mean >= 0.7 && mean <= 1.5 && lmin >= 5 && ks <= ks_critical
+    # An odd dof has no closed-form CDF here: no KS test, and no pass.
+    ok = mean >= 0.7 && mean <= 1.5 && lmin >= 5 && ks >= 0 && ks <= ks_critical
     printf "%s at %s: %d sets of %d rows (synth --repeats %d, compare --replicates %d), %d s\n", \
       preset, scale, n, dof, repeats, replicates, elapsed
     printf "against the truth: mean chi2/dof %.3f +/- %.3f (SE over the sets), sd %.3f where a chi2 of %d dof gives %.3f\n", \

@@ -43,7 +43,10 @@ absl::Status ServiceSession::StartWorkers() {
   w.idle_poll_s = 0.05;
   if (absl::Status v = Worker::Validate(w); !v.ok()) return v;
   worker_ = std::make_unique<Worker>(w);
-  workers_ = std::thread([this] { worker_->Run(stop_).IgnoreError(); });
+  workers_ = std::thread([this] {
+    if (absl::Status s = worker_->Run(stop_); !s.ok())
+      spdlog::error("embedded workers stopped: {}", std::string(s.message()));
+  });
   return absl::OkStatus();
 }
 

@@ -31,6 +31,8 @@ struct ModelVersion {
 struct ComparisonRow {
   std::string scenario, condition, observable;
   double measured = 0.0, sd = 0.0;
+  int64_t repeats = 1;
+  double u = 0.0;  // sd / sqrt(repeats), what z weighs the difference by
   std::optional<double> predicted, se, z;
   int64_t n = 0;
 };

@@ -63,10 +63,7 @@ absl::Status ResultsDb::ImportMeasurements(const MeasurementSet& set) {
                 "observable, value, sd, repeats, unit, source) VALUES (?,?,?,?,?,?,?,?,?,?,?)");
     q.Bind(set_id).Bind(static_cast<int64_t>(k)).Bind(r.line).Bind(r.scenario).Bind(r.condition);
     q.Bind(r.observable).Bind(r.value).Bind(r.sd).Bind(r.repeats).Bind(r.unit).Bind(r.source);
-    if (absl::Status s = q.Run(); !s.ok()) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("%s:%d: not stored: %s", set.source_file, r.line, s.message()));
-    }
+    if (absl::Status s = q.Run(); !s.ok()) return s;
   }
   return tx.Commit();
 }
@@ -159,6 +156,16 @@ absl::StatusOr<int64_t> ResultsDb::RecordComparison(const Comparison& c) {
   std::lock_guard lock(mutex_);
   Transaction tx(db_);
   if (!tx.status().ok()) return tx.status();
+  for (const auto& [table, name] : {std::pair<const char*, const std::string&>{"model_versions", c.model},
+                                    {"measurement_sets", c.measurement_set}}) {
+    Statement known(db_, absl::StrFormat("SELECT 1 FROM %s WHERE name = ?", table).c_str());
+    known.Bind(name);
+    if (known.Step()) continue;
+    if (!known.status().ok()) return known.status();
+    return absl::NotFoundError(absl::StrFormat(
+        "comparison: %s '%s' is not stored (a comparison names a stored model version and set)",
+        table == std::string("model_versions") ? "model version" : "measurement set", name));
+  }
   Statement q(db_,
               "INSERT INTO comparisons (model, measurement_set, scale, kernel_version, "
               "replicates, sweep_id, chi2, dof) VALUES (?,?,?,?,?,?,?,?)");
@@ -169,19 +176,16 @@ absl::StatusOr<int64_t> ResultsDb::RecordComparison(const Comparison& c) {
     q.BindNull();
   }
   q.Bind(c.chi2).Bind(c.dof);
-  if (absl::Status s = q.Run(); !s.ok()) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "comparison of model '%s' on set '%s' not stored (both must be stored first): %s",
-        c.model, c.measurement_set, s.message()));
-  }
+  if (absl::Status s = q.Run(); !s.ok()) return s;
   const int64_t id = sqlite3_last_insert_rowid(db_);
   for (size_t k = 0; k < c.rows.size(); ++k) {
     const ComparisonRow& r = c.rows[k];
     Statement row(db_,
                   "INSERT INTO comparison_rows (comparison_id, row_index, scenario, condition, "
-                  "observable, measured, sd, predicted, se, n, z) VALUES (?,?,?,?,?,?,?,?,?,?,?)");
+                  "observable, measured, sd, repeats, u, predicted, se, n, z) "
+                  "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)");
     row.Bind(id).Bind(static_cast<int64_t>(k)).Bind(r.scenario).Bind(r.condition).Bind(r.observable);
-    row.Bind(r.measured).Bind(r.sd);
+    row.Bind(r.measured).Bind(r.sd).Bind(r.repeats).Bind(r.u);
     BindOptional(row, r.predicted);
     BindOptional(row, r.se);
     row.Bind(r.n);
@@ -214,13 +218,13 @@ absl::StatusOr<Comparison> ResultsDb::GetComparison(int64_t id) {
   c.dof = q.Int(7);
   c.created_at = q.Text(8);
   Statement rows(db_,
-                 "SELECT scenario, condition, observable, measured, sd, predicted, se, n, z FROM "
-                 "comparison_rows WHERE comparison_id = ? ORDER BY row_index");
+                 "SELECT scenario, condition, observable, measured, sd, repeats, u, predicted, se, "
+                 "n, z FROM comparison_rows WHERE comparison_id = ? ORDER BY row_index");
   rows.Bind(id);
   while (rows.Step()) {
     c.rows.push_back({rows.Text(0), rows.Text(1), rows.Text(2), rows.Real(3), rows.Real(4),
-                      OptionalReal(rows, 5), OptionalReal(rows, 6), OptionalReal(rows, 8),
-                      rows.Int(7)});
+                      rows.Int(5), rows.Real(6), OptionalReal(rows, 7), OptionalReal(rows, 8),
+                      OptionalReal(rows, 10), rows.Int(9)});
   }
   if (!rows.status().ok()) return rows.status();
   return c;

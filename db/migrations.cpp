@@ -315,7 +315,9 @@ CREATE TABLE comparison_rows (
   condition     TEXT NOT NULL,
   observable    TEXT NOT NULL,
   measured      REAL NOT NULL,
-  sd            REAL NOT NULL,
+  sd            REAL NOT NULL,        -- as measured: the spread of the repeats
+  repeats       INTEGER NOT NULL,
+  u             REAL NOT NULL,        -- the measured value's standard uncertainty, sd / sqrt(repeats)
   predicted     REAL,                 -- NULL: no replicate gave a value
   se            REAL,                 -- NULL: fewer than 3 replicates, not estimated
   n             INTEGER NOT NULL,     -- replicates behind the prediction

@@ -99,9 +99,12 @@ class Transaction {
     if (status_.ok() && !committed_) Exec(db_, "ROLLBACK").IgnoreError();
   }
   const absl::Status& status() const { return status_; }
+  // A COMMIT that fails (a full disk) leaves the transaction open: the destructor then
+  // rolls it back, so the connection is not left inside it.
   absl::Status Commit() {
-    committed_ = true;
-    return Exec(db_, "COMMIT");
+    absl::Status s = Exec(db_, "COMMIT");
+    committed_ = s.ok();
+    return s;
   }
 
  private:

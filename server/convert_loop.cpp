@@ -17,6 +17,12 @@ std::optional<double> Finite(double v) {
 
 }  // namespace
 
+bool IsPlainName(const std::string& name) {
+  return !name.empty() && name.size() <= 100 &&
+         name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") ==
+             std::string::npos;
+}
+
 v1::Measurement ToMeasurementProto(const dem::scenario::Measurement& m) {
   v1::Measurement out;
   out.set_line(m.line);
@@ -46,11 +52,9 @@ dem::scenario::Measurement FromMeasurementProto(const v1::Measurement& m) {
 }
 
 absl::StatusOr<db::MeasurementSet> ToMeasurementSetRow(const v1::MeasurementSet& set) {
-  if (set.name().empty() || set.name().find_first_not_of(
-                                "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") !=
-                                std::string::npos) {
+  if (!IsPlainName(set.name())) {
     return absl::InvalidArgumentError(absl::StrFormat(
-        "measurements: --name=%s must be letters, digits, '_', '.' or '-'", set.name()));
+        "measurements: --name=%s must be 1 to 100 letters, digits, '_', '.' or '-'", set.name()));
   }
   if (set.rows().empty()) {
     return absl::InvalidArgumentError(absl::StrFormat(
@@ -123,9 +127,23 @@ absl::StatusOr<db::Comparison> ToComparisonRow(const v1::Comparison& c) {
   if (c.sweep_id() > 0) out.sweep_id = c.sweep_id();
   out.chi2 = c.chi2();
   out.dof = c.dof();
-  for (const v1::ComparisonRow& r : c.rows()) {
+  if (c.replicates() < 1 || c.dof() > c.rows_size()) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "comparison: replicates=%d must be >= 1 and dof=%d at most the %d rows", c.replicates(),
+        c.dof(), c.rows_size()));
+  }
+  for (int k = 0; k < c.rows_size(); ++k) {
+    const v1::ComparisonRow& r = c.rows(k);
+    if (!std::isfinite(r.measured()) || !(r.sd() > 0) || !std::isfinite(r.sd()) ||
+        r.repeats() < 1 || !(r.u() > 0) || !std::isfinite(r.u()) || r.n() < 0) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "comparison: rows[%d]: measured=%g, sd=%g, u=%g must be finite (sd, u > 0), "
+          "repeats=%d >= 1 and n=%d >= 0",
+          k, r.measured(), r.sd(), r.u(), r.repeats(), r.n()));
+    }
     out.rows.push_back({r.scenario(), r.condition(), r.observable(), r.measured(), r.sd(),
-                        Finite(r.predicted()), Finite(r.se()), Finite(r.z()), r.n()});
+                        r.repeats(), r.u(), Finite(r.predicted()), Finite(r.se()),
+                        Finite(r.z()), r.n()});
   }
   return out;
 }
@@ -148,6 +166,8 @@ void ToComparisonProto(const db::Comparison& c, v1::Comparison* out) {
     row->set_observable(r.observable);
     row->set_measured(r.measured);
     row->set_sd(r.sd);
+    row->set_repeats(r.repeats);
+    row->set_u(r.u);
     row->set_predicted(r.predicted.value_or(kNone));
     row->set_se(r.se.value_or(kNone));
     row->set_n(r.n);

@@ -8,6 +8,9 @@
 
 namespace crosscut {
 
+// A set's or a version's name: 1 to 100 letters, digits, '_', '.' or '-'.
+bool IsPlainName(const std::string& name);
+
 // Client: a measurement read from a file into its message, and back.
 v1::Measurement ToMeasurementProto(const dem::scenario::Measurement& m);
 dem::scenario::Measurement FromMeasurementProto(const v1::Measurement& m);

@@ -62,14 +62,14 @@ inline grpc::Status Authorize(const grpc::ServerContext* context, const std::str
   return grpc::Status::OK;
 }
 
-// Authorisation in one place: every handler of Sweeps and Workers is its body passed to
-// Guarded, which runs it only for a caller with the token. Not a gRPC interceptor: in
-// 1.51 a server interceptor can read the metadata but cannot refuse the call before the
-// handler runs (Hijack is client-side only; TryCancel still runs the handler and says
+// Authorisation in one place: every handler of every service (Sweeps, Workers, Loop) is
+// its body passed to Guarded, which runs it only for a caller with the token. Not a gRPC
+// interceptor: in 1.51 a server interceptor can read the metadata but cannot refuse the
+// call before the handler runs (Hijack is client-side only; TryCancel still runs the handler and says
 // CANCELLED, not UNAUTHENTICATED with our message), and an AuthMetadataProcessor needs
 // secure credentials, which loopback servers (tests, `crosscut run`) do not use. A
 // handler that forgets Guarded fails SweepServerTest's test that walks every method of
-// both service descriptors without a token. The health service stays open, by design.
+// every service of crosscut.proto without a token. The health service stays open, by design.
 template <class Body>
 grpc::Status Guarded(const grpc::ServerContext* context, const std::string& token, Body&& body) {
   if (grpc::Status a = Authorize(context, token); !a.ok()) return a;

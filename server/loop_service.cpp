@@ -10,12 +10,6 @@
 namespace crosscut {
 namespace {
 
-bool PlainName(const std::string& name) {
-  return !name.empty() && name.size() <= 100 &&
-         name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-") ==
-             std::string::npos;
-}
-
 class LoopService final : public v1::Loop::Service {
  public:
   LoopService(db::ResultsDb& db, std::string token) : db_(db), token_(std::move(token)) {}
@@ -58,7 +52,7 @@ class LoopService final : public v1::Loop::Service {
   grpc::Status SaveModelVersion(grpc::ServerContext* context, const v1::ModelVersion* request,
                                 v1::ModelVersion* response) override {
     return Guarded(context, token_, [&]() -> grpc::Status {
-      if (!PlainName(request->name())) {
+      if (!IsPlainName(request->name())) {
         return ToGrpc(absl::InvalidArgumentError(absl::StrFormat(
             "model save: NAME=%s must be 1 to 100 letters, digits, '_', '.' or '-'",
             request->name())));

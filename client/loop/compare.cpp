@@ -52,16 +52,12 @@ std::map<std::string, Runs> CollectRuns(const std::vector<Measurement>& rows,
   return runs;
 }
 
-std::string Num(double v) { return absl::StrFormat("%.4g", v); }
-
-// " deg", " %", or nothing for a ratio.
-std::string Unit(const std::string& unit) { return unit == "1" ? "" : " " + unit; }
-
-std::string DescribeObservableImpl(const std::string& observable);
+std::string Num(double v) { return FormatFigure(v); }
+std::string Unit(const std::string& unit) { return UnitSuffix(unit); }
 
 // "the 15 mm group's extraction (cutter.extraction_15mm_pct)", or the plain name.
 std::string Named(const std::string& scenario, const std::string& observable) {
-  const std::string words = DescribeObservableImpl(observable);
+  const std::string words = DescribeObservable(observable);
   const std::string name = scenario + "." + observable;
   return words.empty() ? name : words + " (" + name + ")";
 }
@@ -142,12 +138,13 @@ ComparisonReport Compare(const std::vector<Measurement>& rows, const v1::JobList
   return report;
 }
 
-std::string DescribeObservable(const std::string&, const std::string& observable) {
-  return DescribeObservableImpl(observable);
+std::string FormatFigure(double v) {
+  return std::isfinite(v) ? absl::StrFormat("%.4g", v) : "-";
 }
 
-namespace {
-std::string DescribeObservableImpl(const std::string& observable) {
+std::string UnitSuffix(const std::string& unit) { return unit == "1" ? "" : " " + unit; }
+
+std::string DescribeObservable(const std::string& observable) {
   static const std::regex group(R"((extraction|sample_share)_([0-9.]+)mm_pct)");
   std::smatch m;
   if (std::regex_match(observable, m, group)) {
@@ -156,7 +153,6 @@ std::string DescribeObservableImpl(const std::string& observable) {
   }
   return "";
 }
-}  // namespace
 
 std::vector<std::string> WhereItFails(const ComparisonReport& report, size_t max_rows) {
   std::vector<std::string> out;
@@ -180,16 +176,35 @@ std::vector<std::string> WhereItFails(const ComparisonReport& report, size_t max
   if (flagged.size() > max_rows) {
     out.push_back(absl::StrFormat("and %d more rows beyond 2 sigma", flagged.size() - max_rows));
   }
-  // Trends: rows of one observable whose conditions differ in one parameter only.
+  // Trends: rows of one observable whose conditions differ in one parameter only, a
+  // parameter a row leaves unset counting at the scenario's default (so the defaults'
+  // row joins the line of a row that changes one thing).
+  std::map<std::string, std::set<std::string>> named;  // scenario|observable -> parameters
+  for (const RowComparison& r : report.rows)
+    for (const auto& [parameter, value] : r.measured.condition)
+      named[r.measured.scenario + "|" + r.measured.observable].insert(parameter);
+  auto effective = [&](const RowComparison& r) {
+    dem::scenario::Condition c = r.measured.condition;
+    absl::StatusOr<std::vector<dem::scenario::ScenarioParameter>> parameters =
+        dem::scenario::ScenarioParameters(r.measured.scenario);
+    if (!parameters.ok()) return c;
+    for (const std::string& name : named[r.measured.scenario + "|" + r.measured.observable]) {
+      for (const auto& p : *parameters)
+        if (p.name == name && p.default_value && !c.count(name)) c[name] = *p.default_value;
+    }
+    return c;
+  };
   struct Line {
     std::string parameter;
     std::vector<const RowComparison*> members;
   };
   std::map<std::string, Line> lines;
+  std::map<const RowComparison*, dem::scenario::Condition> at;
   for (const RowComparison& r : report.rows) {
     if (!std::isfinite(r.z)) continue;
-    for (const auto& [parameter, value] : r.measured.condition) {
-      dem::scenario::Condition rest = r.measured.condition;
+    at[&r] = effective(r);
+    for (const auto& [parameter, value] : at[&r]) {
+      dem::scenario::Condition rest = at[&r];
       rest.erase(parameter);
       Line& line = lines[r.measured.scenario + "|" + r.measured.observable + "|" + parameter +
                          "|" + ConditionText(rest)];
@@ -202,7 +217,7 @@ std::vector<std::string> WhereItFails(const ComparisonReport& report, size_t max
     const std::string& parameter = line.parameter;
     if (members.size() < 2) continue;
     std::sort(members.begin(), members.end(), [&](const RowComparison* a, const RowComparison* b) {
-      return a->measured.condition.at(parameter) < b->measured.condition.at(parameter);
+      return at[a].at(parameter) < at[b].at(parameter);
     });
     const RowComparison& lo = *members.front();
     const RowComparison& hi = *members.back();
@@ -216,8 +231,7 @@ std::vector<std::string> WhereItFails(const ComparisonReport& report, size_t max
       out.push_back(absl::StrFormat(
           "the trend along %s is the wrong way round: from %s=%g to %g, %s measured %s by %s%s, "
           "predicted %s by %s",
-          parameter, parameter, lo.measured.condition.at(parameter),
-          hi.measured.condition.at(parameter),
+          parameter, parameter, at[&lo].at(parameter), at[&hi].at(parameter),
           Named(lo.measured.scenario, lo.measured.observable), measured > 0 ? "rises" : "falls",
           Num(std::abs(measured)), Unit(lo.measured.unit), predicted > 0 ? "rises" : "falls",
           Num(std::abs(predicted))));

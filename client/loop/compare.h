@@ -2,7 +2,7 @@
 // The model against a measurement set: the sweep that predicts every measured condition
 // (paired seeds), each row's prediction with its replicate SE, z, chi^2, and in words
 // where the model fails. Pure functions of the rows and the jobs' results; the command
-// (loop_commands.cpp) submits, waits and prints.
+// (compare_command.cpp) submits, waits and prints.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -56,7 +56,12 @@ ComparisonReport Compare(const std::vector<dem::scenario::Measurement>& rows,
 // trends along one parameter that the model gets the wrong way round.
 std::vector<std::string> WhereItFails(const ComparisonReport& report, size_t max_rows = 5);
 
-// "the 15 mm group's extraction" for extraction_15mm_pct; the name otherwise.
-std::string DescribeObservable(const std::string& scenario, const std::string& observable);
+// "the 15 mm group's extraction" for extraction_15mm_pct; "" for a plain name.
+std::string DescribeObservable(const std::string& observable);
+
+// A figure in the words and tables: 4 significant digits, "-" for NaN.
+std::string FormatFigure(double v);
+// " deg", " %"; nothing for a ratio (unit "1").
+std::string UnitSuffix(const std::string& unit);
 
 }  // namespace crosscut

@@ -31,8 +31,16 @@ absl::StatusOr<v1::JobList> RunSweep(ServiceSession& session, const std::string&
   if ((*rc = SubmitYaml(client, yaml, sweep_id, what)) != 0) return absl::AbortedError("submit");
   v1::SweepStatus last;
   const int watched = Watch(client, *sweep_id, {quiet, 300.0}, &last);
-  if (watched == 3 || (watched != 0 && last.done() == 0)) {
-    *rc = watched;
+  // Only a sweep with every job ended is compared: a watch that lost the server returns
+  // while jobs still run, and figures from some of them would be stored as the whole.
+  const bool ended = last.jobs() > 0 && last.done() + last.failed() + last.cancelled() == last.jobs();
+  if (watched == 3 || !ended || last.done() == 0) {
+    if (!ended) {
+      std::cerr << fmt::format("{}: sweep {} has not ended ({} of {} jobs done); run the "
+                               "command again to pick up its results\n",
+                               what, *sweep_id, last.done(), last.jobs());
+    }
+    *rc = watched != 0 ? watched : 1;
     return absl::AbortedError("watch");
   }
   if (watched != 0) {
@@ -51,18 +59,19 @@ absl::StatusOr<v1::JobList> RunSweep(ServiceSession& session, const std::string&
   return jobs;
 }
 
-std::string Num(double v) { return std::isfinite(v) ? absl::StrFormat("%.4g", v) : "-"; }
+std::string Num(double v) { return FormatFigure(v); }
 
 void PrintCompareJson(const LoopCommands& c, const ComparisonReport& r, int64_t id) {
   std::string rows;
   for (const RowComparison& row : r.rows) {
     rows += fmt::format(
         "{}\n    {{\"scenario\": \"{}\", \"condition\": \"{}\", \"observable\": \"{}\", "
-        "\"unit\": \"{}\", \"measured\": {}, \"sd\": {}, \"predicted\": {}, \"se\": {}, "
-        "\"n\": {}, \"z\": {}, \"flag\": {}}}",
+        "\"unit\": \"{}\", \"measured\": {}, \"sd\": {}, \"repeats\": {}, \"u\": {}, "
+        "\"predicted\": {}, \"se\": {}, \"n\": {}, \"z\": {}, \"flag\": {}}}",
         rows.empty() ? "" : ",", JsonEscape(row.measured.scenario),
         JsonEscape(ConditionText(row.measured.condition)), JsonEscape(row.measured.observable),
-        JsonEscape(row.measured.unit), JsonNumber(row.measured.value), JsonNumber(row.u),
+        JsonEscape(row.measured.unit), JsonNumber(row.measured.value),
+        JsonNumber(row.measured.sd), row.measured.repeats, JsonNumber(row.u),
         JsonNumber(row.predicted), JsonNumber(row.se), row.n, JsonNumber(row.z),
         row.flag ? "true" : "false");
   }
@@ -83,7 +92,7 @@ void PrintCompareTable(const LoopCommands& c, const ComparisonReport& r) {
     t.rows.push_back(
         {row.measured.scenario, condition.empty() ? std::string("defaults") : condition,
          row.measured.observable,
-         fmt::format("{} +/- {}{}", Num(row.measured.value), Num(row.u), row.measured.unit == "1" ? "" : " " + row.measured.unit),
+         fmt::format("{} +/- {}{}", Num(row.measured.value), Num(row.u), UnitSuffix(row.measured.unit)),
          row.n == 0 ? std::string("no value")
                     : fmt::format("{} +/- {}", Num(row.predicted),
                                   std::isfinite(row.se) ? Num(row.se) : std::string("(SE n/a)")),
@@ -100,7 +109,7 @@ void PrintCompareTable(const LoopCommands& c, const ComparisonReport& r) {
   o.columns = {"observable", "rows", "RMSE", "mean z"};
   for (const ObservableSummary& s : r.observables) {
     o.rows.push_back({s.scenario + "." + s.observable, s.rows,
-                      fmt::format("{} {}", Num(s.rmse), s.unit),
+                      Num(s.rmse) + UnitSuffix(s.unit),
                       std::isfinite(s.mean_z) ? fmt::format("{:+.2f}", s.mean_z) : "-"});
   }
   o.Print(std::cout, Format::kTable);
@@ -119,11 +128,12 @@ void PrintCompareTable(const LoopCommands& c, const ComparisonReport& r) {
 
 void PrintCompareCsv(const ComparisonReport& r) {
   Table t;
-  t.columns = {"scenario", "condition", "observable", "unit", "measured", "sd",
-               "predicted", "se", "n", "runs", "z", "flag"};
+  t.columns = {"scenario", "condition", "observable", "unit", "measured", "sd", "repeats",
+               "u", "predicted", "se", "n", "runs", "z", "flag"};
   for (const RowComparison& row : r.rows) {
     t.rows.push_back({row.measured.scenario, ConditionText(row.measured.condition),
-                      row.measured.observable, row.measured.unit, row.measured.value, row.u,
+                      row.measured.observable, row.measured.unit, row.measured.value,
+                      row.measured.sd, row.measured.repeats, row.u,
                       row.predicted, row.se, row.n, row.runs, row.z, row.flag});
   }
   t.Print(std::cout, Format::kCsv);
@@ -146,7 +156,9 @@ absl::StatusOr<int64_t> Record(Client& client, const LoopCommands& c, const Comp
     p->set_condition(ConditionText(row.measured.condition));
     p->set_observable(row.measured.observable);
     p->set_measured(row.measured.value);
-    p->set_sd(row.u);
+    p->set_sd(row.measured.sd);
+    p->set_repeats(row.measured.repeats);
+    p->set_u(row.u);
     p->set_predicted(row.predicted);
     p->set_se(row.se);
     p->set_n(row.n);
@@ -261,6 +273,18 @@ int RunSynth(const LoopCommands& c) {
   if (!noise.ok()) {
     std::cerr << "synth: " << noise.status().message() << "\n";
     return 2;
+  }
+  for (const auto& [key, sd] : *noise) {
+    bool used = false;
+    for (const Measurement& m : *rows) used = used || key == m.observable || key == m.scenario + "." + m.observable;
+    if (!used) {
+      std::cerr << fmt::format("synth: --noise: {} is not an observable of {} (it reports: ", key,
+                               c.conditions);
+      for (size_t k = 0; k < rows->size(); ++k)
+        std::cerr << (k ? ", " : "") << (*rows)[k].scenario << "." << (*rows)[k].observable;
+      std::cerr << ")\n";
+      return 2;
+    }
   }
   std::vector<double> noise_sd;
   for (const Measurement& m : *rows) {

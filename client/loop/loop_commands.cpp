@@ -1,23 +1,16 @@
 #include "client/loop/loop_commands.h"
 
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <map>
-#include <random>
-#include <sstream>
 
 #include "absl/strings/str_format.h"
 #include "client/format_option.h"
-#include "client/loop/compare.h"
 #include "client/loop/loop_internal.h"
 #include "client/loop/measurement_file.h"
-#include "client/summary_stats.h"
 #include "dem/model_spec.h"
 #include "fmt/format.h"
 #include "server/convert_loop.h"
-#include "server/sweep_spec.h"
 #include "spdlog/spdlog.h"
 
 namespace crosscut {
@@ -281,8 +274,11 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
   c.synth->add_option("--seed", c.seed, "seed of the truth's runs and of the noise")
       ->required()
       ->check(CLI::Range(int64_t(1), int64_t(100'000'000)));
-  c.synth->add_option("--repeats", c.repeats, "truth runs per condition")->capture_default_str()
-      ->check(CLI::Range(1, 100));
+  // Two at least: the file's sd must carry the truth's own replicate noise, which one run
+  // cannot show.
+  c.synth->add_option("--repeats", c.repeats, "truth runs per condition (2 to 100)")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 100));
   c.synth->add_option("--out", c.out_path, "measurement CSV to write")->required();
   for (CLI::App* sub : {c.compare, c.synth}) {
     sub->add_option("--scale", c.scale, "smoke, standard or paper")
@@ -305,6 +301,10 @@ int RunLoopCommand(LoopCommands& c) {
   // The truth's runs stay out of the DB the models are compared in: a blind trial's
   // comparisons never see the truth's spec, not even in a sweep's stored YAML.
   if (c.synth->parsed() && c.synth->count("--db") == 0) c.session.db_path = "crosscut-synth.db";
+  if (c.synth->parsed() && c.session.remote) {
+    std::cerr << "synth: warning: the truth's spec goes into " << c.session.connection.server
+              << "'s sweeps; for a blind trial, compare on another server or --db file\n";
+  }
   if (c.import->parsed()) return Import(c);
   if (c.list_sets->parsed()) return ListSets(c);
   if (c.show_set->parsed()) return ShowOrExportSet(c, false);

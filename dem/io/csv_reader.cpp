@@ -39,6 +39,17 @@ absl::StatusOr<std::vector<CsvRow>> Records(const std::string& text, const std::
           ++i;
         } else if (c == '"') {
           quoted = false;
+          // Only spaces may stand between a closing quote and the field's end.
+          size_t next = i + 1;
+          while (next < text.size() && (text[next] == ' ' || text[next] == '\t')) ++next;
+          if (next < text.size() && text[next] != ',' && text[next] != '\n' &&
+              text[next] != '\r') {
+            return absl::InvalidArgumentError(absl::StrFormat(
+                "%s:%d: text after a quoted field's closing quote (a quote inside a field is "
+                "written twice: \"\")",
+                source, line));
+          }
+          i = next - 1;
         } else {
           if (c == '\n') ++line;
           field += c;
@@ -65,7 +76,9 @@ absl::StatusOr<std::vector<CsvRow>> Records(const std::string& text, const std::
           "%s:%d: a quoted field is not closed (a \" without its closing \")", source, quote_line));
     }
     row.cells.push_back(was_quoted ? field : Trim(field));
-    const bool blank = row.cells.size() == 1 && row.cells[0].empty() && !was_quoted;
+    // A row of empty cells (",,,," as spreadsheets write below a table) is blank too.
+    const bool blank = !was_quoted && std::all_of(row.cells.begin(), row.cells.end(),
+                                                  [](const std::string& c) { return c.empty(); });
     const bool comment = !row.cells.empty() && !row.cells[0].empty() && row.cells[0][0] == '#';
     if (!blank && !comment) out.push_back(std::move(row));
   }

@@ -103,6 +103,23 @@ TEST(Compare, WordsNameTheWorstRowWithItsDirectionAndATrendTheModelGetsBackwards
             "by 6");
 }
 
+TEST(Compare, TheDefaultsRowJoinsTheTrendOfARowThatChangesOneParameter) {
+  v1::JobList jobs;
+  for (int k = 0; k < 3; ++k) {
+    *jobs.add_jobs() = LabJob(30.0 + 0.1 * k);
+    *jobs.add_jobs() = LabJob(24.0 + 0.1 * k, {{"lift_speed_m_s", 0.4}});
+  }
+  const ComparisonReport r =
+      Compare({Repose(22.0, 0.5, 1), Repose(31.0, 0.5, 1, {{"lift_speed_m_s", 0.4}})}, jobs);
+  const std::vector<std::string> words = WhereItFails(r);
+  ASSERT_EQ(words.size(), 3u);
+  EXPECT_EQ(words[2].rfind("the trend along lift_speed_m_s is the wrong way round: from "
+                           "lift_speed_m_s=0.2 to 0.4,",
+                           0),
+            0u)
+      << words[2];
+}
+
 TEST(Compare, TheSpecRunsEachConditionOnceInItsOwnScenarioWithPairedSeeds) {
   Measurement cut;
   cut.scenario = "cutter";

@@ -32,7 +32,7 @@ class LoopStore : public ::testing::Test {
     c.replicates = 3;
     c.chi2 = chi2;
     c.dof = dof;
-    c.rows = {{"shear_box", "", "a_deg", 59, 1.2, 52.2, 0.5, -5.2, 3}};
+    c.rows = {{"shear_box", "", "a_deg", 59, 2.08, 3, 1.2, 52.2, 0.5, -5.2, 3}};
     return c;
   }
   std::string path_;
@@ -57,7 +57,7 @@ TEST_F(LoopStore, HistoryListsChi2PerDofOldestModelFirstAndARecordedComparisonRe
   const int64_t later = *db_->RecordComparison(Of("next", 4.0, 4));
   const int64_t first = *db_->RecordComparison(Of("base", 40.0, 4));
   // A comparison must name a stored model and set.
-  EXPECT_FALSE(db_->RecordComparison(Of("ghost", 1.0, 1)).ok());
+  EXPECT_TRUE(absl::IsNotFound(db_->RecordComparison(Of("ghost", 1.0, 1)).status()));
   const std::vector<ComparisonSummary> history = *db_->ListComparisons("");
   ASSERT_EQ(history.size(), 2u);
   EXPECT_EQ(history[0].model, "base");
@@ -68,6 +68,8 @@ TEST_F(LoopStore, HistoryListsChi2PerDofOldestModelFirstAndARecordedComparisonRe
   ASSERT_EQ(back.rows.size(), 1u);
   EXPECT_EQ(back.rows[0].z.value_or(0), -5.2);
   EXPECT_EQ(back.rows[0].n, 3);
+  EXPECT_EQ(back.rows[0].repeats, 3);
+  EXPECT_EQ(back.rows[0].u, 1.2);
 }
 
 }  // namespace

@@ -43,6 +43,18 @@ TEST(CsvReader, RefusesAnUnknownColumnWithDidYouMeanAndARaggedRowWithItsLine) {
   EXPECT_EQ(missing.status().message(), "t.csv:1: header: column 'sd' is required (columns: a, sd)");
 }
 
+TEST(CsvReader, RefusesTextAfterAClosingQuoteAndSkipsRowsOfEmptyCells) {
+  absl::StatusOr<CsvTable> after = CsvTable::Parse("a,b\n\"x\"y,1\n", "t.csv", {"a", "b"}, {});
+  ASSERT_FALSE(after.ok());
+  EXPECT_EQ(after.status().message().rfind("t.csv:2: text after a quoted field's closing quote", 0), 0u)
+      << after.status();
+  // Spaces after the closing quote are allowed; a row of empty cells is blank.
+  absl::StatusOr<CsvTable> spaced = CsvTable::Parse("a,b\n\"x\"  ,1\n,\n", "t.csv", {"a", "b"}, {});
+  ASSERT_TRUE(spaced.ok()) << spaced.status();
+  ASSERT_EQ(spaced->rows().size(), 1u);
+  EXPECT_EQ(spaced->Cell(spaced->rows()[0], "a"), "x");
+}
+
 TEST(CsvReader, WritesAFieldSoThatItReadsBack) {
   const std::string field = "Table 3, \"std\"";
   absl::StatusOr<CsvTable> t = CsvTable::Parse("a\n" + CsvField(field) + "\n", "t.csv", {"a"}, {});

@@ -47,7 +47,7 @@ class LoopTest : public ServiceTest {
   }
   std::string Figures(const std::string& db_file, int64_t comparison) {
     return Rows(db_file,
-                "SELECT scenario, condition, observable, measured, sd, predicted, se, n, z FROM "
+                "SELECT scenario, condition, observable, measured, sd, repeats, u, predicted, se, n, z FROM "
                 "comparison_rows WHERE comparison_id = " +
                     std::to_string(comparison) + " ORDER BY row_index");
   }
@@ -114,10 +114,10 @@ TEST_F(LoopTest, SynthWritesAMeasurementSetWithNoTraceOfItsTruth) {
                             "truth", "model", "seed", "1000007"}) {
     EXPECT_EQ(set.find(trace), std::string::npos) << trace << " in\n" << set;
   }
-  // It imports as any lab's set, and the comparison's file never saw the truth's runs.
+  // The truth's runs are in synth's file; the set imports as any lab's.
+  EXPECT_EQ(Rows(Path("truth.db"), "SELECT COUNT(*) FROM jobs"), "6\n");
   Client({"measurements", "import", Path("set.csv"), "--name", "blind", "--db",
           Path("model.db")});
-  EXPECT_EQ(Rows(Path("model.db"), "SELECT COUNT(*) FROM sweeps"), "0\n");
   EXPECT_EQ(Rows(Path("model.db"), "SELECT COUNT(*) FROM measurements"), "4\n");
 }
 
@@ -169,8 +169,10 @@ TEST_F(LoopTest, ThePapersModelOnThePapersLabTestsAtSmokeGivesTheAnglesOfTheLabT
                         "j.seed = 1 AND j.scenario = '" + a.scenario + "' AND o.name = '" +
                             a.observable + "'"));
     EXPECT_NEAR(seed1, a.seed1, 0.05);
-    // The mean over seeds 1 to 3 is the page's, within its replicate SE.
-    EXPECT_NEAR(predicted, a.mean, se);
+    // The mean over seeds 1 to 3 is the page's, to its last digit (its SE is the scale
+    // by which "reproduced" is judged; the figures are deterministic).
+    EXPECT_NEAR(predicted, a.mean, 0.05);
+    EXPECT_LT(std::abs(predicted - a.mean), se);
     EXPECT_NEAR(se, a.se, 0.006);  // the page rounds to 0.01
   }
 }
