@@ -120,6 +120,14 @@ void PrintCompareTable(const LoopCommands& c, const ComparisonReport& r) {
         "own replicate noise; run --replicates {} or more\n",
         kMinReplicatesForSe, kMinReplicatesForSe);
   }
+  bool identical = false;
+  for (const RowComparison& row : r.rows) identical = identical || (row.n >= kMinReplicatesForSe && row.se == 0.0);
+  if (identical) {
+    std::cout << "\nSE 0 where every replicate gave the same value: right for a deterministic "
+                 "scenario (the sphere drop), but for a cutter group of a few particles a stroke "
+                 "it is counting, not certainty (0 of 4 sampled reads 0 +/- 0): such a row's z "
+                 "overstates the misfit; run more strokes (cuts) or seeds\n";
+  }
   const std::vector<std::string> fails = WhereItFails(r);
   std::cout << (fails.empty() ? "\nEvery row is within 2 sigma of its measurement.\n"
                               : "\nWhere it fails:\n");
