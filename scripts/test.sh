@@ -4,4 +4,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 [[ -x build/client/crosscut ]] || bash scripts/build.sh
 cmake --build build -j"$(nproc)" >/dev/null
-ctest --test-dir build --output-on-failure -j1 --timeout 1200
+ctest --test-dir build --output-on-failure -j"$(nproc)" --timeout 1200
