@@ -23,9 +23,9 @@ using dem::YamlReader;
 
 // Ordered name -> value pairs of a YAML map of numbers (the parameters of `base` and of a
 // list design's point); the names are checked against the scenario later.
-// `skip` names a key that is not a parameter (a list point's `scenario`).
+// `skip` names keys that are not parameters (a list point's `scenario` and `model`).
 absl::StatusOr<std::vector<std::pair<std::string, double>>> NumberMap(
-    const YamlReader& reader, const YamlField& f, const std::string& skip = "") {
+    const YamlReader& reader, const YamlField& f, const std::vector<std::string>& skip = {}) {
   std::vector<std::pair<std::string, double>> out;
   if (!f.present()) return out;
   if (!f.node.IsMap()) return reader.MustBe(f.node, f.path, "a map of parameter: number");
@@ -34,7 +34,7 @@ absl::StatusOr<std::vector<std::pair<std::string, double>>> NumberMap(
       return reader.MustBe(entry.first, f.path + " key", "a plain parameter name");
     }
     const std::string key = entry.first.Scalar();
-    if (!skip.empty() && key == skip) continue;
+    if (std::find(skip.begin(), skip.end(), key) != skip.end()) continue;
     double v = 0.0;
     if (absl::Status s = reader.Number({entry.second, f.node, dem::YamlPath(f.path, key)},
                                        YamlRange::Finite(), &v, true);
@@ -61,6 +61,7 @@ struct DesignPoint {
   std::string field;  // where in the spec, for errors
   YAML::Node node;    // the point's node, for the line of its errors
   std::string scenario;  // a list point's own scenario; empty: every scenario of the sweep
+  std::string model_spec;  // a list point's own model; empty: the sweep's `model:`
 };
 
 // The levels of `design.factors`, in the spec's order.
@@ -122,21 +123,32 @@ absl::StatusOr<std::vector<DesignPoint>> ExpandDesign(const YamlReader& reader,
     for (size_t k = 0; k < list.node.size(); ++k) {
       const YamlField item = YamlReader::Item(list, k);
       absl::StatusOr<std::vector<std::pair<std::string, double>>> values =
-          NumberMap(reader, item, "scenario");
+          NumberMap(reader, item, {"scenario", "model"});
       if (!values.ok()) return values.status();
       // A point may name the one scenario it runs in (a comparison's conditions differ
-      // from scenario to scenario); the scenario must be among the sweep's.
-      std::string scenario;
+      // from scenario to scenario), which must be among the sweep's, and a model of its
+      // own (a diagnosis's signature runs one condition under several models).
+      std::string scenario, model;
       if (item.node.IsMap()) {
         if (absl::Status s = reader.Text(YamlReader::Get(item.node, item.path, "scenario"),
                                          &scenario, false);
             !s.ok()) {
           return s;
         }
+        const YamlField model_field = YamlReader::Get(item.node, item.path, "model");
+        if (absl::Status s = reader.Text(model_field, &model, false); !s.ok()) return s;
+        if (model_field.present()) {
+          absl::StatusOr<dem::ModelSpec> m = dem::scenario::ParseModelOrName(model);
+          if (!m.ok()) {
+            return reader.Error(model_field.node,
+                                absl::StrFormat("%s.%s", item.path, m.status().message()));
+          }
+        }
       }
-      const std::string level = values->empty() ? "defaults" : Point(*values);
+      std::string level = values->empty() ? "defaults" : Point(*values);
+      if (!model.empty()) level += " model=" + model;
       points.push_back(
-          {"design", level, std::nullopt, *values, item.path, item.node, scenario});
+          {"design", level, std::nullopt, *values, item.path, item.node, scenario, model});
     }
     return points;
   }
@@ -378,7 +390,7 @@ absl::StatusOr<SweepPlan> PlanSweep(const std::string& yaml, const SweepLimits& 
         job.replicate = r;
         job.run.scenario = scenario;
         job.run.scale = scale;
-        job.run.model_spec = plan.model_spec;
+        job.run.model_spec = point.model_spec.empty() ? plan.model_spec : point.model_spec;
         job.run.ore = plan.ore;
         job.run.seed =
             static_cast<uint64_t>(policy == "paired" ? first_seed + r - 1 : first_seed + ordinal);

@@ -36,6 +36,18 @@ TEST(Statistics, TailsMatchTabulatedQuantiles) {
   EXPECT_NEAR(RegularizedIncompleteBeta(2, 3, 0.4), 0.5248, 1e-4);
 }
 
+TEST(Statistics, ChiSquaredTailsAndQuantilesMatchTabulatedValues) {
+  EXPECT_NEAR(ChiSquaredUpperP(3.841, 1), 0.05, 1e-4);    // chi2(0.95; 1) = 3.841
+  EXPECT_NEAR(ChiSquaredUpperP(18.307, 10), 0.05, 1e-4);  // chi2(0.95; 10) = 18.307
+  EXPECT_NEAR(ChiSquaredUpperP(3.940, 10), 0.95, 1e-4);   // chi2(0.05; 10) = 3.940
+  EXPECT_NEAR(ChiSquaredUpperP(9.210, 2), 0.01, 1e-4);    // chi2(0.99; 2) = 9.210
+  EXPECT_NEAR(ChiSquaredUpperP(46.979, 30), 0.025, 1e-4);  // chi2(0.975; 30) = 46.979
+  EXPECT_NEAR(RegularizedUpperGamma(1.0, 2.5), std::exp(-2.5), 1e-14);  // Q(1, x) = e^-x
+  EXPECT_NEAR(ChiSquaredQuantile(0.95, 1), 3.841, 1e-3);
+  EXPECT_NEAR(ChiSquaredQuantile(0.025, 30), 16.791, 1e-3);  // chi2(0.025; 30) = 16.791
+  EXPECT_NEAR(ChiSquaredQuantile(0.999, 4), 18.467, 1e-3);
+}
+
 TEST(Desirability, PapersTable6SolutionsScoreItsCompositeDesirability) {
   const CalibrationProblem paper = Paper();
   ASSERT_EQ(paper.responses.size(), 4u);

@@ -271,5 +271,27 @@ TEST(SweepSpec, AListPointNamingItsScenarioRunsInThatScenarioOnly) {
        "cutter"}));
 }
 
+TEST(SweepSpec, AListPointNamingItsModelRunsThatModelAndKeepsItsOwnJobKey) {
+  absl::StatusOr<SweepPlan> plan = PlanSweep(
+      "scenario: sphere_drop\nmodel: paper\ndesign:\n  kind: list\n  points:\n"
+      "    - {drop_height_m: 0.1}\n"
+      "    - {drop_height_m: 0.1, model: \"normal=hysteretic_linear(restitution=0.5) "
+      "tangential=coulomb_spring(mu_s=0.5) body=gravity\"}\n",
+      SweepLimits{});
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->jobs.size(), 2u);
+  EXPECT_EQ(plan->jobs[0].run.model_spec, "paper");
+  EXPECT_NE(plan->jobs[1].run.model_spec.find("restitution=0.5"), std::string::npos);
+  EXPECT_EQ(plan->jobs[1].run.parameters.at("drop_height_m"), 0.1);
+  // Same condition and seed, another model: another job, and its row says which model.
+  EXPECT_NE(plan->jobs[0].job_key, plan->jobs[1].job_key);
+  EXPECT_NE(plan->jobs[0].level, plan->jobs[1].level);
+  EXPECT_NE(plan->jobs[1].level.find("model=normal=hysteretic_linear"), std::string::npos);
+  EXPECT_TRUE(RefusedNaming(
+      "scenario: sphere_drop\ndesign:\n  kind: list\n  points:\n"
+      "    - {drop_height_m: 0.1, model: \"normal=springy\"}\n",
+      {"sweep spec:5: design.points[0].model", "springy"}));
+}
+
 }  // namespace
 }  // namespace crosscut
