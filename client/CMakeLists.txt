@@ -1,12 +1,14 @@
 add_subdirectory(analysis)
-# The loop's pure parts (measurement files, the comparison's figures), shared with the tests.
-add_library(crosscut_loop STATIC loop/compare.cpp loop/measurement_file.cpp)
+# The loop's pure parts (measurement files, the comparison's figures, the candidates and
+# the diagnosis's statistics), shared with the tests.
+add_library(crosscut_loop STATIC loop/compare.cpp loop/measurement_file.cpp loop/candidates.cpp
+  loop/diagnosis.cpp loop/signature.cpp)
 target_include_directories(crosscut_loop PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(crosscut_loop PUBLIC crosscut_convert crosscut_dem)
+target_link_libraries(crosscut_loop PUBLIC crosscut_convert crosscut_dem crosscut_analysis)
 
 add_executable(crosscut main.cpp table.cpp bench_command.cpp scenario_commands.cpp lab_test_command.cpp
   sweep_commands.cpp service_client.cpp service_session.cpp calibrate_command.cpp
-  loop/loop_commands.cpp loop/compare_command.cpp)
+  loop/loop_commands.cpp loop/compare_command.cpp loop/diagnose_command.cpp loop/fit_command.cpp)
 target_include_directories(crosscut PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(crosscut PRIVATE crosscut_loop crosscut_dem crosscut_server crosscut_worker crosscut_analysis CLI11::CLI11)
 target_compile_definitions(crosscut PRIVATE CROSSCUT_DATA_DIR="${CROSSCUT_DATA_DIR}"

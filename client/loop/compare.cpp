@@ -142,7 +142,9 @@ std::string FormatFigure(double v) {
   return std::isfinite(v) ? absl::StrFormat("%.4g", v) : "-";
 }
 
-std::string UnitSuffix(const std::string& unit) { return unit == "1" ? "" : " " + unit; }
+std::string UnitSuffix(const std::string& unit) {
+  return unit == "1" || unit == "-" ? "" : " " + unit;
+}
 
 std::string DescribeObservable(const std::string& observable) {
   static const std::regex group(R"((extraction|sample_share)_([0-9.]+)mm_pct)");

@@ -61,7 +61,7 @@ std::string DescribeObservable(const std::string& observable);
 
 // A figure in the words and tables: 4 significant digits, "-" for NaN.
 std::string FormatFigure(double v);
-// " deg", " %"; nothing for a ratio (unit "1").
+// " deg", " %"; nothing for a ratio (unit "1") or a dimensionless parameter ("-").
 std::string UnitSuffix(const std::string& unit);
 
 }  // namespace crosscut

@@ -19,7 +19,8 @@ namespace {
 using dem::scenario::ConditionText;
 using dem::scenario::Measurement;
 
-// Submits the spec, runs it (embedded workers, or the server's) and returns its jobs.
+}  // namespace
+
 absl::StatusOr<v1::JobList> RunSweep(ServiceSession& session, const std::string& yaml,
                                      const std::string& what, bool quiet, int64_t* sweep_id,
                                      int* rc) {
@@ -58,6 +59,8 @@ absl::StatusOr<v1::JobList> RunSweep(ServiceSession& session, const std::string&
   *rc = 0;
   return jobs;
 }
+
+namespace {
 
 std::string Num(double v) { return FormatFigure(v); }
 
@@ -183,7 +186,11 @@ absl::StatusOr<int64_t> Record(Client& client, const LoopCommands& c, const Comp
 int RunCompare(const LoopCommands& c) {
   std::unique_ptr<ServiceSession> session = OpenSession(c, "compare");
   if (!session) return 1;
-  Client& client = session->client();
+  return CompareInSession(*session, c);
+}
+
+int CompareInSession(ServiceSession& session, const LoopCommands& c) {
+  Client& client = session.client();
   v1::ModelVersionRef ref;
   ref.set_name(c.model);
   v1::ModelVersion version;
@@ -197,7 +204,7 @@ int RunCompare(const LoopCommands& c) {
       *rows, absl::StrFormat("compare %s on %s", c.model, c.measurements), version.spec(), c.scale,
       c.replicates, 1);
   int64_t sweep_id = 0;
-  absl::StatusOr<v1::JobList> jobs = RunSweep(*session, yaml, "compare", c.quiet, &sweep_id, &rc);
+  absl::StatusOr<v1::JobList> jobs = RunSweep(session, yaml, "compare", c.quiet, &sweep_id, &rc);
   if (!jobs.ok()) return rc;
   const ComparisonReport report = Compare(*rows, *jobs);
   absl::StatusOr<int64_t> id = Record(client, c, report, sweep_id);
@@ -213,7 +220,7 @@ int RunCompare(const LoopCommands& c) {
     PrintCompareTable(c, report);
   }
   std::cerr << fmt::format("compare: comparison {} stored in {} (sweep {}; crosscut history)\n",
-                           *id, session->where(), sweep_id);
+                           *id, session.where(), sweep_id);
   return 0;
 }
 

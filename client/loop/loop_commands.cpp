@@ -280,17 +280,41 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
       ->capture_default_str()
       ->check(CLI::Range(2, 100));
   c.synth->add_option("--out", c.out_path, "measurement CSV to write")->required();
-  for (CLI::App* sub : {c.compare, c.synth}) {
+  c.diagnose = app.add_subcommand(
+      "diagnose", "which effect the model lacks: every candidate fitted, ranked and tested");
+  c.diagnose->add_option("--model", c.model, "a stored model version (crosscut model list)")
+      ->required();
+  c.diagnose->add_option("--measurements", c.measurements, "a stored set (crosscut measurements list)")
+      ->required();
+  c.diagnose->add_option("--candidates", c.only_candidates, "only these candidates (comma-separated)")
+      ->delimiter(',');
+  c.diagnose->add_option("--exclude", c.exclude_candidates, "leave these candidates out")
+      ->delimiter(',');
+  c.fit = app.add_subcommand(
+      "fit", "add one effect to a model, estimate it by simulation, save and compare the result");
+  c.fit->add_option("--model", c.model, "a stored model version (crosscut model list)")->required();
+  c.fit->add_option("--add", c.add_effect,
+                    "the effect (a diagnose candidate), or NAME(parameter=value) to start there")
+      ->required();
+  c.fit->add_option("--retune", c.retune,
+                    "calibrated parameters to re-tune beside it (comma-separated; default none)")
+      ->delimiter(',');
+  c.fit->add_option("--measurements", c.measurements, "a stored set (crosscut measurements list)")
+      ->required();
+  c.fit->add_option("--save", c.save_as, "the new model version's name")->required();
+  for (CLI::App* sub : {c.compare, c.synth, c.diagnose, c.fit}) {
     sub->add_option("--scale", c.scale, "smoke, standard or paper")
         ->capture_default_str()
         ->check(CLI::IsMember({"smoke", "standard", "paper"}));
     sub->add_flag("--quiet", c.quiet, "no progress lines");
     session(sub);
   }
-  c.compare->add_option("--replicates", c.replicates, "runs per condition, paired seeds 1..R")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100));
-  AddFormatOption(c.compare, &c.format);
+  for (CLI::App* sub : {c.compare, c.diagnose, c.fit}) {
+    sub->add_option("--replicates", c.replicates, "runs per condition, paired seeds 1..R")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 100));
+    AddFormatOption(sub, &c.format);
+  }
   c.history = app.add_subcommand("history", "chi^2/dof of every comparison, oldest model first");
   c.history->add_option("--measurements", c.measurements, "only this set");
   session(c.history);
@@ -315,6 +339,8 @@ int RunLoopCommand(LoopCommands& c) {
   if (c.compare->parsed()) return loop_detail::RunCompare(c);
   if (c.history->parsed()) return loop_detail::RunHistory(c);
   if (c.synth->parsed()) return loop_detail::RunSynth(c);
+  if (c.diagnose->parsed()) return loop_detail::RunDiagnose(c);
+  if (c.fit->parsed()) return loop_detail::RunFit(c);
   return -1;
 }
 

@@ -1,11 +1,12 @@
 #pragma once
 // The model-vs-measurement loop from the command line (docs/measurements.md):
 // `measurements import|list|show|export`, `model save|list|show`, `compare`, `history`
-// and `synth`. Each reads and writes the results DB through a ServiceSession: --db FILE
+// `synth`, `diagnose` and `fit`. Each reads and writes the results DB through a ServiceSession: --db FILE
 // (served here, the default) or --server ADDR.
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "CLI/CLI.hpp"
 #include "client/service_session.h"
@@ -30,10 +31,15 @@ struct LoopCommands {
   double noise_default = std::numeric_limits<double>::quiet_NaN();
   int64_t seed = 0;
   int repeats = 3;
+  // diagnose, fit
+  std::vector<std::string> only_candidates, exclude_candidates;
+  std::string add_effect, save_as;
+  std::vector<std::string> retune;
 
   CLI::App *import = nullptr, *list_sets = nullptr, *show_set = nullptr, *export_set = nullptr;
   CLI::App *save_model = nullptr, *list_models = nullptr, *show_model = nullptr;
-  CLI::App *compare = nullptr, *history = nullptr, *synth = nullptr;
+  CLI::App *compare = nullptr, *history = nullptr, *synth = nullptr, *diagnose = nullptr;
+  CLI::App* fit = nullptr;
 };
 
 // `model` is the existing `crosscut model` command, which gains save, list and show.

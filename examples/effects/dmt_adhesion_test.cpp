@@ -1,11 +1,14 @@
 // The tutorial's example effect, tested as a built-in one is: one contact block against
 // forces computed by hand, its analytic validation case, and its use by name from a scene
-// file (with the per-material surface energy it declares) and from a sweep spec.
+// file (with the per-material surface energy it declares) and from a sweep spec, and its
+// place among a diagnosis's candidates.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
+#include "client/loop/candidates.h"
 #include "dem/effects/effect.h"
 #include "dem/scenarios/catalog.h"
 #include "dem/scenarios/ore.h"
@@ -57,6 +60,23 @@ TEST(DmtAdhesion, IsCataloguedWithItsRowRoleDiagnoseSpanAndValidationCase) {
   for (const ValidationRecord& r : entry.validation.run()) {
     EXPECT_TRUE(r.pass) << r.name << ": measured " << r.measured << ", expected " << r.expected;
   }
+}
+
+// Its diagnose span is all it takes to be weighed by `crosscut diagnose` (docs/diagnose.md).
+TEST(DmtAdhesion, IsADiagnosisCandidateOfAModelWithoutItWithNoOtherChange) {
+  absl::StatusOr<ModelSpec> bare = ParseModelSpec(
+      "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity");
+  ASSERT_TRUE(bare.ok()) << bare.status();
+  const std::vector<crosscut::Candidate> candidates = crosscut::ListCandidates(*bare);
+  const auto it = std::find_if(candidates.begin(), candidates.end(),
+                               [](const crosscut::Candidate& c) { return c.name == "dmt_adhesion"; });
+  ASSERT_NE(it, candidates.end());
+  EXPECT_EQ(it->parameter, "energy_scale");
+  EXPECT_EQ(it->slot, Slot::kAdhesion);
+  EXPECT_DOUBLE_EQ(it->span.hi, 3.0);
+  absl::StatusOr<std::string> with = crosscut::ModelWithCandidate(*bare, *it, 1.5);
+  ASSERT_TRUE(with.ok()) << with.status();
+  EXPECT_NE(with->find("adhesion=dmt_adhesion(energy_scale=1.5"), std::string::npos) << *with;
 }
 
 constexpr const char* kScene = R"(name: dmt_pair

@@ -1,9 +1,11 @@
 // The model against measurements through real processes: compare through a server and
 // two worker processes (a second compare runs nothing; a worker killed with kill -9
 // mid-compare changes no figure), compare of the paper's model with the paper's lab
-// tests at smoke, and synth's files, which carry no trace of their truth.
+// tests at smoke, synth's files, which carry no trace of their truth, and diagnose,
+// blind, through a server and two workers.
 #include <sqlite3.h>
 
+#include <cmath>
 #include <map>
 #include <sstream>
 
@@ -119,6 +121,62 @@ TEST_F(LoopTest, SynthWritesAMeasurementSetWithNoTraceOfItsTruth) {
   Client({"measurements", "import", Path("set.csv"), "--name", "blind", "--db",
           Path("model.db")});
   EXPECT_EQ(Rows(Path("model.db"), "SELECT COUNT(*) FROM measurements"), "4\n");
+}
+
+// A value of the JSON text after `key` (a number), NaN when absent.
+double JsonValueAfter(const std::string& json, const std::string& key) {
+  const size_t at = json.find(key);
+  return at == std::string::npos ? std::nan("") : std::strtod(json.c_str() + at + key.size(), nullptr);
+}
+
+// diagnose through a server and two worker processes, blind: the truth (a bare model with
+// air drag) lives only in synth's own file. The drops' signatures are run once: a second
+// diagnosis at the same conditions (a decoy set measured on the bare model) takes every
+// signature run from the first and runs only its best fits.
+TEST_F(LoopTest, DiagnoseThroughAServerAndTwoWorkersNamesAHiddenDragAndReusesItsSignatures) {
+  const std::string bare =
+      "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity";
+  const std::string drops = kData + "/conditions/drops.csv";
+  for (const auto& [truth, seed, out] :
+       {std::tuple{bare + " body=air_drag(air_density=4.3)", "3", "dragged.csv"},
+        std::tuple{bare, "4", "decoy.csv"}}) {
+    Client({"synth", "--truth", truth, "--conditions", drops, "--noise",
+            "impact_speed_m_s=0.01,rebound_ratio=0.002", "--seed", seed, "--db", Path("truth.db"),
+            "--out", Path(out), "--quiet"});
+  }
+  StartServer(0, {});
+  StartWorker("worker-a");
+  StartWorker("worker-b");
+  for (const char* set : {"dragged", "decoy"}) {
+    Client({"measurements", "import", Path(std::string(set) + ".csv"), "--name", set, "--server",
+            Address()});
+  }
+  Client({"model", "save", "bare", bare, "--server", Address()});
+  const std::string named = Client({"diagnose", "--model", "bare", "--measurements", "dragged",
+                                    "--replicates", "1", "--server", Address(), "--format",
+                                    "json", "--quiet"});
+  EXPECT_NE(named.find("\"verdict\": \"effect\""), std::string::npos) << named;
+  EXPECT_NE(named.find("\"candidates\": [\n    {\"effect\": \"air_drag\""), std::string::npos)
+      << named;
+  const double density = JsonValueAfter(named, "\"air_drag.air_density\": {\"value\": ");
+  EXPECT_NEAR(density, 4.3, 0.25 * 4.3) << named;
+  EXPECT_LE(JsonValueAfter(named, "\"chi2_per_dof_after\": "), 2.0) << named;
+  // Sweep 1 ran the signatures (7 candidates' design models at 5 conditions), sweep 2
+  // the best fits.
+  const int64_t signature_jobs = Query("SELECT COUNT(*) FROM jobs WHERE sweep_id = 1");
+  EXPECT_EQ(signature_jobs, 190);
+  const std::string decoy = Client({"diagnose", "--model", "bare", "--measurements", "decoy",
+                                    "--replicates", "1", "--server", Address(), "--format",
+                                    "json", "--quiet"});
+  EXPECT_NE(decoy.find("\"verdict\": \"none_needed\""), std::string::npos) << decoy;
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE sweep_id = 3"), signature_jobs);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results r JOIN jobs j ON j.id = r.job_id "
+                  "WHERE j.sweep_id = 3 AND r.worker LIKE 'reused: job %'"),
+            signature_jobs);
+  // Nothing of the truth reached the server (a fitted density is not the truth's 4.3).
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM sweeps WHERE spec_yaml LIKE '%air_density=4.3)%' OR "
+                  "spec_yaml LIKE '%air_density=4.3,%'"),
+            0);
 }
 
 

@@ -16,8 +16,11 @@ const EffectInfo& Info() {
       .citation = "Schiller & Naumann (1933) Z. Ver. Dtsch. Ing. 77:318",
       .params =
           {
+              // Diagnosed up to ten times still air's density: drag stronger than still
+              // air's (air a falling stream entrains, fines' wake) shows as a larger rho.
               {.name = "air_density", .unit = "kg/m^3", .description = "density of the air",
-               .default_value = 1.2, .min = 0.0, .max = 100.0, .per_pair = false},
+               .default_value = 1.2, .min = 0.0, .max = 100.0, .per_pair = false,
+               .diagnose = Span{0.0, 12.0}},
               {.name = "air_viscosity", .unit = "Pa s",
                .description = "dynamic viscosity of the air", .default_value = 1.81e-5,
                .min = 1e-7, .max = 1.0, .per_pair = false},

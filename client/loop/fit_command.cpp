@@ -1,0 +1,233 @@
+// `crosscut fit`: one candidate added to a model and its strength estimated by simulation:
+// the signature's surrogate gives the start (and the re-tuned knobs), then rounds of three
+// simulated strengths and a parabola through their chi^2 refine it until chi^2 stops
+// falling. The result is saved as a new model version and compared, so the chi^2 it
+// reports is simulated.
+#include <cmath>
+#include <iostream>
+#include <map>
+
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "client/loop/compare.h"
+#include "client/loop/loop_internal.h"
+#include "fmt/format.h"
+#include "server/convert_loop.h"
+
+namespace crosscut::loop_detail {
+namespace {
+
+constexpr int kMaxRounds = 4;
+constexpr double kFirstHalfWidth = 0.1;  // on the knob's [-1, 1] coordinate
+
+// "adhesion_wall" or "adhesion_wall(f=0.3)": the name, and the knob's starting value.
+struct AddedEffect {
+  std::string name;
+  std::optional<double> start;
+};
+
+absl::StatusOr<AddedEffect> ParseAdd(const std::string& text) {
+  AddedEffect out;
+  const size_t open = text.find('(');
+  out.name = text.substr(0, open);
+  if (open == std::string::npos) return out;
+  const size_t eq = text.find('=', open);
+  const size_t close = text.rfind(')');
+  char* end = nullptr;
+  const std::string value =
+      eq == std::string::npos || close == std::string::npos ? "" : text.substr(eq + 1, close - eq - 1);
+  const double v = std::strtod(value.c_str(), &end);
+  if (value.empty() || end != value.c_str() + value.size() || close + 1 != text.size() ||
+      !std::isfinite(v)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "--add=%s must be an effect's name or NAME(parameter=value), e.g. adhesion_wall(f=0.3)",
+        text));
+  }
+  out.start = v;
+  return out;
+}
+
+// The knobs named by --retune: a role (sliding_friction), a parameter (mu_s) or
+// effect.parameter; unknown names are refused with the model's knobs.
+absl::StatusOr<std::vector<RetuneKnob>> NamedKnobs(const std::vector<RetuneKnob>& all,
+                                                   const std::vector<std::string>& names) {
+  std::vector<RetuneKnob> out;
+  std::vector<std::string> known;
+  for (const RetuneKnob& k : all) known.push_back(k.effect + "." + k.parameter);
+  for (const std::string& name : names) {
+    bool found = false;
+    for (const RetuneKnob& k : all) {
+      if (name == k.role || name == k.parameter || name == k.effect + "." + k.parameter) {
+        out.push_back(k);
+        found = true;
+      }
+    }
+    if (!found) {
+      const std::string closest = dem::ClosestName(name, known);
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "--retune: %s must be one of the model's calibrated parameters: %s%s", name,
+          known.empty() ? "(none)" : dem::JoinNames(known),
+          closest.empty() ? "" : "; did you mean '" + closest + "'?"));
+    }
+  }
+  return out;
+}
+
+struct Simulated {
+  double x = 0.0, chi2 = 0.0;
+};
+
+// chi^2 of the model at each coordinate (one sweep), the knobs at `retune`.
+absl::StatusOr<std::vector<Simulated>> SimulateAt(ServiceSession& session, const LoopCommands& c,
+                                                  const SignatureStudy& study,
+                                                  const Diagnosis& d,
+                                                  const std::vector<double>& xs,
+                                                  const std::vector<double>& retune, int* rc) {
+  const Candidate& cand = study.candidates.front();
+  std::vector<std::string> specs;
+  for (double x : xs) {
+    absl::StatusOr<std::string> spec =
+        ModelAtPoint(study.model, &cand, KnobStrength(cand, x), study.knobs, retune);
+    if (!spec.ok()) return spec.status();
+    specs.push_back(*spec);
+  }
+  int64_t sweep_id = 0;
+  absl::StatusOr<v1::JobList> jobs = RunSweep(
+      session,
+      ModelsAtRowsYaml(study.rows, specs, absl::StrFormat("fit %s + %s", c.model, cand.name),
+                       c.scale, c.replicates),
+      "fit", c.quiet, &sweep_id, rc);
+  if (!jobs.ok()) return jobs.status();
+  std::vector<Simulated> out;
+  for (size_t k = 0; k < xs.size(); ++k) {
+    const std::vector<double> means = MeansAt(study.rows, specs[k], *jobs);
+    double chi2 = 0.0;
+    for (size_t i = 0; i < study.drows.size(); ++i) {
+      if (!study.drows[i].is_measured) continue;
+      if (!std::isfinite(means[i])) {
+        return absl::FailedPreconditionError(absl::StrFormat(
+            "at %s = %g the runs gave no value for %s", cand.parameter, KnobStrength(cand, xs[k]),
+            study.drows[i].label));
+      }
+      chi2 += std::pow((means[i] - study.drows[i].measured) / d.sigma[i], 2);
+    }
+    out.push_back({xs[k], chi2});
+  }
+  return out;
+}
+
+// The vertex and curvature of the parabola through three points (a2 <= 0: none).
+std::pair<double, double> Parabola(const std::vector<Simulated>& p) {
+  const double x0 = p[0].x, x1 = p[1].x, x2 = p[2].x;
+  const double d01 = (p[1].chi2 - p[0].chi2) / (x1 - x0), d12 = (p[2].chi2 - p[1].chi2) / (x2 - x1);
+  const double a2 = (d12 - d01) / (x2 - x0);
+  const double a1 = d01 - a2 * (x0 + x1);
+  return {a2 > 0 ? -a1 / (2.0 * a2) : std::nan(""), a2};
+}
+
+struct Refined {
+  double x = 0.0, chi2 = 0.0, strength_se = std::nan("");
+};
+
+// Rounds of three simulated coordinates around the best so far; each parabola's vertex is
+// the next centre (held within two half-widths); ends when the best chi^2 falls by less than
+// 1 % or 0.5, whichever is more.
+absl::StatusOr<Refined> Refine(ServiceSession& session, const LoopCommands& c,
+                               const SignatureStudy& study, const Diagnosis& d, double start,
+                               const std::vector<double>& retune, int* rc) {
+  const Candidate& cand = study.candidates.front();
+  Refined best{start, std::numeric_limits<double>::infinity()};
+  double centre = start, h = kFirstHalfWidth;
+  for (int round = 1; round <= kMaxRounds; ++round) {
+    const double lo = std::max(-1.0, centre - h), hi = std::min(1.0, centre + h);
+    absl::StatusOr<std::vector<Simulated>> points =
+        SimulateAt(session, c, study, d, {lo, 0.5 * (lo + hi), hi}, retune, rc);
+    if (!points.ok()) return points.status();
+    const Refined before = best;
+    for (const Simulated& p : *points)
+      if (p.chi2 < best.chi2) best.x = p.x, best.chi2 = p.chi2;
+    const auto [vertex, a2] = Parabola(*points);
+    if (a2 > 0) {
+      const double slope = (KnobStrength(cand, hi) - KnobStrength(cand, lo)) / (hi - lo);
+      best.strength_se = std::abs(slope) * std::sqrt(1.0 / a2);  // chi^2 up by 1 one SE away
+    }
+    std::cerr << fmt::format("fit: round {}: {} = {} {} {} give chi^2 {} {} {}\n", round,
+                             cand.parameter, FormatFigure(KnobStrength(cand, (*points)[0].x)),
+                             FormatFigure(KnobStrength(cand, (*points)[1].x)),
+                             FormatFigure(KnobStrength(cand, (*points)[2].x)),
+                             FormatFigure((*points)[0].chi2), FormatFigure((*points)[1].chi2),
+                             FormatFigure((*points)[2].chi2));
+    if (round > 1 && before.chi2 - best.chi2 < std::max(0.5, 0.01 * before.chi2)) break;
+    centre = std::isfinite(vertex) ? std::clamp(vertex, centre - 2 * h, centre + 2 * h) : best.x;
+    centre = std::clamp(centre, -1.0, 1.0);
+    h *= 0.5;
+  }
+  // The last round's vertex may lie between its points: run it, keep it if it is better.
+  absl::StatusOr<std::vector<Simulated>> last = SimulateAt(session, c, study, d, {centre}, retune, rc);
+  if (!last.ok()) return last.status();
+  if ((*last)[0].chi2 < best.chi2) best.x = centre, best.chi2 = (*last)[0].chi2;
+  return best;
+}
+
+}  // namespace
+
+int RunFit(const LoopCommands& c) {
+  absl::StatusOr<AddedEffect> added = ParseAdd(c.add_effect);
+  if (!added.ok()) return FailWith("fit", added.status());
+  // Refused before any run, not after them.
+  if (!IsPlainName(c.save_as)) {
+    return FailWith("fit", absl::InvalidArgumentError(absl::StrFormat(
+                               "--save=%s must be 1 to 100 letters, digits, '_', '.' or '-'",
+                               c.save_as)));
+  }
+  std::unique_ptr<ServiceSession> session = OpenSession(c, "fit");
+  if (!session) return 1;
+  int rc = 0;
+  const PickCandidates pick = [&](const dem::ModelSpec& model, std::vector<Candidate>* candidates,
+                                  std::vector<RetuneKnob>* knobs) {
+    absl::StatusOr<std::vector<Candidate>> one =
+        SelectCandidates(ListCandidates(model), {added->name}, {});
+    if (!one.ok()) return one.status();
+    absl::StatusOr<std::vector<RetuneKnob>> named = NamedKnobs(RetuneKnobs(model), c.retune);
+    if (!named.ok()) return named.status();
+    *candidates = std::move(*one);
+    *knobs = std::move(*named);
+    return absl::OkStatus();
+  };
+  absl::StatusOr<SignatureStudy> study = StudySignatures(*session, c, "fit", pick, &rc);
+  if (!study.ok()) return rc != 0 ? rc : 1;
+  absl::StatusOr<Diagnosis> d = Diagnose(study->drows, study->signatures);
+  if (!d.ok()) return FailWith("fit", d.status());
+  const Candidate& cand = study->candidates.front();
+  const CandidateFit& surrogate = d->candidates.front();
+  const double start =
+      KnobCoordinate(cand, std::clamp(added->start.value_or(surrogate.strength), cand.span.lo, cand.span.hi));
+  std::cerr << fmt::format("fit: the surrogate puts {} at {} (chi^2/dof {}); refining by runs\n",
+                           cand.parameter, FormatFigure(surrogate.strength),
+                           FormatFigure(surrogate.dof > 0 ? surrogate.chi2 / surrogate.dof : std::nan("")));
+  absl::StatusOr<Refined> best = Refine(*session, c, *study, *d, start, surrogate.retune, &rc);
+  if (!best.ok()) return rc != 0 ? rc : FailWith("fit", best.status());
+  const double strength = KnobStrength(cand, best->x);
+  absl::StatusOr<std::string> spec =
+      ModelAtPoint(study->model, &cand, strength, study->knobs, surrogate.retune);
+  if (!spec.ok()) return FailWith("fit", spec.status());
+  Client& client = session->client();
+  v1::ModelVersion version;
+  version.set_name(c.save_as);
+  version.set_spec(*spec);
+  version.set_parent(c.model);
+  version.set_note(fmt::format("fit: {} + {} ({} = {} +/- {}) on {} at {} scale", c.model,
+                               cand.name, cand.parameter, FormatFigure(strength),
+                               FormatFigure(best->strength_se), c.measurements, c.scale));
+  v1::ModelVersion saved;
+  grpc::Status s = client.loop().SaveModelVersion(client.Context().get(), version, &saved);
+  if (!s.ok()) return Fail("fit: --save", s, client.server());
+  std::cerr << fmt::format("fit: saved '{}' (parent '{}'): {} = {} +/- {}{}; comparing it\n",
+                           c.save_as, c.model, cand.parameter, FormatFigure(strength),
+                           FormatFigure(best->strength_se), UnitSuffix(cand.unit));
+  LoopCommands compare = c;
+  compare.model = c.save_as;
+  return CompareInSession(*session, compare);
+}
+
+}  // namespace crosscut::loop_detail
