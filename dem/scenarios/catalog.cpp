@@ -294,27 +294,48 @@ absl::StatusOr<BoundSphereDrop> BindSphereDrop(const ScenarioRun& run) {
   return b;
 }
 
-absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
-                                              const std::function<void(double)>& progress) {
-  absl::StatusOr<BoundSphereDrop> b = BindSphereDrop(run);
-  if (!b.ok()) return b.status();
-  absl::StatusOr<BoundModel> bound = BindOreModel(b->ore);
+// One sphere of `radius` on a steel plate of half-width `half`, its centre at `height`: the
+// drop's and the roll's set-up, with the run's model, threads and cap.
+absl::StatusOr<std::unique_ptr<Simulation>> SphereOnPlate(const ScenarioRun& run,
+                                                          const OreModel& ore, double radius,
+                                                          double half, double height) {
+  absl::StatusOr<BoundModel> bound = BindOreModel(ore);
   if (!bound.ok()) return bound.status();
-  const auto start = std::chrono::steady_clock::now();
-  const double radius = 0.5e-3 * b->drop.diameter_mm;
   SimulationConfig config;
   config.materials = bound->materials;
   config.model = bound->model;
   config.overrides = bound->overrides;
   config.threads = run.threads;
   config.max_particles = run.max_particles;
-  config.walls.push_back(MakeRectangle("plate", Vec3(-10 * radius, -10 * radius, 0),
-                                       Vec3(20 * radius, 0, 0), Vec3(0, 20 * radius, 0), kSteel));
+  config.walls.push_back(MakeRectangle("plate", Vec3(-half, -half, 0), Vec3(2 * half, 0, 0),
+                                       Vec3(0, 2 * half, 0), kSteel));
   ParticleInit sphere;
-  sphere.position = Vec3(0, 0, radius + b->drop.drop_height_m);
+  sphere.position = Vec3(0, 0, height);
   sphere.radius = radius;
   sphere.material = kOre;
-  absl::StatusOr<std::unique_ptr<Simulation>> created = Simulation::Create(config, {sphere});
+  return Simulation::Create(config, {sphere});
+}
+
+// A one-sphere run's bookkeeping.
+void OneSphereOutcome(const Simulation& sim, std::chrono::steady_clock::time_point start,
+                      bool reached, ScenarioOutcome* out) {
+  out->particles = 1;
+  out->steps = sim.step_count();
+  out->time_step_s = sim.time_step().time_step;
+  out->simulated_time_s = sim.time();
+  out->wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out->static_reached = reached;
+}
+
+absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
+                                              const std::function<void(double)>& progress) {
+  absl::StatusOr<BoundSphereDrop> b = BindSphereDrop(run);
+  if (!b.ok()) return b.status();
+  const auto start = std::chrono::steady_clock::now();
+  const double radius = 0.5e-3 * b->drop.diameter_mm;
+  absl::StatusOr<std::unique_ptr<Simulation>> created =
+      SphereOnPlate(run, b->ore, radius, 10 * radius, radius + b->drop.drop_height_m);
   if (!created.ok()) return created.status();
   Simulation& sim = **created;
   // Fall, touch, leave the plate, and stop at the rebound's apex (or at rest).
@@ -351,13 +372,96 @@ absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
   out.observables["rebound_height_m"] = apex;
   out.observables["rebound_ratio"] = drop_height > 0.0 ? apex / drop_height : 0.0;
   out.observables["restitution"] = drop_height > 0.0 ? std::sqrt(apex / drop_height) : 0.0;
-  out.particles = 1;
-  out.steps = sim.step_count();
-  out.time_step_s = sim.time_step().time_step;
-  out.simulated_time_s = sim.time();
-  out.wall_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  out.static_reached = left;
+  OneSphereOutcome(sim, start, left, &out);
+  if (progress) progress(1.0);
+  return out;
+}
+
+// A sphere set rolling on a steel plate: launched sliding at launch_speed_m_s with no spin,
+// friction turns the slide into rolling at 5/7 of that speed whatever the friction (a
+// textbook result); a rolling resistance then stops it. The rolling resistance's
+// signature, as the drop is restitution's and drag's.
+struct SphereRollParams {
+  double diameter_mm = 10.0;
+  double launch_speed_m_s = 0.5;
+  double max_time_s = 3.0;  // after the launch
+};
+
+const std::vector<Field<SphereRollParams>>& SphereRollFields() {
+  using P = SphereRollParams;
+  static const std::vector<Field<P>> fields = {
+      {"diameter_mm", "mm", "sphere diameter", &P::diameter_mm},
+      {"launch_speed_m_s", "m/s", "speed given along the plate, no spin", &P::launch_speed_m_s},
+      {"max_time_s", "s", "longest simulated time after the launch", &P::max_time_s},
+  };
+  return fields;
+}
+
+struct BoundSphereRoll {
+  SphereRollParams roll;
+  OreModel ore;
+};
+
+absl::StatusOr<BoundSphereRoll> BindSphereRoll(const ScenarioRun& run) {
+  BoundSphereRoll b;
+  BindOre(run, &b.ore);
+  if (absl::Status s = Apply(run, SphereRollFields(), b.roll, &b.ore); !s.ok()) return s;
+  if (absl::Status s = CheckRange("diameter_mm", b.roll.diameter_mm, 0.1, 1000.0, "mm"); !s.ok())
+    return s;
+  if (absl::Status s = CheckRange("launch_speed_m_s", b.roll.launch_speed_m_s, 1e-3, 10.0, "m/s");
+      !s.ok())
+    return s;
+  if (absl::Status s = CheckRange("max_time_s", b.roll.max_time_s, 1e-3, 60.0, "s"); !s.ok())
+    return s;
+  absl::StatusOr<BoundModel> bound = BindOreModel(b.ore);
+  if (!bound.ok()) return bound.status();
+  return b;
+}
+
+// The sphere settles on the plate (0.05 s), is launched along x and runs until it is at
+// rest or max_time_s has passed.
+absl::StatusOr<ScenarioOutcome> RunSphereRoll(const ScenarioRun& run,
+                                              const std::function<void(double)>& progress) {
+  absl::StatusOr<BoundSphereRoll> b = BindSphereRoll(run);
+  if (!b.ok()) return b.status();
+  const auto start = std::chrono::steady_clock::now();
+  const double radius = 0.5e-3 * b->roll.diameter_mm, v0 = b->roll.launch_speed_m_s;
+  // Long enough for any roll it may make: 60 s at the launch speed.
+  absl::StatusOr<std::unique_ptr<Simulation>> created =
+      SphereOnPlate(run, b->ore, radius, std::max(1.0, 60.0 * v0), radius);
+  if (!created.ok()) return created.status();
+  Simulation& sim = **created;
+  if (absl::Status s = sim.Run(static_cast<int64_t>(0.05 / sim.time_step().time_step)); !s.ok())
+    return s;
+  ParticleStore& p = sim.mutable_particles();
+  p.velocity[0] = Vec3(v0, 0, 0);
+  p.angular_velocity[0] = Vec3::Zero();
+  const double launched_at = sim.time(), x0 = p.position[0].x();
+  double rolling_speed = std::nan("");
+  bool stopped = false;
+  while (sim.time() - launched_at < b->roll.max_time_s) {
+    if (absl::Status s = sim.Run(1); !s.ok()) return s;
+    const double vx = sim.particles().velocity[0].x();
+    // The contact point's slip, v - R w_y (rolling along +x spins about +y).
+    const double slip = vx - radius * sim.particles().angular_velocity[0].y();
+    if (std::isnan(rolling_speed) && std::abs(slip) < 1e-3 * v0) rolling_speed = vx;
+    if (!std::isnan(rolling_speed) && sim.particles().velocity[0].norm() < 1e-4 * v0) {
+      stopped = true;
+      break;
+    }
+    if (sim.step_count() % 256 == 0) {
+      if (progress) progress(std::min(0.99, (sim.time() - launched_at) / b->roll.max_time_s));
+      if (run.stop.stop_requested()) {
+        return absl::CancelledError(
+            absl::StrFormat("sphere_roll: stopped at t=%g s (asked to stop)", sim.time()));
+      }
+    }
+  }
+  ScenarioOutcome out;
+  out.observables["rolling_speed_m_s"] = rolling_speed;
+  out.observables["roll_distance_m"] = sim.particles().position[0].x() - x0;
+  out.observables["roll_time_s"] = sim.time() - launched_at;
+  OneSphereOutcome(sim, start, stopped, &out);
   if (progress) progress(1.0);
   return out;
 }
@@ -420,6 +524,14 @@ std::vector<ScenarioParameter> SphereDropParameters(const std::string& scenario)
   return Describe(SphereDropFields(), scenario);
 }
 
+std::vector<std::string> SphereRollObservables(const std::string&) {
+  return {"roll_distance_m", "roll_time_s", "rolling_speed_m_s"};
+}
+
+std::vector<ScenarioParameter> SphereRollParameters(const std::string& scenario) {
+  return Describe(SphereRollFields(), scenario);
+}
+
 std::vector<ScenarioParameter> LabTestParameters(const std::string& scenario) {
   return Describe(LabTestFields(), scenario);
 }
@@ -461,6 +573,7 @@ absl::StatusOr<ScenarioOutcome> RunLabTestScenario(const ScenarioRun& run,
 
 absl::Status CheckCutter(const ScenarioRun& run) { return BindCutter(run).status(); }
 absl::Status CheckSphereDrop(const ScenarioRun& run) { return BindSphereDrop(run).status(); }
+absl::Status CheckSphereRoll(const ScenarioRun& run) { return BindSphereRoll(run).status(); }
 absl::Status CheckLabTest(const ScenarioRun& run) { return BindLabTest(run).status(); }
 
 }  // namespace
@@ -477,6 +590,8 @@ const std::vector<ScenarioKind>& Scenarios() {
        .observables = LabTestObservables, .check = CheckLabTest, .run = RunLabTestScenario},
       {.name = "sphere_drop", .lab_test = false, .parameters = SphereDropParameters,
        .observables = SphereDropObservables, .check = CheckSphereDrop, .run = RunSphereDrop},
+      {.name = "sphere_roll", .lab_test = false, .parameters = SphereRollParameters,
+       .observables = SphereRollObservables, .check = CheckSphereRoll, .run = RunSphereRoll},
   };
   return scenarios;
 }

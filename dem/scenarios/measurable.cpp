@@ -59,6 +59,12 @@ std::vector<ObservableSpec> SphereDropObservableSpecs() {
           {"restitution", "1", "sqrt(rebound ratio)"}};
 }
 
+std::vector<ObservableSpec> SphereRollObservableSpecs() {
+  return {{"roll_distance_m", "m", "distance from the launch to rest (or to max_time_s)"},
+          {"roll_time_s", "s", "time from the launch to rest (or max_time_s)"},
+          {"rolling_speed_m_s", "m/s", "speed when the slide has turned into rolling"}};
+}
+
 // The cutter's per-group figures from the tallies; nullopt for an empty sample or lot.
 std::optional<double> CutterValue(const ScenarioOutcome& out, const std::string& observable) {
   double lot = 0.0, sample = 0.0, lot_gold = 0.0, sample_gold = 0.0;
@@ -91,6 +97,7 @@ absl::StatusOr<std::vector<ObservableSpec>> MeasurableObservables(const std::str
   if (scenario == "cutter") return CutterObservables(ore);
   if ((*kind)->lab_test) return LabObservables(scenario);
   if (scenario == "sphere_drop") return SphereDropObservableSpecs();
+  if (scenario == "sphere_roll") return SphereRollObservableSpecs();
   return std::vector<ObservableSpec>{};
 }
 

@@ -1,5 +1,6 @@
 // The scenario catalogue that sweep jobs go through: names with "did you mean", the
-// particle cap, and the sphere drop against the restitution it was given.
+// particle cap, the sphere drop against the restitution it was given, and the sphere roll
+// against the sliding-to-rolling transition and rolling resistance's stopping distance.
 #include "dem/scenarios/catalog.h"
 
 #include <gtest/gtest.h>
@@ -68,6 +69,36 @@ TEST(ScenarioCatalog, SphereDropReboundsToRestitutionSquared) {
   EXPECT_NEAR(outcome->observables.at("restitution"), 0.3, 0.005);
 }
 
+// A sphere launched sliding with no spin: friction mu decelerates it (mu g) and spins it
+// up; a constant rolling torque mu_r R m g (rolling_constant) brakes the spin. The slide
+// ends when v = R w, at t1 = v0 / (g (mu + 5/2 (mu - mu_r))); rolling then decelerates at
+// 5/7 mu_r g. Without rolling resistance it rolls on at 5/7 v0 (any mu).
+TEST(ScenarioCatalog, ASphereLaunchedSlidingRollsAtFiveSeventhsAndStopsWhereRollingResistanceSays) {
+  const double v0 = 0.4, mu = 0.5, g = 9.81;
+  ScenarioRun run;
+  run.scenario = "sphere_roll";
+  run.model_spec = "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity";
+  run.parameters = {{"launch_speed_m_s", v0}, {"wall_friction", mu}, {"max_time_s", 0.5}};
+  absl::StatusOr<ScenarioOutcome> free = RunScenario(run, {});
+  ASSERT_TRUE(free.ok()) << free.status();
+  EXPECT_NEAR(free->observables.at("rolling_speed_m_s"), 5.0 / 7.0 * v0, 0.005 * v0);
+  EXPECT_FALSE(free->static_reached);  // nothing stops it
+  const double mu_r = 0.05;
+  run.model_spec = "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) "
+                   "rolling=rolling_constant(mu_r=0.05) body=gravity";
+  run.parameters["max_time_s"] = 5.0;
+  absl::StatusOr<ScenarioOutcome> braked = RunScenario(run, {});
+  ASSERT_TRUE(braked.ok()) << braked.status();
+  const double t1 = v0 / (g * (mu + 2.5 * (mu - mu_r)));
+  const double v1 = v0 - mu * g * t1;
+  const double slide = v0 * t1 - 0.5 * mu * g * t1 * t1;
+  const double roll = v1 * v1 / (2.0 * 5.0 / 7.0 * mu_r * g);
+  EXPECT_NEAR(braked->observables.at("rolling_speed_m_s"), v1, 0.005 * v1);
+  EXPECT_NEAR(braked->observables.at("roll_distance_m"), slide + roll, 0.01 * (slide + roll));
+  EXPECT_NEAR(braked->observables.at("roll_time_s"), t1 + v1 / (5.0 / 7.0 * mu_r * g), 0.02);
+  EXPECT_TRUE(braked->static_reached);
+}
+
 TEST(ScenarioCatalog, TheObservablesListedAreThoseARunReports) {
   ScenarioRun run;
   run.scenario = "sphere_drop";
@@ -76,6 +107,13 @@ TEST(ScenarioCatalog, TheObservablesListedAreThoseARunReports) {
   std::vector<std::string> reported;
   for (const auto& [name, value] : outcome->observables) reported.push_back(name);
   EXPECT_EQ(reported, *ScenarioObservables("sphere_drop"));
+  run.scenario = "sphere_roll";
+  run.parameters = {{"max_time_s", 0.1}};
+  absl::StatusOr<ScenarioOutcome> rolled = RunScenario(run, {});
+  ASSERT_TRUE(rolled.ok()) << rolled.status();
+  reported.clear();
+  for (const auto& [name, value] : rolled->observables) reported.push_back(name);
+  EXPECT_EQ(reported, *ScenarioObservables("sphere_roll"));
   const std::vector<std::string> draw_down = *ScenarioObservables("draw_down");
   EXPECT_EQ(draw_down.front(), "internal_friction_angle_deg");
   EXPECT_NE(std::find(draw_down.begin(), draw_down.end(), "repose_angle_deg"), draw_down.end());
