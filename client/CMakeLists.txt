@@ -8,7 +8,8 @@ target_link_libraries(crosscut_loop PUBLIC crosscut_convert crosscut_dem crosscu
 
 add_executable(crosscut main.cpp table.cpp bench_command.cpp scenario_commands.cpp lab_test_command.cpp
   sweep_commands.cpp service_client.cpp service_session.cpp calibrate_command.cpp
-  loop/loop_commands.cpp loop/compare_command.cpp loop/diagnose_command.cpp loop/fit_command.cpp)
+  loop/loop_commands.cpp loop/compare_command.cpp loop/diagnose_command.cpp loop/fit_command.cpp
+  loop/identifiability_command.cpp)
 target_include_directories(crosscut PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(crosscut PRIVATE crosscut_loop crosscut_dem crosscut_server crosscut_worker crosscut_analysis CLI11::CLI11)
 target_compile_definitions(crosscut PRIVATE CROSSCUT_DATA_DIR="${CROSSCUT_DATA_DIR}"

@@ -46,6 +46,12 @@ add_test(NAME loop_calibration_quick COMMAND bash ${PROJECT_SOURCE_DIR}/bench/lo
   --preset sphere-drop --sets 20 --crosscut $<TARGET_FILE:crosscut>)
 set_tests_properties(loop_calibration_quick PROPERTIES LABELS integration TIMEOUT 300)
 
+# Blind trials of diagnose and fit: 6 hidden effects or decoys on the sphere drops and rolls
+# (seconds a trial); the 40-trial figures are docs/diagnose.md's.
+add_test(NAME identifiability_quick COMMAND bash ${PROJECT_SOURCE_DIR}/bench/identifiability.sh
+  --trials 6 --seed 1 --crosscut $<TARGET_FILE:crosscut>)
+set_tests_properties(identifiability_quick PROPERTIES LABELS integration TIMEOUT 900)
+
 # The tutorial's example effects (docs/adding-an-effect.md) in a test binary of their own.
 add_subdirectory(${PROJECT_SOURCE_DIR}/examples/effects ${CMAKE_BINARY_DIR}/examples/effects)
 

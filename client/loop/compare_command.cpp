@@ -189,39 +189,57 @@ int RunCompare(const LoopCommands& c) {
   return CompareInSession(*session, c);
 }
 
-int CompareInSession(ServiceSession& session, const LoopCommands& c) {
+absl::StatusOr<StoredComparison> CompareAndStore(ServiceSession& session, const LoopCommands& c,
+                                                 int* rc) {
   Client& client = session.client();
   v1::ModelVersionRef ref;
   ref.set_name(c.model);
   v1::ModelVersion version;
   grpc::Status s = client.loop().GetModelVersion(client.Context().get(), ref, &version);
-  if (!s.ok()) return Fail("compare: --model", s, client.server());
-  int rc = 0;
+  if (!s.ok()) {
+    *rc = Fail("compare: --model", s, client.server());
+    return absl::NotFoundError("model");
+  }
   absl::StatusOr<std::vector<Measurement>> rows =
-      FetchSet(client, c.measurements, "compare: --measurements", &rc);
-  if (!rows.ok()) return rc;
+      FetchSet(client, c.measurements, "compare: --measurements", rc);
+  if (!rows.ok()) return rows.status();
   const std::string yaml = PredictionSpecYaml(
       *rows, absl::StrFormat("compare %s on %s", c.model, c.measurements), version.spec(), c.scale,
       c.replicates, 1);
-  int64_t sweep_id = 0;
-  absl::StatusOr<v1::JobList> jobs = RunSweep(session, yaml, "compare", c.quiet, &sweep_id, &rc);
-  if (!jobs.ok()) return rc;
-  const ComparisonReport report = Compare(*rows, *jobs);
-  absl::StatusOr<int64_t> id = Record(client, c, report, sweep_id);
+  StoredComparison out;
+  absl::StatusOr<v1::JobList> jobs = RunSweep(session, yaml, "compare", c.quiet, &out.sweep_id, rc);
+  if (!jobs.ok()) return jobs.status();
+  out.report = Compare(*rows, *jobs);
+  absl::StatusOr<int64_t> id = Record(client, c, out.report, out.sweep_id);
   if (!id.ok()) {
     std::cerr << "compare: the comparison was not stored: " << id.status().message() << "\n";
-    return 1;
+    *rc = 1;
+    return id.status();
   }
+  out.id = *id;
+  return out;
+}
+
+int CompareInSession(ServiceSession& session, const LoopCommands& c) {
+  int rc = 0;
+  absl::StatusOr<StoredComparison> stored = CompareAndStore(session, c, &rc);
+  if (!stored.ok()) return rc != 0 ? rc : 1;
+  PrintComparison(session, c, *stored);
+  return 0;
+}
+
+void PrintComparison(ServiceSession& session, const LoopCommands& c,
+                     const StoredComparison& stored_comparison) {
+  const StoredComparison* stored = &stored_comparison;
   if (c.format == Format::kJson) {
-    PrintCompareJson(c, report, *id);
+    PrintCompareJson(c, stored->report, stored->id);
   } else if (c.format == Format::kCsv) {
-    PrintCompareCsv(report);
+    PrintCompareCsv(stored->report);
   } else {
-    PrintCompareTable(c, report);
+    PrintCompareTable(c, stored->report);
   }
   std::cerr << fmt::format("compare: comparison {} stored in {} (sweep {}; crosscut history)\n",
-                           *id, session.where(), sweep_id);
-  return 0;
+                           stored->id, session.where(), stored->sweep_id);
 }
 
 int RunHistory(const LoopCommands& c) {
@@ -278,53 +296,17 @@ double StandardNormal(std::mt19937_64& rng) {
 
 }  // namespace
 
-int RunSynth(const LoopCommands& c) {
-  absl::StatusOr<std::vector<Measurement>> rows = ReadConditionsFile(c.conditions);
-  if (!rows.ok()) {
-    std::cerr << "synth: --conditions: " << rows.status().message() << "\n";
-    return 2;
-  }
-  absl::StatusOr<std::map<std::string, double>> noise = ParseNoise(c.noise);
-  if (!noise.ok()) {
-    std::cerr << "synth: " << noise.status().message() << "\n";
-    return 2;
-  }
-  for (const auto& [key, sd] : *noise) {
-    bool used = false;
-    for (const Measurement& m : *rows) used = used || key == m.observable || key == m.scenario + "." + m.observable;
-    if (!used) {
-      std::cerr << fmt::format("synth: --noise: {} is not an observable of {} (it reports: ", key,
-                               c.conditions);
-      for (size_t k = 0; k < rows->size(); ++k)
-        std::cerr << (k ? ", " : "") << (*rows)[k].scenario << "." << (*rows)[k].observable;
-      std::cerr << ")\n";
-      return 2;
-    }
-  }
-  std::vector<double> noise_sd;
-  for (const Measurement& m : *rows) {
-    const auto full = noise->find(m.scenario + "." + m.observable);
-    const auto bare = noise->find(m.observable);
-    const double sd = full != noise->end() ? full->second
-                      : bare != noise->end() ? bare->second : c.noise_default;
-    if (!std::isfinite(sd)) {
-      std::cerr << fmt::format(
-          "synth: {}:{}: observable={} has no measurement sd: give --noise {}=SD or "
-          "--noise-default SD\n",
-          c.conditions, m.line, m.observable, m.observable);
-      return 2;
-    }
-    noise_sd.push_back(sd);
-  }
-  std::unique_ptr<ServiceSession> session = OpenSession(c, "synth");
-  if (!session) return 1;
-  int rc = 0;
+absl::StatusOr<std::vector<Measurement>> SynthesizeInSession(ServiceSession& session,
+                                                             const LoopCommands& c,
+                                                             const std::vector<Measurement>& rows,
+                                                             const std::vector<double>& noise_sd,
+                                                             int* rc) {
   int64_t sweep_id = 0;
   const std::string yaml =
-      PredictionSpecYaml(*rows, "synth", c.truth, c.scale, c.repeats, SynthFirstSeed(c.seed));
-  absl::StatusOr<v1::JobList> jobs = RunSweep(*session, yaml, "synth", c.quiet, &sweep_id, &rc);
-  if (!jobs.ok()) return rc;
-  const ComparisonReport truth = Compare(*rows, *jobs);
+      PredictionSpecYaml(rows, "synth", c.truth, c.scale, c.repeats, SynthFirstSeed(c.seed));
+  absl::StatusOr<v1::JobList> jobs = RunSweep(session, yaml, "synth", c.quiet, &sweep_id, rc);
+  if (!jobs.ok()) return jobs.status();
+  const ComparisonReport truth = Compare(rows, *jobs);
   std::mt19937_64 rng(static_cast<uint64_t>(c.seed));
   std::vector<Measurement> out;
   for (size_t k = 0; k < truth.rows.size(); ++k) {
@@ -347,6 +329,58 @@ int RunSynth(const LoopCommands& c) {
     m.source = "synthetic";
     out.push_back(m);
   }
+  return out;
+}
+
+absl::StatusOr<std::vector<double>> NoiseSds(const LoopCommands& c,
+                                             const std::vector<Measurement>& rows) {
+  absl::StatusOr<std::map<std::string, double>> noise = ParseNoise(c.noise);
+  if (!noise.ok()) return noise.status();
+  for (const auto& [key, sd] : *noise) {
+    bool used = false;
+    for (const Measurement& m : rows) used = used || key == m.observable || key == m.scenario + "." + m.observable;
+    if (!used) {
+      std::string reported;
+      for (size_t k = 0; k < rows.size(); ++k)
+        reported += (k ? ", " : "") + rows[k].scenario + "." + rows[k].observable;
+      return absl::InvalidArgumentError(fmt::format(
+          "--noise: {} is not an observable of {} (it reports: {})", key, c.conditions, reported));
+    }
+  }
+  std::vector<double> noise_sd;
+  for (const Measurement& m : rows) {
+    const auto full = noise->find(m.scenario + "." + m.observable);
+    const auto bare = noise->find(m.observable);
+    const double sd = full != noise->end() ? full->second
+                      : bare != noise->end() ? bare->second : c.noise_default;
+    if (!std::isfinite(sd)) {
+      return absl::InvalidArgumentError(fmt::format(
+          "{}:{}: observable={} has no measurement sd: give --noise {}=SD or --noise-default SD",
+          c.conditions, m.line, m.observable, m.observable));
+    }
+    noise_sd.push_back(sd);
+  }
+  return noise_sd;
+}
+
+int RunSynth(const LoopCommands& c) {
+  absl::StatusOr<std::vector<Measurement>> rows = ReadConditionsFile(c.conditions);
+  if (!rows.ok()) {
+    std::cerr << "synth: --conditions: " << rows.status().message() << "\n";
+    return 2;
+  }
+  absl::StatusOr<std::vector<double>> noise_sd = NoiseSds(c, *rows);
+  if (!noise_sd.ok()) {
+    std::cerr << "synth: " << noise_sd.status().message() << "\n";
+    return 2;
+  }
+  std::unique_ptr<ServiceSession> session = OpenSession(c, "synth");
+  if (!session) return 1;
+  int rc = 0;
+  absl::StatusOr<std::vector<Measurement>> synthetic =
+      SynthesizeInSession(*session, c, *rows, *noise_sd, &rc);
+  if (!synthetic.ok()) return rc != 0 ? rc : 1;
+  const std::vector<Measurement>& out = *synthetic;
   if (absl::Status w = WriteWhole(c.out_path, MeasurementCsv(out)); !w.ok()) {
     std::cerr << "synth: " << w.message() << "\n";
     return 1;

@@ -207,6 +207,34 @@ absl::Status Verify(ServiceSession& session, const LoopCommands& c, const dem::M
   return Reassess(d, drows, simulated);
 }
 
+// The leading fit, verified but not within noise, may only be a surrogate's miss (a
+// quadratic across a span that is steep at one end): its strength is refined by runs, as
+// fit does, and the diagnosis re-assessed on the refined point's runs.
+absl::Status RefineLeader(ServiceSession& session, const LoopCommands& c,
+                          const SignatureStudy& study, Diagnosis& d, int* rc) {
+  const CandidateFit& lead = d.candidates.front();
+  if (d.verdict != Verdict::kUnexplained || lead.chi2_drop <= 0.0) return absl::OkStatus();
+  const Candidate& cand = FindCandidate(study.candidates, lead.name);
+  absl::StatusOr<Refined> refined =
+      RefineStrength(session, c, study, cand, d, KnobCoordinate(cand, lead.strength), lead.retune, rc);
+  if (!refined.ok()) return refined.status();
+  const double strength = KnobStrength(cand, refined->x);
+  absl::StatusOr<std::string> spec = ModelAtPoint(study.model, &cand, strength, study.knobs, lead.retune);
+  if (!spec.ok()) return spec.status();
+  int64_t sweep_id = 0;
+  absl::StatusOr<v1::JobList> jobs = RunSweep(
+      session, ModelsAtRowsYaml(study.rows, {*spec}, "diagnose: the refined fit", c.scale, c.replicates),
+      "diagnose", c.quiet, &sweep_id, rc);
+  if (!jobs.ok()) return jobs.status();
+  const std::string name = lead.name;
+  for (CandidateFit& f : d.candidates) {
+    if (f.name != name) continue;
+    f.strength = strength;
+    if (std::isfinite(refined->strength_se)) f.strength_se = refined->strength_se;
+  }
+  return Reassess(d, study.drows, {{name, MeansAt(study.rows, *spec, *jobs)}});
+}
+
 }  // namespace
 
 absl::StatusOr<SignatureStudy> StudySignatures(ServiceSession& session, const LoopCommands& c,
@@ -257,10 +285,8 @@ absl::StatusOr<SignatureStudy> StudySignatures(ServiceSession& session, const Lo
   return study;
 }
 
-int RunDiagnose(const LoopCommands& c) {
-  std::unique_ptr<ServiceSession> session = OpenSession(c, "diagnose");
-  if (!session) return 1;
-  int rc = 0;
+absl::StatusOr<DiagnoseResult> DiagnoseInSession(ServiceSession& session, const LoopCommands& c,
+                                                 int* rc) {
   const PickCandidates pick = [&](const dem::ModelSpec& model, std::vector<Candidate>* candidates,
                                   std::vector<RetuneKnob>* knobs) {
     absl::StatusOr<std::vector<Candidate>> chosen =
@@ -275,22 +301,39 @@ int RunDiagnose(const LoopCommands& c) {
     *knobs = RetuneKnobs(model);
     return absl::OkStatus();
   };
-  absl::StatusOr<SignatureStudy> study = StudySignatures(*session, c, "diagnose", pick, &rc);
-  if (!study.ok()) return rc != 0 ? rc : 1;
+  absl::StatusOr<SignatureStudy> study = StudySignatures(session, c, "diagnose", pick, rc);
+  if (!study.ok()) return study.status();
   absl::StatusOr<Diagnosis> d = Diagnose(study->drows, study->signatures);
-  if (!d.ok()) return FailWith("diagnose", d.status());
-  if (absl::Status v = Verify(*session, c, study->model, study->candidates, study->knobs,
-                              study->rows, study->drows, *d, &rc);
-      !v.ok()) {
-    return rc != 0 ? rc : FailWith("diagnose: verifying the best fits", v);
+  if (!d.ok()) {
+    *rc = FailWith("diagnose", d.status());
+    return d.status();
   }
-  if (c.format == Format::kJson) {
-    PrintDiagnosisJson(c, *d, study->candidates, study->knobs);
-  } else {
-    PrintDiagnosisTable(c, *d, study->candidates, study->knobs);
+  if (absl::Status v = Verify(session, c, study->model, study->candidates, study->knobs,
+                              study->rows, study->drows, *d, rc);
+      !v.ok()) {
+    if (*rc == 0) *rc = FailWith("diagnose: verifying the best fits", v);
+    return v;
+  }
+  if (absl::Status r = RefineLeader(session, c, *study, *d, rc); !r.ok()) {
+    if (*rc == 0) *rc = FailWith("diagnose: refining the best fit", r);
+    return r;
   }
   std::cerr << fmt::format("diagnose: signatures in sweep {} of {} ({} jobs)\n", study->sweep_id,
-                           session->where(), study->jobs);
+                           session.where(), study->jobs);
+  return DiagnoseResult{std::move(*d), study->candidates, study->knobs};
+}
+
+int RunDiagnose(const LoopCommands& c) {
+  std::unique_ptr<ServiceSession> session = OpenSession(c, "diagnose");
+  if (!session) return 1;
+  int rc = 0;
+  absl::StatusOr<DiagnoseResult> r = DiagnoseInSession(*session, c, &rc);
+  if (!r.ok()) return rc != 0 ? rc : 1;
+  if (c.format == Format::kJson) {
+    PrintDiagnosisJson(c, r->diagnosis, r->candidates, r->knobs);
+  } else {
+    PrintDiagnosisTable(c, r->diagnosis, r->candidates, r->knobs);
+  }
   return 0;
 }
 

@@ -313,6 +313,12 @@ std::string NextMeasurement(const std::vector<DiagnosedRow>& rows, const Problem
   }
   const int kind = gap[0] >= 2.0 || best[1] < 0 ? 0 : 1;
   if (best[kind] < 0) return "";
+  if (std::max(gap[0], gap[1]) < 1.0) {
+    return absl::StrFormat(
+        "no observable of these conditions tells %s from %s by a sigma: they need a test "
+        "condition where their laws differ",
+        a.name, b.name);
+  }
   return absl::StrFormat("%s: %s predicts %.4g, %s %.4g (%.1f sigma apart)%s",
                          rows[best[kind]].label, a.name, a.predicted[best[kind]], b.name,
                          b.predicted[best[kind]], gap[kind],

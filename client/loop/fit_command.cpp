@@ -80,10 +80,9 @@ struct Simulated {
 // chi^2 of the model at each coordinate (one sweep), the knobs at `retune`.
 absl::StatusOr<std::vector<Simulated>> SimulateAt(ServiceSession& session, const LoopCommands& c,
                                                   const SignatureStudy& study,
-                                                  const Diagnosis& d,
+                                                  const Candidate& cand, const Diagnosis& d,
                                                   const std::vector<double>& xs,
                                                   const std::vector<double>& retune, int* rc) {
-  const Candidate& cand = study.candidates.front();
   std::vector<std::string> specs;
   for (double x : xs) {
     absl::StatusOr<std::string> spec =
@@ -125,23 +124,21 @@ std::pair<double, double> Parabola(const std::vector<Simulated>& p) {
   return {a2 > 0 ? -a1 / (2.0 * a2) : std::nan(""), a2};
 }
 
-struct Refined {
-  double x = 0.0, chi2 = 0.0, strength_se = std::nan("");
-};
-
 // Rounds of three simulated coordinates around the best so far; each parabola's vertex is
 // the next centre (held within two half-widths); ends when the best chi^2 falls by less than
 // 1 % or 0.5, whichever is more.
-absl::StatusOr<Refined> Refine(ServiceSession& session, const LoopCommands& c,
-                               const SignatureStudy& study, const Diagnosis& d, double start,
-                               const std::vector<double>& retune, int* rc) {
-  const Candidate& cand = study.candidates.front();
+}  // namespace
+
+absl::StatusOr<Refined> RefineStrength(ServiceSession& session, const LoopCommands& c,
+                                       const SignatureStudy& study, const Candidate& cand,
+                                       const Diagnosis& d, double start,
+                                       const std::vector<double>& retune, int* rc) {
   Refined best{start, std::numeric_limits<double>::infinity()};
   double centre = start, h = kFirstHalfWidth;
   for (int round = 1; round <= kMaxRounds; ++round) {
     const double lo = std::max(-1.0, centre - h), hi = std::min(1.0, centre + h);
     absl::StatusOr<std::vector<Simulated>> points =
-        SimulateAt(session, c, study, d, {lo, 0.5 * (lo + hi), hi}, retune, rc);
+        SimulateAt(session, c, study, cand, d, {lo, 0.5 * (lo + hi), hi}, retune, rc);
     if (!points.ok()) return points.status();
     const Refined before = best;
     for (const Simulated& p : *points)
@@ -151,7 +148,8 @@ absl::StatusOr<Refined> Refine(ServiceSession& session, const LoopCommands& c,
       const double slope = (KnobStrength(cand, hi) - KnobStrength(cand, lo)) / (hi - lo);
       best.strength_se = std::abs(slope) * std::sqrt(1.0 / a2);  // chi^2 up by 1 one SE away
     }
-    std::cerr << fmt::format("fit: round {}: {} = {} {} {} give chi^2 {} {} {}\n", round,
+    if (!c.quiet)
+      std::cerr << fmt::format("{}: round {}: {} = {} {} {} give chi^2 {} {} {}\n", c.fit != nullptr && c.fit->parsed() ? "fit" : "diagnose", round,
                              cand.parameter, FormatFigure(KnobStrength(cand, (*points)[0].x)),
                              FormatFigure(KnobStrength(cand, (*points)[1].x)),
                              FormatFigure(KnobStrength(cand, (*points)[2].x)),
@@ -163,26 +161,28 @@ absl::StatusOr<Refined> Refine(ServiceSession& session, const LoopCommands& c,
     h *= 0.5;
   }
   // The last round's vertex may lie between its points: run it, keep it if it is better.
-  absl::StatusOr<std::vector<Simulated>> last = SimulateAt(session, c, study, d, {centre}, retune, rc);
+  absl::StatusOr<std::vector<Simulated>> last =
+      SimulateAt(session, c, study, cand, d, {centre}, retune, rc);
   if (!last.ok()) return last.status();
   if ((*last)[0].chi2 < best.chi2) best.x = centre, best.chi2 = (*last)[0].chi2;
   return best;
 }
 
+namespace {
 }  // namespace
 
-int RunFit(const LoopCommands& c) {
+absl::StatusOr<FitResult> FitInSession(ServiceSession& session, const LoopCommands& c, int* rc) {
+  auto failed = [&](const absl::Status& status) {
+    if (*rc == 0) *rc = FailWith("fit", status);
+    return status;
+  };
   absl::StatusOr<AddedEffect> added = ParseAdd(c.add_effect);
-  if (!added.ok()) return FailWith("fit", added.status());
+  if (!added.ok()) return failed(added.status());
   // Refused before any run, not after them.
   if (!IsPlainName(c.save_as)) {
-    return FailWith("fit", absl::InvalidArgumentError(absl::StrFormat(
-                               "--save=%s must be 1 to 100 letters, digits, '_', '.' or '-'",
-                               c.save_as)));
+    return failed(absl::InvalidArgumentError(absl::StrFormat(
+        "--save=%s must be 1 to 100 letters, digits, '_', '.' or '-'", c.save_as)));
   }
-  std::unique_ptr<ServiceSession> session = OpenSession(c, "fit");
-  if (!session) return 1;
-  int rc = 0;
   const PickCandidates pick = [&](const dem::ModelSpec& model, std::vector<Candidate>* candidates,
                                   std::vector<RetuneKnob>* knobs) {
     absl::StatusOr<std::vector<Candidate>> one =
@@ -194,40 +194,63 @@ int RunFit(const LoopCommands& c) {
     *knobs = std::move(*named);
     return absl::OkStatus();
   };
-  absl::StatusOr<SignatureStudy> study = StudySignatures(*session, c, "fit", pick, &rc);
-  if (!study.ok()) return rc != 0 ? rc : 1;
+  absl::StatusOr<SignatureStudy> study = StudySignatures(session, c, "fit", pick, rc);
+  if (!study.ok()) return study.status();
   absl::StatusOr<Diagnosis> d = Diagnose(study->drows, study->signatures);
-  if (!d.ok()) return FailWith("fit", d.status());
+  if (!d.ok()) return failed(d.status());
   const Candidate& cand = study->candidates.front();
   const CandidateFit& surrogate = d->candidates.front();
-  const double start =
-      KnobCoordinate(cand, std::clamp(added->start.value_or(surrogate.strength), cand.span.lo, cand.span.hi));
+  const double start = KnobCoordinate(
+      cand, std::clamp(added->start.value_or(surrogate.strength), cand.span.lo, cand.span.hi));
   std::cerr << fmt::format("fit: the surrogate puts {} at {} (chi^2/dof {}); refining by runs\n",
                            cand.parameter, FormatFigure(surrogate.strength),
-                           FormatFigure(surrogate.dof > 0 ? surrogate.chi2 / surrogate.dof : std::nan("")));
-  absl::StatusOr<Refined> best = Refine(*session, c, *study, *d, start, surrogate.retune, &rc);
-  if (!best.ok()) return rc != 0 ? rc : FailWith("fit", best.status());
-  const double strength = KnobStrength(cand, best->x);
+                           FormatFigure(surrogate.dof > 0 ? surrogate.chi2 / surrogate.dof
+                                                          : std::nan("")));
+  absl::StatusOr<Refined> best =
+      RefineStrength(session, c, *study, cand, *d, start, surrogate.retune, rc);
+  if (!best.ok()) return failed(best.status());
+  FitResult out;
+  out.candidate = cand;
+  out.strength = KnobStrength(cand, best->x);
+  out.strength_se = best->strength_se;
   absl::StatusOr<std::string> spec =
-      ModelAtPoint(study->model, &cand, strength, study->knobs, surrogate.retune);
-  if (!spec.ok()) return FailWith("fit", spec.status());
-  Client& client = session->client();
+      ModelAtPoint(study->model, &cand, out.strength, study->knobs, surrogate.retune);
+  if (!spec.ok()) return failed(spec.status());
+  Client& client = session.client();
   v1::ModelVersion version;
   version.set_name(c.save_as);
   version.set_spec(*spec);
   version.set_parent(c.model);
   version.set_note(fmt::format("fit: {} + {} ({} = {} +/- {}) on {} at {} scale", c.model,
-                               cand.name, cand.parameter, FormatFigure(strength),
-                               FormatFigure(best->strength_se), c.measurements, c.scale));
+                               cand.name, cand.parameter, FormatFigure(out.strength),
+                               FormatFigure(out.strength_se), c.measurements, c.scale));
   v1::ModelVersion saved;
   grpc::Status s = client.loop().SaveModelVersion(client.Context().get(), version, &saved);
-  if (!s.ok()) return Fail("fit: --save", s, client.server());
+  if (!s.ok()) {
+    *rc = Fail("fit: --save", s, client.server());
+    return absl::AbortedError("save");
+  }
   std::cerr << fmt::format("fit: saved '{}' (parent '{}'): {} = {} +/- {}{}; comparing it\n",
-                           c.save_as, c.model, cand.parameter, FormatFigure(strength),
-                           FormatFigure(best->strength_se), UnitSuffix(cand.unit));
+                           c.save_as, c.model, cand.parameter, FormatFigure(out.strength),
+                           FormatFigure(out.strength_se), UnitSuffix(cand.unit));
   LoopCommands compare = c;
   compare.model = c.save_as;
-  return CompareInSession(*session, compare);
+  absl::StatusOr<StoredComparison> stored = CompareAndStore(session, compare, rc);
+  if (!stored.ok()) return stored.status();
+  out.comparison = std::move(*stored);
+  return out;
+}
+
+int RunFit(const LoopCommands& c) {
+  std::unique_ptr<ServiceSession> session = OpenSession(c, "fit");
+  if (!session) return 1;
+  int rc = 0;
+  absl::StatusOr<FitResult> fit = FitInSession(*session, c, &rc);
+  if (!fit.ok()) return rc != 0 ? rc : 1;
+  LoopCommands compare = c;
+  compare.model = c.save_as;
+  PrintComparison(*session, compare, fit->comparison);
+  return 0;
 }
 
 }  // namespace crosscut::loop_detail

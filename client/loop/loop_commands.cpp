@@ -302,6 +302,35 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
   c.fit->add_option("--measurements", c.measurements, "a stored set (crosscut measurements list)")
       ->required();
   c.fit->add_option("--save", c.save_as, "the new model version's name")->required();
+  c.identifiability = app.add_subcommand(
+      "identifiability", "blind trials: hidden effects drawn at random, diagnosed and fitted");
+  c.identifiability->add_option("--base", c.spec, "the base model's spec (the trials hide an effect it lacks)")
+      ->required();
+  c.identifiability->add_option("--conditions", c.conditions, "conditions CSV (data/conditions/)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  c.identifiability->add_option("--noise", c.noise, "measurement sd per observable: OBSERVABLE=SD,...");
+  c.identifiability->add_option("--noise-default", c.noise_default, "measurement sd of the others")
+      ->check(CLI::PositiveNumber);
+  c.identifiability->add_option("--effects", c.only_candidates,
+                                "the effects to hide (comma-separated; default every added-effect "
+                                "candidate of the base)")
+      ->delimiter(',');
+  c.identifiability->add_option("--trials", c.trials, "trials (1 to 1000)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  c.identifiability->add_option("--seed", c.seed, "seed of the draws, the truths' runs and the noise")
+      ->required()
+      ->check(CLI::Range(int64_t(1), int64_t(1'000'000)));
+  c.identifiability->add_option("--out", c.out_path, "directory for the truths' and the blind DB")
+      ->required();
+  c.identifiability->add_option("--repeats", c.repeats, "truth runs per condition (2 to 100)")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 100));
+  // The trials' two DBs are files under --out, served here: no --db or --server.
+  c.identifiability->add_option("--scale", c.scale, "smoke, standard or paper")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"smoke", "standard", "paper"}));
   for (CLI::App* sub : {c.compare, c.synth, c.diagnose, c.fit}) {
     sub->add_option("--scale", c.scale, "smoke, standard or paper")
         ->capture_default_str()
@@ -309,7 +338,7 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
     sub->add_flag("--quiet", c.quiet, "no progress lines");
     session(sub);
   }
-  for (CLI::App* sub : {c.compare, c.diagnose, c.fit}) {
+  for (CLI::App* sub : {c.compare, c.diagnose, c.fit, c.identifiability}) {
     sub->add_option("--replicates", c.replicates, "runs per condition, paired seeds 1..R")
         ->capture_default_str()
         ->check(CLI::Range(1, 100));
@@ -341,6 +370,7 @@ int RunLoopCommand(LoopCommands& c) {
   if (c.synth->parsed()) return loop_detail::RunSynth(c);
   if (c.diagnose->parsed()) return loop_detail::RunDiagnose(c);
   if (c.fit->parsed()) return loop_detail::RunFit(c);
+  if (c.identifiability->parsed()) return loop_detail::RunIdentifiability(c);
   return -1;
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // The model-vs-measurement loop from the command line (docs/measurements.md):
 // `measurements import|list|show|export`, `model save|list|show`, `compare`, `history`
-// `synth`, `diagnose` and `fit`. Each reads and writes the results DB through a ServiceSession: --db FILE
+// `synth`, `diagnose`, `fit` and the blind trials of `identifiability`. Each reads and writes the results DB through a ServiceSession: --db FILE
 // (served here, the default) or --server ADDR.
 #include <cstdint>
 #include <limits>
@@ -35,11 +35,13 @@ struct LoopCommands {
   std::vector<std::string> only_candidates, exclude_candidates;
   std::string add_effect, save_as;
   std::vector<std::string> retune;
+  // identifiability (also spec: the base model; conditions, noise, seed, out_path)
+  int trials = 10;
 
   CLI::App *import = nullptr, *list_sets = nullptr, *show_set = nullptr, *export_set = nullptr;
   CLI::App *save_model = nullptr, *list_models = nullptr, *show_model = nullptr;
   CLI::App *compare = nullptr, *history = nullptr, *synth = nullptr, *diagnose = nullptr;
-  CLI::App* fit = nullptr;
+  CLI::App *fit = nullptr, *identifiability = nullptr;
 };
 
 // `model` is the existing `crosscut model` command, which gains save, list and show.

@@ -1,5 +1,6 @@
 #pragma once
 // What the loop commands' files share (loop_commands.cpp, compare_command.cpp).
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -7,6 +8,7 @@
 
 #include "absl/status/statusor.h"
 #include "client/loop/candidates.h"
+#include "client/loop/compare.h"
 #include "client/loop/diagnosis.h"
 #include "client/loop/loop_commands.h"
 #include "client/loop/signature.h"
@@ -24,12 +26,47 @@ absl::StatusOr<std::vector<dem::scenario::Measurement>> FetchSet(Client& client,
                                                                  const std::string& what, int* rc);
 
 int RunCompare(const LoopCommands& c);
-// compare on a session already open (fit compares the version it saved).
+struct StoredComparison {
+  ComparisonReport report;
+  int64_t id = 0, sweep_id = 0;
+};
+// compare on a session already open, printed in c.format.
 int CompareInSession(ServiceSession& session, const LoopCommands& c);
+void PrintComparison(ServiceSession& session, const LoopCommands& c, const StoredComparison& stored);
+// compare's runs and figures, stored, not printed; on failure *rc is the exit code.
+absl::StatusOr<StoredComparison> CompareAndStore(ServiceSession& session, const LoopCommands& c,
+                                                 int* rc);
+// Each condition row's measurement sd from c.noise (OBSERVABLE=SD,...) and c.noise_default.
+absl::StatusOr<std::vector<double>> NoiseSds(const LoopCommands& c,
+                                             const std::vector<dem::scenario::Measurement>& rows);
+// synth's measurements of the conditions `rows` (c.truth, c.seed, c.repeats, c.scale), each
+// with its noise sd; the truth's runs go to `session`'s DB.
+absl::StatusOr<std::vector<dem::scenario::Measurement>> SynthesizeInSession(
+    ServiceSession& session, const LoopCommands& c,
+    const std::vector<dem::scenario::Measurement>& rows, const std::vector<double>& noise_sd,
+    int* rc);
+
+// diagnose's figures (verified), not printed.
+struct DiagnoseResult {
+  Diagnosis diagnosis;
+  std::vector<Candidate> candidates;
+  std::vector<RetuneKnob> knobs;
+};
+absl::StatusOr<DiagnoseResult> DiagnoseInSession(ServiceSession& session, const LoopCommands& c,
+                                                 int* rc);
+
+// fit's result: the version saved and its stored comparison.
+struct FitResult {
+  Candidate candidate;
+  double strength = 0.0, strength_se = 0.0;
+  StoredComparison comparison;
+};
+absl::StatusOr<FitResult> FitInSession(ServiceSession& session, const LoopCommands& c, int* rc);
 int RunHistory(const LoopCommands& c);
 int RunSynth(const LoopCommands& c);
 int RunDiagnose(const LoopCommands& c);
 int RunFit(const LoopCommands& c);
+int RunIdentifiability(const LoopCommands& c);
 
 // A failure found here, not by the server: said on stderr as "what: message"; the exit
 // code is 2 for bad input, else 1.
@@ -57,6 +94,16 @@ struct SignatureStudy {
 absl::StatusOr<SignatureStudy> StudySignatures(ServiceSession& session, const LoopCommands& c,
                                                const std::string& what, const PickCandidates& pick,
                                                int* rc);
+// A candidate's strength refined by simulation: rounds of three simulated strengths around
+// the best so far and the vertex of the parabola through their chi^2, until chi^2 stops
+// falling; the re-tuned knobs stay at `retune`. Its SE is where the last parabola rises by 1.
+struct Refined {
+  double x = 0.0, chi2 = 0.0, strength_se = std::nan("");
+};
+absl::StatusOr<Refined> RefineStrength(ServiceSession& session, const LoopCommands& c,
+                                       const SignatureStudy& study, const Candidate& candidate,
+                                       const Diagnosis& d, double start,
+                                       const std::vector<double>& retune, int* rc);
 const Candidate& FindCandidate(const std::vector<Candidate>& candidates, const std::string& name);
 // The measured rows and the unmeasured rows whose noise can be told, and the signatures
 // cut to them (`kept`: their SignatureRows).

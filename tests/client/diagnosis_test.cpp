@@ -145,6 +145,30 @@ TEST(Diagnosis, TwinSignaturesAreConfusedAndTheUnmeasuredRowThatSeparatesThemIsN
   EXPECT_EQ(d->rows, 6);  // the unmeasured row counts in no chi^2
 }
 
+TEST(Diagnosis, RunsAtTheBestFitReplaceTheSurrogatesFiguresAndTheVerdictFollowsThem) {
+  const std::vector<Signature> sigs = {Simulated(Added("alpha"), kKnobs, 6, Alpha),
+                                       Simulated(Added("beta"), kKnobs, 6, Beta)};
+  const std::vector<DiagnosedRow> rows = Measured(Truth(Alpha, 0.8, 0.6), 0.3);
+  absl::StatusOr<Diagnosis> d = Diagnose(rows, sigs);
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(d->verdict, Verdict::kEffect);
+  // The runs at alpha's best fit miss rows 1-3 by 2 (the surrogate was wrong there): what
+  // is left is no noise, and the verdict turns.
+  std::vector<double> runs = Truth(Alpha, 0.8, 0.6);
+  for (size_t i = 0; i < 3; ++i) runs[i] += 2.0;
+  ASSERT_TRUE(Reassess(*d, rows, {{"alpha", runs}}).ok());
+  const CandidateFit& alpha = d->candidates[0].name == "alpha" ? d->candidates[0] : d->candidates[1];
+  EXPECT_TRUE(alpha.verified);
+  const double sigma2 = 0.3 * 0.3 + 0.1 * 0.1;
+  EXPECT_NEAR(alpha.chi2, 3 * 4.0 / sigma2, 1e-9);
+  EXPECT_EQ(d->verdict, Verdict::kUnexplained);
+  // Runs that agree with the measurements bring it back.
+  ASSERT_TRUE(Reassess(*d, rows, {{"alpha", Truth(Alpha, 0.8, 0.6)}}).ok());
+  EXPECT_EQ(d->verdict, Verdict::kEffect);
+  EXPECT_EQ(d->candidates[0].name, "alpha");
+  EXPECT_FALSE(Reassess(*d, rows, {{"alpha", {1.0}}}).ok());  // not one value per row
+}
+
 TEST(Diagnosis, ASignatureThatDoesNotCoverItsDesignIsRefused) {
   Signature sig = Simulated(Added("alpha"), kKnobs, 6, Alpha);
   sig.points.pop_back();

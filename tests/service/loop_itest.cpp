@@ -173,6 +173,19 @@ TEST_F(LoopTest, DiagnoseThroughAServerAndTwoWorkersNamesAHiddenDragAndReusesIts
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results r JOIN jobs j ON j.id = r.job_id "
                   "WHERE j.sweep_id = 3 AND r.worker LIKE 'reused: job %'"),
             signature_jobs);
+  // fit, through the same server: the drag added and refined by runs, saved as a version
+  // of its own (parent bare), compared; history shows the error fall.
+  const std::string fitted = Client({"fit", "--model", "bare", "--add", "air_drag",
+                                     "--measurements", "dragged", "--save", "bare-drag",
+                                     "--replicates", "1", "--server", Address(), "--format",
+                                     "json", "--quiet"});
+  EXPECT_LE(JsonValueAfter(fitted, "\"chi2_per_dof\": "), 2.0) << fitted;
+  const std::string history = Client({"history", "--server", Address(), "--format", "csv"});
+  EXPECT_EQ(Count(history, ",bare-drag,bare,dragged,smoke,"), 1) << history;
+  const std::string version = Client({"model", "show", "bare-drag", "--server", Address(),
+                                      "--format", "json"});
+  const double fitted_density = JsonValueAfter(version, "air_drag(air_density=");
+  EXPECT_NEAR(fitted_density, 4.3, 0.25 * 4.3) << version;
   // Nothing of the truth reached the server (a fitted density is not the truth's 4.3).
   EXPECT_EQ(Query("SELECT COUNT(*) FROM sweeps WHERE spec_yaml LIKE '%air_density=4.3)%' OR "
                   "spec_yaml LIKE '%air_density=4.3,%'"),
