@@ -192,19 +192,13 @@ int RunCompare(const LoopCommands& c) {
 absl::StatusOr<StoredComparison> CompareAndStore(ServiceSession& session, const LoopCommands& c,
                                                  int* rc) {
   Client& client = session.client();
-  v1::ModelVersionRef ref;
-  ref.set_name(c.model);
-  v1::ModelVersion version;
-  grpc::Status s = client.loop().GetModelVersion(client.Context().get(), ref, &version);
-  if (!s.ok()) {
-    *rc = Fail("compare: --model", s, client.server());
-    return absl::NotFoundError("model");
-  }
+  absl::StatusOr<std::string> spec = FetchModelSpec(client, c.model, "compare: --model", rc);
+  if (!spec.ok()) return spec.status();
   absl::StatusOr<std::vector<Measurement>> rows =
       FetchSet(client, c.measurements, "compare: --measurements", rc);
   if (!rows.ok()) return rows.status();
   const std::string yaml = PredictionSpecYaml(
-      *rows, absl::StrFormat("compare %s on %s", c.model, c.measurements), version.spec(), c.scale,
+      *rows, absl::StrFormat("compare %s on %s", c.model, c.measurements), *spec, c.scale,
       c.replicates, 1);
   StoredComparison out;
   absl::StatusOr<v1::JobList> jobs = RunSweep(session, yaml, "compare", c.quiet, &out.sweep_id, rc);

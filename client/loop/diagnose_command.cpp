@@ -242,15 +242,9 @@ absl::StatusOr<SignatureStudy> StudySignatures(ServiceSession& session, const Lo
                                                int* rc) {
   Client& client = session.client();
   SignatureStudy study;
-  v1::ModelVersionRef ref;
-  ref.set_name(c.model);
-  v1::ModelVersion version;
-  grpc::Status s = client.loop().GetModelVersion(client.Context().get(), ref, &version);
-  if (!s.ok()) {
-    *rc = Fail(what + ": --model", s, client.server());
-    return absl::NotFoundError("model");
-  }
-  study.stored_spec = version.spec();
+  absl::StatusOr<std::string> spec = FetchModelSpec(client, c.model, what + ": --model", rc);
+  if (!spec.ok()) return spec.status();
+  study.stored_spec = *spec;
   absl::StatusOr<std::vector<Measurement>> rows =
       FetchSet(client, c.measurements, what + ": --measurements", rc);
   if (!rows.ok()) return rows.status();

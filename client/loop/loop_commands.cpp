@@ -62,6 +62,19 @@ absl::StatusOr<std::vector<Measurement>> FetchSet(Client& client, const std::str
   return rows;
 }
 
+absl::StatusOr<std::string> FetchModelSpec(Client& client, const std::string& name,
+                                           const std::string& what, int* rc) {
+  v1::ModelVersionRef ref;
+  ref.set_name(name);
+  v1::ModelVersion version;
+  grpc::Status s = client.loop().GetModelVersion(client.Context().get(), ref, &version);
+  if (!s.ok()) {
+    *rc = Fail(what, s, client.server());
+    return absl::NotFoundError(s.error_message());
+  }
+  return version.spec();
+}
+
 }  // namespace loop_detail
 
 namespace {

@@ -25,6 +25,10 @@ absl::StatusOr<std::vector<dem::scenario::Measurement>> FetchSet(Client& client,
                                                                  const std::string& name,
                                                                  const std::string& what, int* rc);
 
+// A stored model version's full spec; on failure *rc is the exit code (Fail has said why).
+absl::StatusOr<std::string> FetchModelSpec(Client& client, const std::string& name,
+                                           const std::string& what, int* rc);
+
 int RunCompare(const LoopCommands& c);
 struct StoredComparison {
   ComparisonReport report;
