@@ -168,9 +168,6 @@ absl::StatusOr<Refined> RefineStrength(ServiceSession& session, const LoopComman
   return best;
 }
 
-namespace {
-}  // namespace
-
 absl::StatusOr<FitResult> FitInSession(ServiceSession& session, const LoopCommands& c, int* rc) {
   auto failed = [&](const absl::Status& status) {
     if (*rc == 0) *rc = FailWith("fit", status);
