@@ -271,10 +271,6 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
 
   c.compare = app.add_subcommand(
       "compare", "the model against a measurement set: z per row, chi^2, where it fails");
-  c.compare->add_option("--model", c.model, "a stored model version (crosscut model list)")
-      ->required();
-  c.compare->add_option("--measurements", c.measurements, "a stored set (crosscut measurements list)")
-      ->required();
   c.synth = app.add_subcommand(
       "synth", "measurements simulated from a truth model with noise, for blind trials");
   c.synth->add_option("--truth", c.truth, "the truth's model spec")->required();
@@ -295,25 +291,18 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
   c.synth->add_option("--out", c.out_path, "measurement CSV to write")->required();
   c.diagnose = app.add_subcommand(
       "diagnose", "which effect the model lacks: every candidate fitted, ranked and tested");
-  c.diagnose->add_option("--model", c.model, "a stored model version (crosscut model list)")
-      ->required();
-  c.diagnose->add_option("--measurements", c.measurements, "a stored set (crosscut measurements list)")
-      ->required();
   c.diagnose->add_option("--candidates", c.only_candidates, "only these candidates (comma-separated)")
       ->delimiter(',');
   c.diagnose->add_option("--exclude", c.exclude_candidates, "leave these candidates out")
       ->delimiter(',');
   c.fit = app.add_subcommand(
       "fit", "add one effect to a model, estimate it by simulation, save and compare the result");
-  c.fit->add_option("--model", c.model, "a stored model version (crosscut model list)")->required();
   c.fit->add_option("--add", c.add_effect,
                     "the effect (a diagnose candidate), or NAME(parameter=value) to start there")
       ->required();
   c.fit->add_option("--retune", c.retune,
                     "calibrated parameters to re-tune beside it (comma-separated; default none)")
       ->delimiter(',');
-  c.fit->add_option("--measurements", c.measurements, "a stored set (crosscut measurements list)")
-      ->required();
   c.fit->add_option("--save", c.save_as, "the new model version's name")->required();
   c.identifiability = app.add_subcommand(
       "identifiability", "blind trials: hidden effects drawn at random, diagnosed and fitted");
@@ -344,6 +333,12 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
   c.identifiability->add_option("--scale", c.scale, "smoke, standard or paper")
       ->capture_default_str()
       ->check(CLI::IsMember({"smoke", "standard", "paper"}));
+  // The model against a set: what compare, diagnose and fit take first.
+  for (CLI::App* sub : {c.compare, c.diagnose, c.fit}) {
+    sub->add_option("--model", c.model, "a stored model version (crosscut model list)")->required();
+    sub->add_option("--measurements", c.measurements, "a stored set (crosscut measurements list)")
+        ->required();
+  }
   for (CLI::App* sub : {c.compare, c.synth, c.diagnose, c.fit}) {
     sub->add_option("--scale", c.scale, "smoke, standard or paper")
         ->capture_default_str()
