@@ -25,7 +25,7 @@ done
 [[ -n "$dir" ]] || dir="$(mktemp -d /tmp/crosscut-identifiability.XXXXXX)"
 base="normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity"
 args=(identifiability --base "$base" --conditions "$here/data/conditions/spheres.csv"
-      --noise impact_speed_m_s=0.01,rebound_ratio=0.002,rolling_speed_m_s=0.005,roll_distance_m=0.01
+      --noise impact_speed_m_s=0.01,rebound_ratio=0.002,rolling_speed_m_s=0.005,roll_distance_m=0.01,contact_speed_m_s=0.005,separation_speed_m_s=0.005
       --trials "$trials" --seed "$seed" --replicates 1)
 json="$("$cli" "${args[@]}" --out "$dir/trials" --format json 2> "$dir/log")" || {
   tail -20 "$dir/log" >&2; exit 1; }

@@ -168,6 +168,26 @@ void PrintTrials(const LoopCommands& c, const std::vector<Trial>& trials,
       held_named, held, FormatFigure(seconds));
 }
 
+// The trials' truths, as (index into the effects, or `count` for none; knob coordinate):
+// with --levels, each effect at each level in turn (a design, no decoys); otherwise drawn
+// from the seed, a decoy being as likely as each effect.
+std::vector<std::pair<size_t, double>> PlanTrials(const LoopCommands& c, size_t count,
+                                                  std::mt19937_64& rng) {
+  std::vector<std::pair<size_t, double>> plan;
+  if (!c.levels.empty()) {
+    for (size_t e = 0; e < count; ++e) {
+      for (const double level : c.levels) plan.emplace_back(e, level);
+    }
+    return plan;
+  }
+  for (int t = 1; t <= c.trials; ++t) {
+    const size_t pick = std::uniform_int_distribution<size_t>(0, count)(rng);
+    const double x = std::uniform_real_distribution<double>(-0.8, 0.8)(rng);
+    plan.emplace_back(pick, x);
+  }
+  return plan;
+}
+
 }  // namespace
 
 int RunIdentifiability(const LoopCommands& c) {
@@ -215,11 +235,11 @@ int RunIdentifiability(const LoopCommands& c) {
       SynthesizeInSession(*truths, synth, *rows, no_noise, &rc);
   if (!base_values.ok()) return rc != 0 ? rc : 1;
   const double weak_line = analysis::ChiSquaredQuantile(0.95, static_cast<double>(rows->size()));
-  for (int t = 1; t <= c.trials; ++t) {
+  const std::vector<std::pair<size_t, double>> plan = PlanTrials(c, effects->size(), rng);
+  for (int t = 1; t <= static_cast<int>(plan.size()); ++t) {
     const auto trial_start = std::chrono::steady_clock::now();
     Trial trial;
-    const size_t pick = std::uniform_int_distribution<size_t>(0, effects->size())(rng);
-    const double x = std::uniform_real_distribution<double>(-0.8, 0.8)(rng);
+    const auto [pick, x] = plan[t - 1];
     synth.truth = c.spec;
     if (pick < effects->size()) {
       const Candidate& e = (*effects)[pick];
@@ -242,7 +262,7 @@ int RunIdentifiability(const LoopCommands& c) {
     if (absl::Status s = Blind(*blind, c, t, trial, &rc); !s.ok()) return rc != 0 ? rc : 1;
     trial.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - trial_start).count();
-    std::cerr << fmt::format("identifiability: trial {}/{}: truth {}{}, {} {}\n", t, c.trials,
+    std::cerr << fmt::format("identifiability: trial {}/{}: truth {}{}, {} {}\n", t, plan.size(),
                              trial.truth, trial.weak ? " (weak)" : "", trial.verdict, trial.named);
     trials.push_back(trial);
   }

@@ -321,6 +321,14 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
   c.identifiability->add_option("--trials", c.trials, "trials (1 to 1000)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
+  c.identifiability
+      ->add_option("--levels", c.levels,
+                   "instead of random draws, each effect at each of these strengths, as positions "
+                   "in its diagnose span (-1 its low end, 1 its high end; comma-separated); no "
+                   "decoys")
+      ->delimiter(',')
+      ->check(CLI::Range(-1.0, 1.0))
+      ->excludes(c.identifiability->get_option("--trials"));
   c.identifiability->add_option("--seed", c.seed, "seed of the draws, the truths' runs and the noise")
       ->required()
       ->check(CLI::Range(int64_t(1), int64_t(1'000'000)));

@@ -37,6 +37,7 @@ struct LoopCommands {
   std::vector<std::string> retune;
   // identifiability (also spec: the base model; conditions, noise, seed, out_path)
   int trials = 10;
+  std::vector<double> levels;  // knob coordinates of a designed set of truths
 
   CLI::App *import = nullptr, *list_sets = nullptr, *show_set = nullptr, *export_set = nullptr;
   CLI::App *save_model = nullptr, *list_models = nullptr, *show_model = nullptr;

@@ -73,7 +73,7 @@ const std::vector<ScenarioKind>& Scenarios();
 // NotFound with did-you-mean and the known names for an unknown one.
 absl::StatusOr<const ScenarioKind*> FindScenario(const std::string& name);
 
-// cutter, lifting_cylinder, shear_box, draw_down, sphere_drop, sphere_roll.
+// cutter, lifting_cylinder, shear_box, draw_down, sphere_drop, sphere_roll, sphere_pair.
 const std::vector<std::string>& ScenarioNames();
 // The scenarios that are calibration lab tests.
 std::vector<std::string> LabTestNames();

@@ -65,6 +65,13 @@ std::vector<ObservableSpec> SphereRollObservableSpecs() {
           {"rolling_speed_m_s", "m/s", "speed when the slide has turned into rolling"}};
 }
 
+std::vector<ObservableSpec> SpherePairObservableSpecs() {
+  return {{"contact_speed_m_s", "m/s", "relative speed just before the touch"},
+          {"contact_time_s", "s", "how long the first contact overlaps (the spring's push, then the plastic overlap undone)"},
+          {"pair_restitution", "1", "separation speed over contact speed (0: they stay together)"},
+          {"separation_speed_m_s", "m/s", "relative speed when parted again (0: they stay together)"}};
+}
+
 // The cutter's per-group figures from the tallies; nullopt for an empty sample or lot.
 std::optional<double> CutterValue(const ScenarioOutcome& out, const std::string& observable) {
   double lot = 0.0, sample = 0.0, lot_gold = 0.0, sample_gold = 0.0;
@@ -98,6 +105,7 @@ absl::StatusOr<std::vector<ObservableSpec>> MeasurableObservables(const std::str
   if ((*kind)->lab_test) return LabObservables(scenario);
   if (scenario == "sphere_drop") return SphereDropObservableSpecs();
   if (scenario == "sphere_roll") return SphereRollObservableSpecs();
+  if (scenario == "sphere_pair") return SpherePairObservableSpecs();
   return std::vector<ObservableSpec>{};
 }
 

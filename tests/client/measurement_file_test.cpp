@@ -37,7 +37,7 @@ TEST(MeasurementFile, ReadsAPaperRowWithItsUncertaintyOfTheMean) {
 TEST(MeasurementFile, RefusesAnUnknownScenarioParameterOrObservableWithDidYouMean) {
   EXPECT_EQ(Refusal("lifting_cylindre,,repose_angle_deg,29,1,1,deg,s\n"),
             "lab.csv:3: scenario=lifting_cylindre must be one of cutter, lifting_cylinder, "
-            "shear_box, draw_down, sphere_drop, sphere_roll; did you mean 'lifting_cylinder'?");
+            "shear_box, draw_down, sphere_drop, sphere_roll, sphere_pair; did you mean 'lifting_cylinder'?");
   const std::string parameter = Refusal("cutter,aperture=15,extraction_15mm_pct,42.9,1,1,%,s\n");
   EXPECT_EQ(parameter.rfind("lab.csv:3: condition=aperture=15: ", 0), 0u) << parameter;
   EXPECT_NE(parameter.find("did you mean 'aperture_mm'"), std::string::npos) << parameter;

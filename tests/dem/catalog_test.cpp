@@ -99,6 +99,64 @@ TEST(ScenarioCatalog, ASphereLaunchedSlidingRollsAtFiveSeventhsAndStopsWhereRoll
   EXPECT_TRUE(braked->static_reached);
 }
 
+// Two equal spheres (d 10 mm, 2830 kg/m^3, E 1e7 Pa) collide in free fall: gravity drops
+// out of their relative motion. The hysteretic spring loads at Knl = E d / 2 for 1/4 of a
+// period of sqrt(m*/Knl), to s_max = vc sqrt(m*/Knl), and unloads at Knl/e^2 for e times
+// that; the pair parts at e times its contact speed, and overlaps on, force-free, until
+// the plastic overlap s_max (1 - e^2) is undone at that speed.
+TEST(ScenarioCatalog, TwoSpheresInFreeFallPartAtTheRestitutionAfterTheHysteresisHalfPeriods) {
+  const double d = 0.01, e = 0.3, v0 = 0.5;
+  ScenarioRun run;
+  run.scenario = "sphere_pair";
+  run.model_spec = "normal=hysteretic_linear(restitution=0.3) body=gravity";
+  run.parameters = {{"approach_speed_m_s", v0}};
+  absl::StatusOr<ScenarioOutcome> outcome = RunScenario(run, {});
+  ASSERT_TRUE(outcome.ok()) << outcome.status();
+  const double mass = 2830.0 * M_PI / 6.0 * d * d * d, reduced = 0.5 * mass;
+  const double knl = 1e7 * d / 2.0;
+  const double loading = 0.5 * M_PI * std::sqrt(reduced / knl);
+  const double plastic = v0 * std::sqrt(reduced / knl) * (1.0 - e * e);
+  EXPECT_NEAR(outcome->observables.at("contact_speed_m_s"), v0, 1e-3 * v0);
+  EXPECT_NEAR(outcome->observables.at("pair_restitution"), e, 0.01 * e);
+  EXPECT_NEAR(outcome->observables.at("separation_speed_m_s"), e * v0, 0.01 * e * v0);
+  EXPECT_NEAR(outcome->observables.at("contact_time_s"), (1.0 + e) * loading + plastic / (e * v0),
+              3.0 * outcome->time_step_s);
+  EXPECT_TRUE(outcome->static_reached);  // parted
+}
+
+// With adhesion_constant the pull F = f m g acts over the last delta = d/2 of gap, in contact
+// and on the way out. A constant force is conservative, so only the spring's hysteresis
+// changes the energy: the approach gains F delta; loading stores 1/2 Knl s^2 = 1/2 m* vc^2 +
+// F s_max; unloading returns e^2 of it, and the pull takes F (s_max + delta) back. Slow, the
+// pair is captured.
+TEST(ScenarioCatalog, AnAdhesivePairIsPulledInAndLetGoAsTheEnergyBalanceSays) {
+  const double d = 0.01, e = 0.3, f = 0.5, g = 9.81, delta = 0.5 * d;
+  const double mass = 2830.0 * M_PI / 6.0 * d * d * d, reduced = 0.5 * mass;
+  const double knl = 1e7 * d / 2.0, pull = f * mass * g;
+  ScenarioRun run;
+  run.scenario = "sphere_pair";
+  run.model_spec =
+      "normal=hysteretic_linear(restitution=0.3) adhesion=adhesion_constant(f=0.5) body=gravity";
+  for (const double v0 : {3.0, 2.0}) {
+    run.parameters = {{"approach_speed_m_s", v0}};
+    absl::StatusOr<ScenarioOutcome> outcome = RunScenario(run, {});
+    ASSERT_TRUE(outcome.ok()) << outcome.status();
+    const double vc = std::sqrt(v0 * v0 + 2.0 * pull * delta / reduced);
+    const double arrival = 0.5 * reduced * vc * vc;
+    const double s_max = (pull + std::sqrt(pull * pull + 2.0 * knl * arrival)) / knl;
+    const double parting = e * e * (arrival + pull * s_max) - pull * (s_max + delta);
+    const double vs = std::sqrt(2.0 * parting / reduced);
+    EXPECT_NEAR(outcome->observables.at("contact_speed_m_s"), vc, 2e-3 * vc) << v0;
+    EXPECT_NEAR(outcome->observables.at("separation_speed_m_s"), vs, 0.015 * vs) << v0;
+  }
+  run.parameters = {{"approach_speed_m_s", 0.2}};  // e^2 vc^2 < 4 f g delta: captured
+  absl::StatusOr<ScenarioOutcome> slow = RunScenario(run, {});
+  ASSERT_TRUE(slow.ok()) << slow.status();
+  EXPECT_EQ(slow->observables.at("separation_speed_m_s"), 0.0);
+  EXPECT_EQ(slow->observables.at("pair_restitution"), 0.0);
+  EXPECT_FALSE(slow->static_reached);
+}
+
 TEST(ScenarioCatalog, TheObservablesListedAreThoseARunReports) {
   ScenarioRun run;
   run.scenario = "sphere_drop";
@@ -114,6 +172,13 @@ TEST(ScenarioCatalog, TheObservablesListedAreThoseARunReports) {
   reported.clear();
   for (const auto& [name, value] : rolled->observables) reported.push_back(name);
   EXPECT_EQ(reported, *ScenarioObservables("sphere_roll"));
+  run.scenario = "sphere_pair";
+  run.parameters = {};
+  absl::StatusOr<ScenarioOutcome> collided = RunScenario(run, {});
+  ASSERT_TRUE(collided.ok()) << collided.status();
+  reported.clear();
+  for (const auto& [name, value] : collided->observables) reported.push_back(name);
+  EXPECT_EQ(reported, *ScenarioObservables("sphere_pair"));
   const std::vector<std::string> draw_down = *ScenarioObservables("draw_down");
   EXPECT_EQ(draw_down.front(), "internal_friction_angle_deg");
   EXPECT_NE(std::find(draw_down.begin(), draw_down.end(), "repose_angle_deg"), draw_down.end());
