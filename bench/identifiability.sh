@@ -3,7 +3,7 @@
 # benchmark over the bare model, measured on the sphere drops and rolls
 # (data/conditions/spheres.csv), diagnosed and fitted without the truth.
 #   bash bench/identifiability.sh [--trials N] [--seed S] [--crosscut PATH] [--dir DIR]
-#     [--min-rate R] [--max-alarms A]
+#     [--min-rate R] [--max-alarms A] [--levels L,...] [--effects E,...]
 # Prints crosscut identifiability's figures as JSON (the table and confusion matrix:
 # run the command without --format json); exits non-zero when the
 # identification rate is below R (default 0.75) or the decoys' false-alarm rate above A
@@ -11,6 +11,7 @@
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 trials=6 seed=1 cli="$here/build/client/crosscut" dir="" min_rate=0.75 max_alarms=0.1
+levels="" effects=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --trials) trials="$2"; shift 2 ;;
@@ -19,6 +20,8 @@ while [[ $# -gt 0 ]]; do
     --dir) dir="$2"; shift 2 ;;
     --min-rate) min_rate="$2"; shift 2 ;;
     --max-alarms) max_alarms="$2"; shift 2 ;;
+    --levels) levels="$2"; shift 2 ;;    # each effect at these strengths instead of draws
+    --effects) effects="$2"; shift 2 ;;
     *) echo "identifiability.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -26,7 +29,9 @@ done
 base="normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity"
 args=(identifiability --base "$base" --conditions "$here/data/conditions/spheres.csv"
       --noise impact_speed_m_s=0.01,rebound_ratio=0.002,rolling_speed_m_s=0.005,roll_distance_m=0.01,contact_speed_m_s=0.005,separation_speed_m_s=0.005
-      --trials "$trials" --seed "$seed" --replicates 1)
+      --seed "$seed" --replicates 1)
+if [[ -n "$levels" ]]; then args+=("--levels=$levels"); else args+=(--trials "$trials"); fi
+[[ -n "$effects" ]] && args+=(--effects "$effects")
 json="$("$cli" "${args[@]}" --out "$dir/trials" --format json 2> "$dir/log")" || {
   tail -20 "$dir/log" >&2; exit 1; }
 echo "$json"

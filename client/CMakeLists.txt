@@ -6,11 +6,17 @@ add_library(crosscut_loop STATIC loop/compare.cpp loop/measurement_file.cpp loop
 target_include_directories(crosscut_loop PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(crosscut_loop PUBLIC crosscut_convert crosscut_dem crosscut_analysis)
 
-add_executable(crosscut main.cpp table.cpp bench_command.cpp scenario_commands.cpp lab_test_command.cpp
-  sweep_commands.cpp service_client.cpp service_session.cpp calibrate_command.cpp
-  loop/loop_commands.cpp loop/compare_command.cpp loop/diagnose_command.cpp loop/fit_command.cpp
-  loop/identifiability_command.cpp)
-target_include_directories(crosscut PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(crosscut PRIVATE crosscut_loop crosscut_dem crosscut_server crosscut_worker crosscut_analysis CLI11::CLI11)
-target_compile_definitions(crosscut PRIVATE CROSSCUT_DATA_DIR="${CROSSCUT_DATA_DIR}"
+# The commands, apart from main.cpp: the crosscut binary is main.cpp and these, and a build
+# with effects of its own (examples/effects: crosscut-with-examples) links the same.
+add_library(crosscut_commands STATIC table.cpp bench_command.cpp scenario_commands.cpp
+  lab_test_command.cpp sweep_commands.cpp service_client.cpp service_session.cpp
+  calibrate_command.cpp loop/loop_commands.cpp loop/compare_command.cpp
+  loop/diagnose_command.cpp loop/fit_command.cpp loop/identifiability_command.cpp)
+target_include_directories(crosscut_commands PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(crosscut_commands PUBLIC crosscut_loop crosscut_dem crosscut_server
+  crosscut_worker crosscut_analysis CLI11::CLI11)
+target_compile_definitions(crosscut_commands PUBLIC CROSSCUT_DATA_DIR="${CROSSCUT_DATA_DIR}"
   CROSSCUT_BENCH_DIR="${PROJECT_SOURCE_DIR}/bench")
+
+add_executable(crosscut main.cpp)
+target_link_libraries(crosscut PRIVATE crosscut_commands)

@@ -175,7 +175,21 @@ int Effects(Format format) {
 
 }  // namespace
 
+#ifdef CROSSCUT_WITH_EXAMPLE_EFFECTS
+namespace dem {
+std::vector<EffectEntry> ExampleEffects();  // examples/effects/catalogue.cpp
+}
+#endif
+
 int main(int argc, char** argv) {
+#ifdef CROSSCUT_WITH_EXAMPLE_EFFECTS
+  // crosscut-with-examples: a build of crosscut with effects of its own, which join the
+  // catalogue before anything reads a model (as the example effects' test binary does).
+  if (absl::Status s = dem::AddEffects(dem::ExampleEffects()); !s.ok()) {
+    std::cerr << "crosscut: " << s << "\n";
+    return 2;
+  }
+#endif
   CLI::App app{"crosscut: does a cross-stream sample cutter take a fair sample? DEM answers."};
   app.require_subcommand(1);
   std::string log_level = "info";

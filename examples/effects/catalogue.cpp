@@ -6,10 +6,12 @@
 namespace dem {
 
 EffectEntry DmtAdhesionEffect();
+EffectEntry RollingViscousEffect();
 
 std::vector<EffectEntry> ExampleEffects() {
   return {
       DmtAdhesionEffect(),
+      RollingViscousEffect(),
   };
 }
 
