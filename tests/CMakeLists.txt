@@ -52,6 +52,11 @@ add_test(NAME identifiability_quick COMMAND bash ${PROJECT_SOURCE_DIR}/bench/ide
   --trials 6 --seed 1 --crosscut $<TARGET_FILE:crosscut>)
 set_tests_properties(identifiability_quick PROPERTIES LABELS integration TIMEOUT 900)
 
+# docs/loop-tutorial.md's data sets import and the bare model fails on both.
+add_test(NAME tutorial_data COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/tutorial-check.sh
+  $<TARGET_FILE:crosscut>)
+set_tests_properties(tutorial_data PROPERTIES LABELS integration TIMEOUT 300)
+
 # The tutorial's example effects (docs/adding-an-effect.md) in a test binary of their own.
 add_subdirectory(${PROJECT_SOURCE_DIR}/examples/effects ${CMAKE_BINARY_DIR}/examples/effects)
 

@@ -15,6 +15,7 @@
 #include "client/table.h"
 #include "dem/scenarios/common.h"
 #include "fmt/format.h"
+#include "server/sweep_spec.h"
 
 namespace crosscut::loop_detail {
 
@@ -262,14 +263,20 @@ absl::StatusOr<SignatureStudy> StudySignatures(ServiceSession& session, const Lo
   absl::StatusOr<std::vector<std::vector<std::string>>> models =
       DesignModels(study.model, study.stored_spec, study.candidates, study.knobs);
   if (!models.ok()) return failed(models.status());
-  const std::string yaml = SignatureSpecYaml(
-      *all, *models, absl::StrFormat("%s %s on %s", what, c.model, c.measurements), c.scale,
-      c.replicates);
-  absl::StatusOr<v1::JobList> jobs = RunSweep(session, yaml, what, c.quiet, &study.sweep_id, rc);
-  if (!jobs.ok()) return jobs.status();
-  study.jobs = jobs->jobs_size();
+  v1::JobList jobs;
+  for (const std::string& yaml : SignatureSpecYamls(
+           *all, *models, absl::StrFormat("%s %s on %s", what, c.model, c.measurements), c.scale,
+           c.replicates, SweepLimits{}.max_jobs)) {
+    int64_t sweep_id = 0;
+    absl::StatusOr<v1::JobList> part = RunSweep(session, yaml, what, c.quiet, &sweep_id, rc);
+    if (!part.ok()) return part.status();
+    if (study.sweep_id == 0) study.sweep_id = sweep_id;
+    study.last_sweep_id = sweep_id;
+    for (const v1::JobRecord& j : part->jobs()) *jobs.add_jobs() = j;
+  }
+  study.jobs = jobs.jobs_size();
   absl::StatusOr<std::vector<Signature>> signatures =
-      CollectSignatures(*all, study.candidates, study.knobs, *models, *jobs);
+      CollectSignatures(*all, study.candidates, study.knobs, *models, jobs);
   if (!signatures.ok()) return failed(signatures.status());
   study.signatures = std::move(*signatures);
   absl::StatusOr<std::vector<DiagnosedRow>> drows =
@@ -312,7 +319,10 @@ absl::StatusOr<DiagnoseResult> DiagnoseInSession(ServiceSession& session, const 
     if (*rc == 0) *rc = FailWith("diagnose: refining the best fit", r);
     return r;
   }
-  std::cerr << fmt::format("diagnose: signatures in sweep {} of {} ({} jobs)\n", study->sweep_id,
+  const std::string sweeps = study->last_sweep_id > study->sweep_id
+                                 ? fmt::format("sweeps {} to {}", study->sweep_id, study->last_sweep_id)
+                                 : fmt::format("sweep {}", study->sweep_id);
+  std::cerr << fmt::format("diagnose: signatures in {} of {} ({} jobs)\n", sweeps,
                            session.where(), study->jobs);
   return DiagnoseResult{std::move(*d), study->candidates, study->knobs};
 }

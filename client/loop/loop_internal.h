@@ -91,7 +91,7 @@ struct SignatureStudy {
   std::vector<SignatureRow> rows;
   std::vector<DiagnosedRow> drows;
   std::vector<Signature> signatures;
-  int64_t sweep_id = 0;
+  int64_t sweep_id = 0, last_sweep_id = 0;  // the signatures' sweeps: first and last
   int jobs = 0;
 };
 // On failure *rc is the exit code (it has said why).

@@ -122,12 +122,34 @@ std::string ModelsAtRowsYaml(const std::vector<SignatureRow>& rows,
   return yaml;
 }
 
-std::string SignatureSpecYaml(const std::vector<SignatureRow>& rows,
-                              const std::vector<std::vector<std::string>>& models,
-                              const std::string& name, const std::string& scale, int replicates) {
-  std::vector<std::string> all;
-  for (const std::vector<std::string>& specs : models) all.insert(all.end(), specs.begin(), specs.end());
-  return ModelsAtRowsYaml(rows, all, name, scale, replicates);
+std::vector<std::string> SignatureSpecYamls(const std::vector<SignatureRow>& rows,
+                                            const std::vector<std::vector<std::string>>& models,
+                                            const std::string& name, const std::string& scale,
+                                            int replicates, int64_t max_jobs) {
+  std::vector<std::pair<std::string, Condition>> conditions;
+  for (const SignatureRow& r : rows) {
+    if (std::find(conditions.begin(), conditions.end(), std::pair{r.scenario, r.condition}) ==
+        conditions.end()) {
+      conditions.emplace_back(r.scenario, r.condition);
+    }
+  }
+  std::vector<std::string> distinct;
+  for (const std::vector<std::string>& specs : models) {
+    for (const std::string& spec : specs)
+      if (std::find(distinct.begin(), distinct.end(), spec) == distinct.end()) distinct.push_back(spec);
+  }
+  const int64_t per_model = std::max<int64_t>(1, conditions.size() * replicates);
+  const size_t per_sweep = static_cast<size_t>(std::max<int64_t>(1, max_jobs / per_model));
+  const size_t sweeps = (distinct.size() + per_sweep - 1) / per_sweep;
+  std::vector<std::string> out;
+  for (size_t k = 0; k < distinct.size(); k += per_sweep) {
+    const std::vector<std::string> part(distinct.begin() + k,
+                                        distinct.begin() + std::min(distinct.size(), k + per_sweep));
+    const std::string label =
+        sweeps > 1 ? absl::StrFormat("%s (%d of %d)", name, out.size() + 1, sweeps) : name;
+    out.push_back(ModelsAtRowsYaml(rows, part, label, scale, replicates));
+  }
+  return out;
 }
 
 namespace {

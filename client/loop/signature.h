@@ -34,11 +34,14 @@ absl::StatusOr<std::vector<std::vector<std::string>>> DesignModels(
     const dem::ModelSpec& model, const std::string& model_as_stored,
     const std::vector<Candidate>& candidates, const std::vector<RetuneKnob>& knobs);
 
-// One sweep running each distinct design model at each measured condition, `replicates`
-// times with paired seeds 1..R (compare's, so the model as it is reuses compare's runs).
-std::string SignatureSpecYaml(const std::vector<SignatureRow>& rows,
-                              const std::vector<std::vector<std::string>>& models,
-                              const std::string& name, const std::string& scale, int replicates);
+// The sweeps running each distinct design model at each measured condition, `replicates`
+// times with paired seeds 1..R (compare's, so the model as it is reuses compare's runs):
+// one sweep, or as many as keep each within `max_jobs` (a server's cap per sweep), the
+// models split between them in order and none split across two.
+std::vector<std::string> SignatureSpecYamls(const std::vector<SignatureRow>& rows,
+                                            const std::vector<std::vector<std::string>>& models,
+                                            const std::string& name, const std::string& scale,
+                                            int replicates, int64_t max_jobs);
 
 // Runs of one model at the given rows' conditions, as a sweep (paired seeds 1..R); one
 // list point per distinct (model, condition).

@@ -64,7 +64,10 @@ TEST(Signature, TheSweepRunsEveryDesignModelAtEveryConditionAndTheModelAsItIsUnd
   absl::StatusOr<std::vector<SignatureRow>> rows =
       SignatureRows(TwoDrops(), dem::scenario::PaperOre());
   ASSERT_TRUE(rows.ok());
-  const std::string yaml = SignatureSpecYaml(*rows, *models, "signatures", "smoke", 2);
+  const std::vector<std::string> yamls =
+      SignatureSpecYamls(*rows, *models, "signatures", "smoke", 2, SweepLimits{}.max_jobs);
+  ASSERT_EQ(yamls.size(), 1u);
+  const std::string& yaml = yamls[0];
   absl::StatusOr<SweepPlan> plan = PlanSweep(yaml, SweepLimits{});
   ASSERT_TRUE(plan.ok()) << plan.status() << "\n" << yaml;
   // Distinct models: 3 shared + 5 + 5 = 13, at 2 conditions, 2 replicates each.
@@ -72,6 +75,23 @@ TEST(Signature, TheSweepRunsEveryDesignModelAtEveryConditionAndTheModelAsItIsUnd
   EXPECT_EQ(plan->jobs[0].run.model_spec, stored);
   EXPECT_EQ(plan->jobs[0].run.seed, 1u);
   EXPECT_EQ(plan->jobs[1].run.seed, 2u);
+  // Under a cap of 20 jobs a sweep (4 a model), five models a sweep: 13 in three sweeps of
+  // 5, 5 and 3 models, none split and none twice.
+  const std::vector<std::string> split =
+      SignatureSpecYamls(*rows, *models, "signatures", "smoke", 2, 20);
+  ASSERT_EQ(split.size(), 3u);
+  std::vector<std::string> seen;
+  for (const std::string& part : split) {
+    absl::StatusOr<SweepPlan> p = PlanSweep(part, SweepLimits{});
+    ASSERT_TRUE(p.ok()) << p.status();
+    EXPECT_LE(p->jobs.size(), 20u);
+    for (const PlannedJob& job : p->jobs) {
+      if (std::find(seen.begin(), seen.end(), job.run.model_spec) == seen.end())
+        seen.push_back(job.run.model_spec);
+    }
+  }
+  EXPECT_EQ(seen.size(), 13u);
+  EXPECT_NE(split[2].find("signatures (3 of 3)"), std::string::npos);
 }
 
 }  // namespace
