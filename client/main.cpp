@@ -15,6 +15,7 @@
 #include "client/sweep_commands.h"
 #include "client/calibrate_command.h"
 #include "client/loop/loop_commands.h"
+#include "client/report/report_command.h"
 #include "client/table.h"
 #include "dem/effects/effect.h"
 #include "dem/model_spec.h"
@@ -269,6 +270,8 @@ int main(int argc, char** argv) {
   crosscut::AddCalibrateCommands(app, calibrate_commands);
   crosscut::LoopCommands loop_commands;
   crosscut::AddLoopCommands(app, model, loop_commands);
+  crosscut::ReportCommand report_command;
+  crosscut::AddReportCommand(app, report_command);
 
   if (std::optional<int> rc = crosscut::ParseCommandLine(app, "crosscut", argc, argv)) return *rc;
   // Logs and progress go to stderr: stdout carries only the tables (or the CSV / JSON).
@@ -279,6 +282,7 @@ int main(int argc, char** argv) {
   if (validate->parsed()) return Validate(validate_filter, validate_format);
   if (effects->parsed()) return Effects(effects_format);
   if (int rc = crosscut::RunLoopCommand(loop_commands); rc >= 0) return rc;
+  if (int rc = crosscut::RunReportCommand(report_command); rc >= 0) return rc;
   if (model->parsed()) {
     if (model_text.empty()) {
       std::cerr << "model: give a spec to check, or save, list or show (crosscut model --help)\n";

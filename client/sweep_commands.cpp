@@ -15,6 +15,7 @@
 #include <tuple>
 
 #include "client/format_option.h"
+#include "client/report/report_command.h"
 #include "client/service_client.h"
 #include "client/summary_stats.h"
 #include "crosscut.grpc.pb.h"
@@ -515,6 +516,16 @@ int RunEmbedded(SweepCommands& c) {
   stop = true;
   workers.join();
   const int printed = PrintTables(*client, sweep_id, last.scenario(), c.format);
+  const std::string report =
+      !c.report_path.empty()
+          ? c.report_path
+          : (std::filesystem::path(c.db_path).parent_path() / "report.html").string();
+  if (absl::Status s = WriteSweepReport(*client, sweep_id, report); !s.ok()) {
+    std::cerr << "run: " << s.message() << "\n";
+    (*server)->Shutdown();
+    return 1;
+  }
+  std::cerr << fmt::format("run: the sweep's report (figures and tables): {}\n", report);
   const bool cutter = last.scenario().find("cutter") != std::string::npos;
   std::cerr << fmt::format(
       "run: sweep {} in {}: {} done, {} failed; query it with sqlite3 {} \"{}\" (docs/db.md)\n",
@@ -592,6 +603,8 @@ void AddSweepCommands(CLI::App& app, SweepCommands& c) {
   c.run->add_option("--jobs", c.jobs, "jobs at once (0 = one per core)")->check(CLI::Range(0, 256));
   c.run->add_option("--threads", c.threads, "TBB threads per job")->check(CLI::Range(1, 1024));
   c.run->add_flag("--quiet", c.quiet, "no progress lines");
+  c.run->add_option("--report", c.report_path,
+                    "the sweep's HTML report (default: report.html beside the DB)");
   AddFormatOption(c.run, &c.format);
   c.scenarios =
       app.add_subcommand("scenarios", "every scenario a sweep can run, with its parameters");
@@ -619,7 +632,12 @@ int RunSweepCommand(SweepCommands& c) {
   }
   if (c.watch->parsed()) {
     v1::SweepStatus last;
-    return Watch(*client, c.sweep_id, {c.quiet, c.reconnect_s}, &last);
+    const int rc = Watch(*client, c.sweep_id, {c.quiet, c.reconnect_s}, &last);
+    if (last.finished()) {
+      std::cerr << fmt::format("watch: its report: crosscut report {} --server {} --out sweep-{}.html\n",
+                               c.sweep_id, c.server, c.sweep_id);
+    }
+    return rc;
   }
   if (c.status->parsed()) return Status(*client, c.format);
   if (c.cancel->parsed()) {

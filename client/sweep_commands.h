@@ -25,6 +25,7 @@ struct SweepCommands {
   bool observables = false;  // scenarios --observables
   // run
   std::string db_path = "crosscut-run.db";
+  std::string report_path;  // run: the HTML report (empty: report.html beside the DB)
   int jobs = 0;  // 0 = one per core
   int threads = 1;
   Format format = Format::kTable;

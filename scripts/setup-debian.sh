@@ -11,6 +11,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   universal-ctags
+  chromium python3
 )
 
 missing=()

@@ -4,7 +4,7 @@ include(GoogleTest)
 # Unit tests: every tests/**/*_test.cpp file joins one binary, labelled `unit`.
 file(GLOB_RECURSE CROSSCUT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(crosscut_tests ${CROSSCUT_TEST_SOURCES})
-target_link_libraries(crosscut_tests PRIVATE crosscut_loop crosscut_dem crosscut_server crosscut_worker crosscut_analysis GTest::gtest GTest::gtest_main)
+target_link_libraries(crosscut_tests PRIVATE crosscut_loop crosscut_report crosscut_dem crosscut_server crosscut_worker crosscut_analysis GTest::gtest GTest::gtest_main)
 target_compile_definitions(crosscut_tests PRIVATE CROSSCUT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(crosscut_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
@@ -51,6 +51,13 @@ set_tests_properties(loop_calibration_quick PROPERTIES LABELS integration TIMEOU
 add_test(NAME identifiability_quick COMMAND bash ${PROJECT_SOURCE_DIR}/bench/identifiability.sh
   --trials 6 --seed 1 --crosscut $<TARGET_FILE:crosscut>)
 set_tests_properties(identifiability_quick PROPERTIES LABELS integration TIMEOUT 900)
+
+# The HTML reports rendered by headless Chromium (docs/report.md): not blank, no console
+# message, nothing fetched, each figure with its series and points. About a minute (four
+# smoke cutter runs).
+add_test(NAME report_browser COMMAND bash ${PROJECT_SOURCE_DIR}/tests/report/browser_test.sh
+  $<TARGET_FILE:crosscut>)
+set_tests_properties(report_browser PROPERTIES LABELS integration TIMEOUT 900)
 
 # docs/loop-tutorial.md's data sets import and the bare model fails on both.
 add_test(NAME tutorial_data COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/tutorial-check.sh

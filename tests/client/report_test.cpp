@@ -1,0 +1,113 @@
+// The report's SVG charts and the cutter sweep's page, from hand-made data: what a browser
+// test counts (figure ids, series, points) is right before any browser sees it.
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include "client/report/svg_plot.h"
+#include "client/report/sweep_report.h"
+
+namespace crosscut::report {
+namespace {
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+void ExpectTicks(const std::vector<double>& got, const std::vector<double>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < got.size(); ++i) EXPECT_NEAR(got[i], want[i], 1e-12) << i;
+}
+
+// Steps of 1, 2 or 5 x 10^k, the first at least (hi - lo) / target.
+TEST(ReportCharts, TicksAreRoundNumbersCoveringTheRange) {
+  ExpectTicks(NiceTicks(0.0, 1.0, 5), {0.0, 0.2, 0.4, 0.6, 0.8, 1.0});
+  ExpectTicks(NiceTicks(13.0, 87.0, 6), {20, 40, 60, 80});  // raw step 12.3: 20
+  ExpectTicks(NiceTicks(-3.0, 4.2, 4), {-2, 0, 2, 4});
+  ExpectTicks(NiceTicks(0.051, 0.0549, 4), {0.051, 0.052, 0.053, 0.054});
+  EXPECT_TRUE(NiceTicks(1.0, 1.0).empty());
+}
+
+TEST(ReportCharts, TextIsEscapedSoThatNoLabelBreaksThePage) {
+  EXPECT_EQ(EscapeXml("a<b & \"c\" 'd'>"), "a&lt;b &amp; &quot;c&quot; &#39;d&#39;&gt;");
+}
+
+TEST(ReportCharts, ALineChartNamesItsFigureAndCountsItsSeriesPointsBarsAndFlags) {
+  LineChart chart;
+  chart.id = "fig-extraction-aperture_mm";
+  chart.x_label = "aperture (mm)";
+  chart.y_label = "extraction (%)";
+  chart.series = {{"2.5 mm", {{15, 100, 3.0}, {30, 98, 2.0}, {60, 101}}},
+                  {"15 mm", {{15, 40, 10.0, "obstructed in 1 of 2 runs"}, {30, std::nan("")}, {60, 95}}}};
+  chart.bands = {{45, INFINITY, "Gy: aperture >= 3 d_max (45 mm)"}};
+  chart.y_lines = {100};
+  const std::string svg = RenderLineChart(chart);
+  EXPECT_NE(svg.find(R"(<figure id="fig-extraction-aperture_mm">)"), std::string::npos);
+  EXPECT_NE(svg.find(R"(data-series="2.5 mm" data-points="3")"), std::string::npos);
+  // A point without a value is not drawn, and not counted.
+  EXPECT_NE(svg.find(R"(data-series="15 mm" data-points="2")"), std::string::npos);
+  EXPECT_EQ(Count(svg, "class=\"error-bar\""), 3u);
+  EXPECT_EQ(Count(svg, "class=\"flagged\""), 1u);
+  EXPECT_EQ(Count(svg, "class=\"band\""), 1u);
+  EXPECT_NE(svg.find("Gy: aperture &gt;= 3 d_max (45 mm)"), std::string::npos);
+  EXPECT_NE(svg.find("flagged run"), std::string::npos);  // in the legend
+}
+
+SweepData TwoApertures() {
+  SweepData s;
+  s.status.set_sweep_id(7);
+  s.status.set_name("two apertures");
+  s.status.set_scenario("cutter");
+  s.status.set_scale("smoke");
+  for (const char* level : {"15", "60"}) {
+    for (double d : {2.5, 15.0}) {
+      v1::ExtractionCell* c = s.extraction.add_cells();
+      c->set_parameter("aperture_mm");
+      c->set_level(level);
+      c->set_diameter_mm(d);
+      c->set_mean_pct(d > 10 && std::string(level) == "15" ? 43.0 : 99.0);
+      c->set_sd_pct(5.0);
+      c->set_n(2);
+      v1::DelimitationCell* dl = s.delimitation.add_cells();
+      dl->set_parameter("aperture_mm");
+      dl->set_level(level);
+      dl->set_diameter_mm(d);
+      dl->set_delimitation_pct(90.0);
+      dl->set_retention_pct(95.0);
+    }
+    v1::BiasRow* b = s.bias.add_rows();
+    b->set_parameter("aperture_mm");
+    b->set_level(level);
+    b->set_bias_mean_pct(-2.0);
+    b->set_bias_sd_pct(1.0);
+    b->set_n(2);
+    v1::JobRecord* j = s.jobs.add_jobs();
+    j->set_parameter("aperture_mm");
+    j->set_level(level);
+    j->set_state(v1::DONE);
+    j->mutable_spec()->set_seed(1);
+    j->mutable_result()->set_kernel_version("0.1.0+test");
+    j->mutable_result()->mutable_diagnostics()->set_obstructed(std::string(level) == "15");
+  }
+  return s;
+}
+
+TEST(CutterReport, DrawsExtractionBiasAndDelimitationPerParameterWithGyShadedAndObstructionRinged) {
+  const std::string html = CutterSweepHtml(TwoApertures());
+  for (const char* id : {"fig-extraction-aperture_mm", "fig-bias-aperture_mm", "fig-delimitation-aperture_mm"})
+    EXPECT_NE(html.find(std::string("<figure id=\"") + id + "\">"), std::string::npos) << id;
+  EXPECT_EQ(Count(html, "data-points=\"2\""), 5u);  // 2 groups x 2 charts, and the bias
+  // d_max is the largest group: the rule's region starts at 3 x 15 mm.
+  EXPECT_NE(html.find("Gy: aperture &gt;= 3 d_max (45 mm)"), std::string::npos);
+  // The 15 mm level's runs were obstructed: both groups' points there are ringed.
+  EXPECT_EQ(Count(html, "class=\"flagged\""), 2u);
+  EXPECT_NE(html.find("obstructed in 1 of 1 runs"), std::string::npos);
+  EXPECT_NE(html.find("0.1.0+test"), std::string::npos);  // provenance: the kernel
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  EXPECT_FALSE(std::regex_search(html, std::regex(R"((src|href)=)")));
+}
+
+}  // namespace
+}  // namespace crosscut::report
