@@ -1,6 +1,7 @@
 // `crosscut diagnose`: the signature sweep of every candidate at the measured conditions,
 // then the figures of client/loop/diagnosis.h, printed and explained.
 #include <cmath>
+#include <ctime>
 #include <iostream>
 #include <map>
 
@@ -14,6 +15,10 @@
 #include "client/summary_stats.h"
 #include "client/table.h"
 #include "dem/scenarios/common.h"
+#include "client/report/loop_report.h"
+#include "client/write_file.h"
+#include "dem/scenarios/catalog.h"
+#include "fmt/chrono.h"
 #include "fmt/format.h"
 #include "server/sweep_spec.h"
 
@@ -96,6 +101,24 @@ std::string RetuneText(const std::vector<RetuneKnob>& knobs, const std::vector<d
 }
 
 
+// The verdict in words: the effect named with its strength, or why none is.
+std::string VerdictText(const Diagnosis& d, const std::vector<Candidate>& candidates) {
+  std::string out = VerdictName(d.verdict);
+  if (d.verdict == Verdict::kEffect) {
+    const CandidateFit& best = d.candidates.front();
+    const Candidate& cand = FindCandidate(candidates, best.name);
+    out += fmt::format(": {} ({} = {} +/- {}{})", best.name, cand.parameter, Num(best.strength),
+                       Num(best.strength_se), UnitSuffix(cand.unit));
+    if (!best.confused_with.empty())
+      out += "; these measurements cannot tell it from " + absl::StrJoin(best.confused_with, ", ");
+  } else if (d.verdict == Verdict::kNoneNeeded) {
+    out += ": the model, re-tuned at most, is within the measurements' noise";
+  } else {
+    out += ": beyond noise, and no candidate brings it within: " + d.pattern;
+  }
+  return out;
+}
+
 void PrintDiagnosisTable(const LoopCommands& c, const Diagnosis& d,
                          const std::vector<Candidate>& candidates,
                          const std::vector<RetuneKnob>& knobs) {
@@ -127,23 +150,31 @@ void PrintDiagnosisTable(const LoopCommands& c, const Diagnosis& d,
   std::cout << "\nWhat the candidates verified by runs explain:\n";
   for (const CandidateFit& f : d.candidates)
     if (f.verified || f.significant) std::cout << "  - " << f.name << ": " << f.explains << "\n";
-  const CandidateFit& best = d.candidates.front();
-  std::cout << "\nVerdict: " << VerdictName(d.verdict);
-  if (d.verdict == Verdict::kEffect) {
-    const Candidate& cand = FindCandidate(candidates, best.name);
-    std::cout << fmt::format(": {} ({} = {} +/- {}{})", best.name, cand.parameter,
-                             Num(best.strength), Num(best.strength_se), UnitSuffix(cand.unit));
-    if (!best.confused_with.empty()) {
-      std::cout << "; these measurements cannot tell it from "
-                << absl::StrJoin(best.confused_with, ", ");
-    }
-  } else if (d.verdict == Verdict::kNoneNeeded) {
-    std::cout << ": the model, re-tuned at most, is within the measurements' noise";
-  } else {
-    std::cout << ": beyond noise, and no candidate brings it within: " << d.pattern;
-  }
-  std::cout << "\n";
+  std::cout << "\nVerdict: " << VerdictText(d, candidates) << "\n";
   if (!d.next_measurement.empty()) std::cout << "Next measurement: " << d.next_measurement << "\n";
+}
+
+// diagnose --report: the diagnosis's page (docs/report.md).
+absl::Status WriteDiagnosisReport(const LoopCommands& c, const Diagnosis& d,
+                                  const std::vector<Candidate>& candidates) {
+  report::DiagnosisSummary s{.model = c.model, .measurements = c.measurements, .scale = c.scale,
+                             .kernel_version = dem::scenario::KernelVersion(),
+                             .replicates = c.replicates, .rows = d.rows,
+                             .chi2_per_dof_before = PerDof(d.chi2_before, d.dof_before),
+                             .verdict = VerdictText(d, candidates),
+                             .next_measurement = d.next_measurement};
+  for (const CandidateFit& f : d.candidates) {
+    const Candidate& cand = FindCandidate(candidates, f.name);
+    s.candidates.push_back({.name = f.name,
+                            .strength = fmt::format("{} = {} +/- {}{}", cand.parameter, Num(f.strength),
+                                                    Num(f.strength_se), UnitSuffix(cand.unit)),
+                            .chi2_per_dof_after = PerDof(f.chi2, f.dof), .p_lr = f.lr_p, .p_f = f.f_p,
+                            .significant = f.significant, .verified = f.verified,
+                            .explains = f.verified || f.significant ? f.explains : ""});
+  }
+  return WriteFileWhole(c.report_path,
+                        report::DiagnosisHtml(s, fmt::format("{:%Y-%m-%dT%H:%M:%SZ}", fmt::gmtime(std::time(nullptr)))),
+                        "diagnose: --report");
 }
 
 void PrintDiagnosisJson(const LoopCommands& c, const Diagnosis& d,
@@ -337,6 +368,13 @@ int RunDiagnose(const LoopCommands& c) {
     PrintDiagnosisJson(c, r->diagnosis, r->candidates, r->knobs);
   } else {
     PrintDiagnosisTable(c, r->diagnosis, r->candidates, r->knobs);
+  }
+  if (!c.report_path.empty()) {
+    if (absl::Status s = WriteDiagnosisReport(c, r->diagnosis, r->candidates); !s.ok()) {
+      std::cerr << s.message() << "\n";
+      return 1;
+    }
+    std::cerr << "diagnose: its report: " << c.report_path << "\n";
   }
   return 0;
 }

@@ -291,6 +291,7 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
   c.synth->add_option("--out", c.out_path, "measurement CSV to write")->required();
   c.diagnose = app.add_subcommand(
       "diagnose", "which effect the model lacks: every candidate fitted, ranked and tested");
+  c.diagnose->add_option("--report", c.report_path, "write the diagnosis's HTML page here (docs/report.md)");
   c.diagnose->add_option("--candidates", c.only_candidates, "only these candidates (comma-separated)")
       ->delimiter(',');
   c.diagnose->add_option("--exclude", c.exclude_candidates, "leave these candidates out")

@@ -34,6 +34,7 @@ struct LoopCommands {
   // diagnose, fit
   std::vector<std::string> only_candidates, exclude_candidates;
   std::string add_effect, save_as;
+  std::string report_path;  // diagnose --report: its HTML page
   std::vector<std::string> retune;
   // identifiability (also spec: the base model; conditions, noise, seed, out_path)
   int trials = 10;

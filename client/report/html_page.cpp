@@ -22,7 +22,7 @@ svg .band-label { font-size: 11px; fill: #00664a; }
 table { border-collapse: collapse; font-size: 0.85em; margin: 0.6em 0 1.4em; page-break-inside: avoid; }
 th, td { border: 1px solid #ccc; padding: 2px 6px; text-align: right; }
 th { background: #f2f2f2; }
-td:first-child, th:first-child { text-align: left; }
+td:first-child, th:first-child, td.text { text-align: left; }
 caption { caption-side: top; text-align: left; font-weight: bold; padding-bottom: 4px; }
 dl.provenance { display: grid; grid-template-columns: max-content auto; gap: 2px 12px; font-size: 0.9em; }
 dl.provenance dt { font-weight: bold; }
@@ -56,7 +56,10 @@ void HtmlPage::TableOf(const Table& table, const std::string& caption) {
   html += "</tr>";
   for (const std::vector<Cell>& row : table.rows) {
     html += "<tr>";
-    for (const Cell& c : row) html += "<td>" + EscapeXml(CellText(c)) + "</td>";
+    for (const Cell& c : row) {
+      html += std::holds_alternative<std::string>(c) ? "<td class=\"text\">" : "<td>";
+      html += EscapeXml(CellText(c)) + "</td>";
+    }
     html += "</tr>";
   }
   body_ += html + "</table>\n";

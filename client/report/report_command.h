@@ -1,6 +1,8 @@
 #pragma once
-// `crosscut report SWEEP_ID --out FILE.html`: one self-contained HTML page of a sweep's
-// figures and tables (docs/report.md), from --db FILE or --server ADDR.
+// `crosscut report SWEEP_ID --out FILE.html`, `crosscut report --compare ID`, `crosscut
+// report --history [--measurements SET]`: one self-contained HTML page of a sweep's, a
+// comparison's or the history's figures and tables (docs/report.md), from --db FILE or
+// --server ADDR.
 #include <cstdint>
 #include <string>
 
@@ -13,7 +15,10 @@ namespace crosscut {
 struct ReportCommand {
   CLI::App* app = nullptr;
   SessionOptions session;
-  int64_t sweep_id = 0;
+  int64_t sweep_id = 0;       // a sweep's page
+  int64_t comparison_id = 0;  // --compare: a comparison's page
+  bool history = false;       // --history: chi^2/dof per model version
+  std::string measurements;   // --history narrowed to one set
   std::string out_path;
 };
 

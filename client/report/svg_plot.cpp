@@ -9,8 +9,8 @@ namespace crosscut::report {
 namespace {
 
 // The plot area inside the SVG, px.
-constexpr double kWidth = 720, kHeight = 400;
-constexpr double kLeft = 78, kRight = 180, kTop = 18, kBottom = 52;
+constexpr double kWidth = 800, kHeight = 400;
+constexpr double kLeft = 78, kRight = 260, kTop = 18, kBottom = 52;
 
 struct Range {
   double lo = std::numeric_limits<double>::infinity();
@@ -33,11 +33,16 @@ struct Range {
   }
 };
 
-// Maps data to pixels.
+// Maps data to pixels; a log axis maps log10 of the value (its range is kept in log10).
 struct Frame {
   Range x, y;
+  bool log_y = false;
   double X(double v) const { return kLeft + (v - x.lo) / (x.hi - x.lo) * (kWidth - kLeft - kRight); }
-  double Y(double v) const { return kHeight - kBottom - (v - y.lo) / (y.hi - y.lo) * (kHeight - kTop - kBottom); }
+  double Y(double v) const {
+    const double t = log_y ? std::log10(v) : v;
+    return kHeight - kBottom - (t - y.lo) / (y.hi - y.lo) * (kHeight - kTop - kBottom);
+  }
+  bool Drawable(double v) const { return std::isfinite(v) && (!log_y || v > 0.0); }
 };
 
 std::string Number(double v) {
@@ -64,18 +69,26 @@ std::string Marker(size_t series, double x, double y, const char* colour) {
 
 Frame FrameOf(const LineChart& chart) {
   Range x, y;
+  auto add_y = [&](double v) {
+    if (!chart.log_y) y.Add(v);
+    else if (v > 0.0) y.Add(std::log10(v));
+  };
   for (const PlotSeries& s : chart.series) {
     for (const PlotPoint& p : s.points) {
       x.Add(p.x);
-      y.Add(p.y);
+      add_y(p.y);
       if (std::isfinite(p.error)) {
-        y.Add(p.y - p.error);
-        y.Add(p.y + p.error);
+        add_y(p.y - p.error);
+        add_y(p.y + p.error);
       }
     }
   }
-  for (double v : chart.y_lines) y.Add(v);
-  Frame f{x.Padded(), y.Padded()};
+  for (double v : chart.y_lines) add_y(v);
+  for (const YBand& b : chart.y_bands) {
+    add_y(b.lo);
+    add_y(b.hi);
+  }
+  Frame f{x.Padded(), y.Padded(), chart.log_y};
   // A little room beside the outermost points and above and below the data.
   const double dx = 0.05 * (f.x.hi - f.x.lo), dy = 0.06 * (f.y.hi - f.y.lo);
   f.x = {f.x.lo - dx, f.x.hi + dx};
@@ -83,20 +96,44 @@ Frame FrameOf(const LineChart& chart) {
   return f;
 }
 
+// The y ticks: round numbers, or the powers of ten a log axis spans.
+std::vector<double> YTicks(const Frame& f) {
+  if (!f.log_y) return NiceTicks(f.y.lo, f.y.hi);
+  std::vector<double> ticks;
+  for (double k = std::ceil(f.y.lo); k <= std::floor(f.y.hi); k += 1.0) ticks.push_back(std::pow(10.0, k));
+  return ticks;
+}
+
+// Category labels too long to stand side by side are slanted, in extra room below.
+bool CategoriesSlanted(const LineChart& chart) {
+  if (chart.x_categories.empty()) return false;
+  const double room = (kWidth - kLeft - kRight) / double(chart.x_categories.size());
+  for (const std::string& c : chart.x_categories)
+    if (6.5 * double(c.size()) > room) return true;
+  return false;
+}
+
+double ExtraHeight(const LineChart& chart) { return CategoriesSlanted(chart) ? 150.0 : 0.0; }
+
 std::string Axes(const LineChart& chart, const Frame& f) {
   std::string out;
   const double x0 = kLeft, x1 = kWidth - kRight, y0 = kHeight - kBottom, y1 = kTop;
   out += fmt::format(R"svg(<rect class="plot-area" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444"/>)svg",
                      x0, y1, x1 - x0, y0 - y1);
-  for (double t : NiceTicks(f.y.lo, f.y.hi)) {
+  for (double t : YTicks(f)) {
     const double y = f.Y(t);
     out += fmt::format(R"svg(<line x1="{}" x2="{}" y1="{:.1f}" y2="{:.1f}" stroke="#ddd"/>)svg", x0, x1, y, y);
     out += fmt::format(R"svg(<text x="{}" y="{:.1f}" text-anchor="end" class="tick">{}</text>)svg", x0 - 6, y + 4, Number(t));
   }
   if (!chart.x_categories.empty()) {
+    const bool slanted = CategoriesSlanted(chart);
     for (size_t i = 0; i < chart.x_categories.size(); ++i) {
-      out += fmt::format(R"svg(<text x="{:.1f}" y="{}" text-anchor="middle" class="tick">{}</text>)svg", f.X(double(i)),
-                         y0 + 18, EscapeXml(chart.x_categories[i]));
+      std::string label = chart.x_categories[i];
+      if (label.size() > 44) label = label.substr(0, 42) + "..";
+      out += slanted ? fmt::format(R"svg(<text transform="translate({:.1f},{}) rotate(-35)" text-anchor="end" class="tick">{}</text>)svg",
+                                   f.X(double(i)) + 4, y0 + 14, EscapeXml(label))
+                     : fmt::format(R"svg(<text x="{:.1f}" y="{}" text-anchor="middle" class="tick">{}</text>)svg",
+                                   f.X(double(i)), y0 + 18, EscapeXml(label));
     }
   } else {
     for (double t : NiceTicks(f.x.lo, f.x.hi)) {
@@ -106,7 +143,7 @@ std::string Axes(const LineChart& chart, const Frame& f) {
     }
   }
   out += fmt::format(R"svg(<text x="{:.1f}" y="{}" text-anchor="middle" class="axis-label">{}</text>)svg", 0.5 * (x0 + x1),
-                     kHeight - 12, EscapeXml(chart.x_label));
+                     kHeight - 12 + ExtraHeight(chart), EscapeXml(chart.x_label));
   out += fmt::format(R"svg(<text transform="translate(18,{:.1f}) rotate(-90)" text-anchor="middle" class="axis-label">{}</text>)svg",
                      0.5 * (y0 + y1), EscapeXml(chart.y_label));
   return out;
@@ -127,7 +164,14 @@ std::string Bands(const LineChart& chart, const Frame& f) {
                        from_right ? hi - 4 : lo + 4, top + 14, from_right ? "end" : "start",
                        EscapeXml(b.label));
   }
+  for (const YBand& b : chart.y_bands) {
+    const double y_hi = std::max(f.Y(b.hi), kTop), y_lo = std::min(f.Y(b.lo), bottom);
+    if (y_lo <= y_hi) continue;
+    out += fmt::format(R"svg(<g class="band"><title>{}</title><rect x="{}" y="{:.1f}" width="{}" height="{:.1f}" fill="#56B4E9" fill-opacity="0.12"/></g>)svg",
+                       EscapeXml(b.label), kLeft, y_hi, kWidth - kLeft - kRight, y_lo - y_hi);
+  }
   for (double v : chart.y_lines) {
+    if (!f.Drawable(v)) continue;
     const double y = f.Y(v);
     out += fmt::format(R"svg(<line class="reference" x1="{}" x2="{}" y1="{:.1f}" y2="{:.1f}" stroke="#666" stroke-dasharray="5,4"/>)svg",
                        kLeft, kWidth - kRight, y, y);
@@ -135,15 +179,16 @@ std::string Bands(const LineChart& chart, const Frame& f) {
   return out;
 }
 
-std::string Series(const PlotSeries& s, size_t index, const Frame& f) {
+std::string Series(const PlotSeries& s, size_t index, const Frame& f, bool lines) {
   const char* colour = SeriesColour(index);
   std::string line, marks;
   for (const PlotPoint& p : s.points) {
-    if (!std::isfinite(p.y)) continue;
+    if (!f.Drawable(p.y)) continue;
     const double x = f.X(p.x), y = f.Y(p.y);
     line += fmt::format("{}{:.1f},{:.1f}", line.empty() ? "" : " ", x, y);
     if (std::isfinite(p.error) && p.error > 0.0) {
-      const double ylo = f.Y(p.y - p.error), yhi = f.Y(p.y + p.error);
+      const double ylo = f.Drawable(p.y - p.error) ? f.Y(p.y - p.error) : kHeight - kBottom;
+      const double yhi = f.Y(p.y + p.error);
       marks += fmt::format(R"svg(<path class="error-bar" d="M{0:.1f},{1:.1f} V{2:.1f} M{3:.1f},{1:.1f} h8 M{3:.1f},{2:.1f} h8" stroke="{4}" fill="none"/>)svg",
                            x, ylo, yhi, x - 4, colour);
     }
@@ -156,12 +201,15 @@ std::string Series(const PlotSeries& s, size_t index, const Frame& f) {
     marks += "<g><title>" + EscapeXml(tip) + "</title>" + Marker(index, x, y, colour) + "</g>";
   }
   size_t drawn = 0;
-  for (const PlotPoint& p : s.points) drawn += std::isfinite(p.y) ? 1 : 0;
-  return fmt::format(R"svg(<g class="series" data-series="{}" data-points="{}"><polyline points="{}" fill="none" stroke="{}" stroke-width="1.8"/>{}</g>)svg",
-                     EscapeXml(s.name), drawn, line, colour, marks);
+  for (const PlotPoint& p : s.points) drawn += f.Drawable(p.y) ? 1 : 0;
+  const std::string polyline =
+      lines ? fmt::format(R"svg(<polyline points="{}" fill="none" stroke="{}" stroke-width="1.8"/>)svg", line, colour)
+            : "";
+  return fmt::format(R"svg(<g class="series" data-series="{}" data-points="{}">{}{}</g>)svg",
+                     EscapeXml(s.name), drawn, polyline, marks);
 }
 
-std::string Legend(const std::vector<PlotSeries>& series, bool flagged) {
+std::string Legend(const std::vector<PlotSeries>& series, bool flagged, const std::string& flag_legend) {
   std::string out;
   double y = kTop + 10;
   const double x = kWidth - kRight + 16;
@@ -173,15 +221,17 @@ std::string Legend(const std::vector<PlotSeries>& series, bool flagged) {
   }
   if (flagged) {
     out += fmt::format(R"svg(<circle cx="{}" cy="{}" r="7" fill="none" stroke="#D55E00" stroke-width="2"/>)svg", x + 12, y);
-    out += fmt::format(R"svg(<text x="{}" y="{}" class="legend">flagged run</text>)svg", x + 32, y + 4);
+    out += fmt::format(R"svg(<text x="{}" y="{}" class="legend">{}</text>)svg", x + 32, y + 4, EscapeXml(flag_legend));
   }
   return "<g class=\"legend\">" + out + "</g>";
 }
 
-std::string Figure(const std::string& id, const std::string& svg, const std::string& caption) {
+std::string Figure(const std::string& id, const std::string& svg, const std::string& caption,
+                   double extra_height = 0.0) {
+  const double height = kHeight + extra_height;
   return fmt::format(
       R"svg(<figure id="{}"><svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {} {}" width="{}" height="{}" role="img">{}</svg><figcaption>{}</figcaption></figure>)svg",
-      EscapeXml(id), kWidth, kHeight, kWidth, kHeight, svg, EscapeXml(caption));
+      EscapeXml(id), kWidth, height, kWidth, height, svg, EscapeXml(caption));
 }
 
 }  // namespace
@@ -230,39 +280,44 @@ std::string RenderLineChart(const LineChart& chart) {
   bool flagged = false;
   std::string series;
   for (size_t i = 0; i < chart.series.size(); ++i) {
-    series += Series(chart.series[i], i, f);
+    series += Series(chart.series[i], i, f, chart.lines);
     for (const PlotPoint& p : chart.series[i].points) flagged = flagged || !p.flag.empty();
   }
-  return Figure(chart.id, Bands(chart, f) + Axes(chart, f) + series + Legend(chart.series, flagged),
-                chart.caption);
+  return Figure(chart.id,
+                Bands(chart, f) + Axes(chart, f) + series + Legend(chart.series, flagged, chart.flag_legend),
+                chart.caption, ExtraHeight(chart));
 }
 
 std::string RenderBarChart(const BarChart& chart) {
-  LineChart frame_only;  // the bars share the line chart's axes
-  frame_only.x_label = "";
+  LineChart frame_only;  // the bars share the line chart's axes and reference lines
   frame_only.y_label = chart.value_label;
+  frame_only.log_y = chart.log_y;
+  frame_only.y_lines = chart.y_lines;
   PlotSeries all{"bars", {}};
   for (size_t i = 0; i < chart.bars.size(); ++i) {
     all.points.push_back({double(i), chart.bars[i].value, chart.bars[i].error});
     frame_only.x_categories.push_back(chart.bars[i].label);
   }
-  all.points.push_back({0.0, 0.0});  // the bars stand on zero
+  if (!chart.log_y) all.points.push_back({0.0, 0.0});  // linear bars stand on zero
   frame_only.series = {all};
   Frame f = FrameOf(frame_only);
   f.x = {-0.7, double(chart.bars.size()) - 0.3};
+  const double floor = chart.log_y ? kHeight - kBottom : f.Y(0.0);
   std::string bars;
   const double width = 0.6 * (f.X(1.0) - f.X(0.0));
   for (size_t i = 0; i < chart.bars.size(); ++i) {
     const Bar& b = chart.bars[i];
-    const double x = f.X(double(i)), y = f.Y(std::max(0.0, b.value)), y0 = f.Y(std::min(0.0, b.value));
+    if (!f.Drawable(b.value)) continue;
+    const double x = f.X(double(i)), top = std::min(f.Y(b.value), floor), bottom = std::max(f.Y(b.value), floor);
     bars += fmt::format(R"svg(<g class="bar"><title>{}</title><rect class="point" x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"/></g>)svg",
-                        EscapeXml(b.tip.empty() ? b.label + ": " + Number(b.value) : b.tip), x - 0.5 * width, y,
-                        width, std::max(0.5, y0 - y), SeriesColour(0));
+                        EscapeXml(b.tip.empty() ? b.label + ": " + Number(b.value) : b.tip), x - 0.5 * width, top,
+                        width, std::max(0.5, bottom - top), SeriesColour(0));
   }
   const std::string group = fmt::format(R"svg(<g class="series" data-series="{}" data-points="{}">{}</g>)svg",
                                         EscapeXml(chart.value_label), chart.bars.size(), bars);
   frame_only.series.clear();
-  return Figure(chart.id, Axes(frame_only, f) + group, chart.caption);
+  return Figure(chart.id, Bands(frame_only, f) + Axes(frame_only, f) + group, chart.caption,
+                ExtraHeight(frame_only));
 }
 
 }  // namespace crosscut::report

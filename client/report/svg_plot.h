@@ -29,6 +29,12 @@ struct XBand {
   std::string label;
 };
 
+// A shaded stretch of the y axis, e.g. |z| <= 2.
+struct YBand {
+  double lo = -INFINITY, hi = INFINITY;
+  std::string label;
+};
+
 struct LineChart {
   std::string id;       // the figure's element id, e.g. fig-extraction-aperture_mm
   std::string caption;  // under the chart
@@ -36,6 +42,10 @@ struct LineChart {
   std::vector<PlotSeries> series;
   std::vector<XBand> bands;
   std::vector<double> y_lines;  // horizontal reference lines, e.g. 100 % extraction
+  std::vector<YBand> y_bands;
+  bool log_y = false;           // a logarithmic y axis (values <= 0 are not drawn)
+  bool lines = true;            // join each series' points (false: a dot plot)
+  std::string flag_legend = "flagged run";  // what a ringed point means
   // Category names of the x positions 0, 1, ... when the levels are not numbers.
   std::vector<std::string> x_categories;
 };
@@ -50,6 +60,8 @@ struct Bar {
 struct BarChart {
   std::string id, caption, value_label;
   std::vector<Bar> bars;
+  bool log_y = false;           // bars stand on the axis' floor
+  std::vector<double> y_lines;  // e.g. the value before, to read each bar against
 };
 
 std::string EscapeXml(std::string_view text);

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <regex>
+#include <tuple>
 
+#include "client/report/loop_report.h"
 #include "client/report/svg_plot.h"
 #include "client/report/sweep_report.h"
 
@@ -107,6 +109,77 @@ TEST(CutterReport, DrawsExtractionBiasAndDelimitationPerParameterWithGyShadedAnd
   EXPECT_NE(html.find("0.1.0+test"), std::string::npos);  // provenance: the kernel
   EXPECT_EQ(html.find("<script"), std::string::npos);
   EXPECT_FALSE(std::regex_search(html, std::regex(R"((src|href)=)")));
+}
+
+}  // namespace
+}  // namespace crosscut::report
+
+namespace crosscut::report {
+namespace {
+
+v1::Comparison ThreeRows() {
+  v1::Comparison c;
+  c.set_id(3);
+  c.set_model("bare");
+  c.set_measurement_set("drops");
+  c.set_scale("smoke");
+  c.set_chi2(30.0);
+  c.set_dof(3);
+  const double z[] = {0.5, 5.0, -1.0};
+  for (int i = 0; i < 3; ++i) {
+    v1::ComparisonRow* r = c.add_rows();
+    r->set_scenario("sphere_drop");
+    r->set_condition("drop_height_m=" + std::to_string(i + 1));
+    r->set_observable(i < 2 ? "rebound_ratio" : "impact_speed_m_s");
+    r->set_measured(1.0);
+    r->set_u(0.1);
+    r->set_predicted(1.0 + 0.1 * z[i]);
+    r->set_se(0.0);
+    r->set_z(z[i]);
+  }
+  return c;
+}
+
+TEST(LoopReport, AComparisonDrawsEveryZAndEachObservablesMeasuredAgainstPredicted) {
+  const std::string html = ComparisonHtml(ThreeRows(), "now");
+  EXPECT_NE(html.find(R"(<figure id="fig-z">)"), std::string::npos);
+  EXPECT_NE(html.find(R"(data-series="sphere_drop.rebound_ratio" data-points="2")"), std::string::npos);
+  EXPECT_NE(html.find(R"(data-series="sphere_drop.impact_speed_m_s" data-points="1")"), std::string::npos);
+  EXPECT_NE(html.find(R"(<figure id="fig-measured-sphere_drop.rebound_ratio">)"), std::string::npos);
+  // Only the row at z = 5 lies beyond 2 sigma: ringed in the z plot and in its observable's.
+  EXPECT_EQ(Count(html, "class=\"flagged\""), 2u);
+  EXPECT_NE(html.find("chi^2/dof = 10"), std::string::npos);
+}
+
+TEST(LoopReport, TheHistoryDrawsOneLinePerMeasurementSetOnALogAxis) {
+  v1::ComparisonList list;
+  for (const auto& [model, set, chi2] : {std::tuple{"bare", "a", 870.0}, std::tuple{"bare", "b", 50.0},
+                                         std::tuple{"wet", "a", 11.0}}) {
+    v1::Comparison* c = list.add_comparisons();
+    c->set_model(model);
+    c->set_measurement_set(set);
+    c->set_chi2(chi2);
+    c->set_dof(10);
+  }
+  const std::string html = HistoryHtml(list, "", "now");
+  EXPECT_NE(html.find(R"(<figure id="fig-history">)"), std::string::npos);
+  EXPECT_NE(html.find(R"(data-series="a" data-points="2")"), std::string::npos);
+  EXPECT_NE(html.find(R"(data-series="b" data-points="1")"), std::string::npos);
+  // Decades on the log axis: 1, 10 and 100 (the values run from 1.1 to 87).
+  for (const char* tick : {">1</text>", ">10</text>", ">100</text>"})
+    EXPECT_NE(html.find(tick), std::string::npos) << tick;
+}
+
+TEST(LoopReport, ADiagnosisDrawsOneBarPerCandidateAndSaysItsVerdict) {
+  DiagnosisSummary d{.model = "bare", .measurements = "drops", .scale = "smoke", .replicates = 1,
+                     .rows = 10, .chi2_per_dof_before = 961.0,
+                     .verdict = "effect: air_drag (air_density = 4.3 +/- 0.05 kg/m^3)"};
+  d.candidates = {{.name = "air_drag", .strength = "air_density = 4.3", .chi2_per_dof_after = 0.8, .significant = true},
+                  {.name = "adhesion_wall", .strength = "f = 0", .chi2_per_dof_after = 961.0}};
+  const std::string html = DiagnosisHtml(d, "now");
+  EXPECT_NE(html.find(R"(<figure id="fig-candidates">)"), std::string::npos);
+  EXPECT_EQ(Count(html, "class=\"bar\""), 2u);
+  EXPECT_NE(html.find("effect: air_drag (air_density = 4.3 +/- 0.05 kg/m^3)"), std::string::npos);
 }
 
 }  // namespace

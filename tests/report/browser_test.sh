@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The HTML reports in a real browser (issue: results people look at): a small cutter sweep
-# and a sphere-drop sweep are run, reported, rendered by headless Chromium, and checked by
+# The HTML reports in a real browser (docs/report.md): a small cutter sweep, a sphere-drop
+# sweep, and the loop on synthetic drops with a hidden air drag (compare, diagnose, fit,
+# history) are run, reported, rendered by headless Chromium, and checked by
 # check_report.py: nothing logged to the console, nothing fetched, not blank, and each
 # expected figure there with its series and points.
 #   bash tests/report/browser_test.sh CROSSCUT [--docs DIR]   (--docs: keep the screenshots)
@@ -41,7 +42,28 @@ python3 "$check" --chromium "$chromium" --html "$dir/cutter.html" --png "$dir/re
 python3 "$check" --chromium "$chromium" --html "$dir/drops.html" --png "$dir/report-observables.png" \
   --expect fig-response-impact_speed_m_s=1:4 --expect fig-response-rebound_ratio=1:4 \
   --expect fig-response-restitution=1:4 --height 1800
+# The loop's pages: ten drop rows (data/conditions/drops.csv) measured on a model with air drag.
+bare="normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity"
+loop=(--db "$dir/loop.db")
+"$cli" synth --truth "$bare body=air_drag(air_density=4.3)" --conditions "$here/data/conditions/drops.csv" \
+  --noise impact_speed_m_s=0.01,rebound_ratio=0.002 --seed 3 --db "$dir/truth.db" --out "$dir/drops.csv" --quiet
+"$cli" model save bare "$bare" "${loop[@]}" > /dev/null
+"$cli" measurements import "$dir/drops.csv" --name drops "${loop[@]}" > /dev/null
+"$cli" compare --model bare --measurements drops "${loop[@]}" --quiet > /dev/null
+"$cli" diagnose --model bare --measurements drops --candidates air_drag,adhesion_wall,capillary_bridge \
+  --replicates 1 --report "$dir/diagnose.html" "${loop[@]}" --quiet > /dev/null
+"$cli" fit --model bare --add air_drag --measurements drops --save dragged "${loop[@]}" --quiet > /dev/null
+"$cli" report --compare 1 --out "$dir/compare.html" "${loop[@]}"
+"$cli" report --history --out "$dir/history.html" "${loop[@]}"
+python3 "$check" --chromium "$chromium" --html "$dir/compare.html" --png "$dir/report-compare.png" \
+  --expect fig-z=2:5 --expect fig-measured-sphere_drop.rebound_ratio=2:5 \
+  --expect fig-measured-sphere_drop.impact_speed_m_s=2:5 --height 2200
+# diagnose weighs the three candidates --candidates names.
+python3 "$check" --chromium "$chromium" --html "$dir/diagnose.html" --png "$dir/report-diagnose.png" \
+  --expect fig-candidates=1:3 --height 1400
+python3 "$check" --chromium "$chromium" --html "$dir/history.html" --png "$dir/report-history.png" \
+  --expect fig-history=1:2 --height 900
 if [[ -n "$docs" ]]; then
-  cp "$dir/report-cutter.png" "$dir/report-observables.png" "$docs/"
+  cp "$dir"/report-*.png "$docs/"
   echo "browser_test: screenshots in $docs"
 fi
