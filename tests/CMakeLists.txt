@@ -59,6 +59,12 @@ add_test(NAME report_browser COMMAND bash ${PROJECT_SOURCE_DIR}/tests/report/bro
   $<TARGET_FILE:crosscut>)
 set_tests_properties(report_browser PROPERTIES LABELS integration TIMEOUT 900)
 
+# The cutter's ParaView output read back by Python's XML parser (docs/cutter.md): valid PVD
+# and VTU, every documented array with one value per point or cell, ascii and binary.
+add_test(NAME cutter_vtk_readback COMMAND bash ${PROJECT_SOURCE_DIR}/tests/report/vtk_test.sh
+  $<TARGET_FILE:crosscut>)
+set_tests_properties(cutter_vtk_readback PROPERTIES LABELS integration TIMEOUT 600)
+
 # docs/loop-tutorial.md's data sets import and the bare model fails on both.
 add_test(NAME tutorial_data COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/tutorial-check.sh
   $<TARGET_FILE:crosscut>)
