@@ -9,9 +9,10 @@ target_link_libraries(crosscut_loop PUBLIC crosscut_convert crosscut_dem crosscu
 # The typed tables, and the HTML reports' pages and their SVG charts (pure: protos in, HTML
 # out), shared with the tests.
 add_library(crosscut_report STATIC table.cpp report/svg_plot.cpp report/html_page.cpp
-  report/sweep_report.cpp report/loop_report.cpp)
+  report/sweep_report.cpp report/loop_report.cpp report/calibration_report.cpp
+  report/labels.cpp)
 target_include_directories(crosscut_report PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(crosscut_report PUBLIC crosscut_convert crosscut_dem fmt::fmt)
+target_link_libraries(crosscut_report PUBLIC crosscut_convert crosscut_dem crosscut_analysis fmt::fmt)
 
 # The commands, apart from main.cpp: the crosscut binary is main.cpp and these, and a build
 # with effects of its own (examples/effects: crosscut-with-examples) links the same.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -13,10 +14,13 @@
 #include "client/analysis/equations.h"
 #include "client/analysis/regression.h"
 #include "client/format_option.h"
+#include "client/report/calibration_report.h"
 #include "client/scenario_commands.h"
+#include "client/write_file.h"
 #include "dem/model_spec.h"
 #include "dem/scenarios/catalog.h"
 #include "dem/scenarios/lab_tests.h"
+#include "fmt/chrono.h"
 #include "fmt/format.h"
 #include "proto/unreachable.h"
 #include "server/sweep_spec.h"
@@ -405,10 +409,10 @@ int Fit(CalibrateCommands& c) {
   if (c.format == Format::kTable) std::cout << "\n";
   summary.Print(std::cout, c.format);
   if (!c.write_path.empty()) {
-    std::ofstream out(c.write_path + ".tmp");
-    out << written;
-    out.close();
-    std::rename((c.write_path + ".tmp").c_str(), c.write_path.c_str());
+    if (absl::Status w = WriteFileWhole(c.write_path, written, "calibrate fit: --write"); !w.ok()) {
+      std::cerr << w.message() << "\n";
+      return 1;
+    }
     std::cerr << "calibrate fit: equations written to " << c.write_path
               << " (crosscut calibrate optimize --equations " << c.write_path << ")\n";
   }
@@ -454,6 +458,16 @@ int Optimize(CalibrateCommands& c) {
               << solutions->size() << " best distinct solutions with the predicted responses\n";
   }
   t.Print(std::cout, c.format);
+  if (!c.report_path.empty()) {
+    const std::string page = report::CalibrationHtml(
+        problem, *solutions, c.equations_path.empty() ? kPaperEquations : c.equations_path,
+        fmt::format("{:%Y-%m-%dT%H:%M:%SZ}", fmt::gmtime(std::time(nullptr))));
+    if (absl::Status w = WriteFileWhole(c.report_path, page, "calibrate optimize: --report"); !w.ok()) {
+      std::cerr << w.message() << "\n";
+      return 1;
+    }
+    std::cerr << "calibrate optimize: its report: " << c.report_path << "\n";
+  }
   return 0;
 }
 
@@ -607,6 +621,9 @@ void AddCalibrateCommands(CLI::App& app, CalibrateCommands& c) {
   c.optimize->add_option("--grid", c.grid, "grid points per factor of the global search")
       ->check(CLI::Range(2, 401))
       ->capture_default_str();
+  c.optimize->add_option("--report", c.report_path,
+                         "write the calibration's HTML page here: each response and D along each "
+                         "factor through the best solution (docs/report.md)");
   AddFormatOption(c.optimize, &c.format);
   c.verify = calibrate->add_subcommand(
       "verify", "simulate the best solutions and set them against target and prediction");

@@ -32,6 +32,7 @@ struct CalibrateCommands {
   // optimize / verify
   std::string equations_path;
   int solutions = 3, grid = 41;
+  std::string report_path;  // optimize --report: the calibration's HTML page
   Format format = Format::kTable;
 
   CLI::App *plan = nullptr, *fit = nullptr, *optimize = nullptr, *verify = nullptr;

@@ -18,6 +18,7 @@
 #include "client/report/report_command.h"
 #include "client/service_client.h"
 #include "client/summary_stats.h"
+#include "client/write_file.h"
 #include "crosscut.grpc.pb.h"
 #include "dem/scenarios/catalog.h"
 #include "dem/scenarios/measurable.h"
@@ -228,21 +229,6 @@ absl::StatusOr<v1::JobList> FetchJobs(Client& client, int64_t sweep_id, grpc::St
 }
 
 // Every file is written whole beside its final name and renamed into place.
-absl::Status WriteFile(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) return absl::UnavailableError(fmt::format("--csv: cannot write {}", tmp.string()));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    return absl::UnavailableError(
-        fmt::format("--csv: cannot rename {}: {}", tmp.string(), ec.message()));
-  return absl::OkStatus();
-}
-
 int Export(Client& client, int64_t sweep_id, const std::string& directory) {
   grpc::Status s;
   absl::StatusOr<v1::JobList> jobs = FetchJobs(client, sweep_id, &s);
@@ -338,8 +324,9 @@ int Export(Client& client, int64_t sweep_id, const std::string& directory) {
   files.emplace_back("bias.csv", bias.str());
   files.emplace_back("delimitation.csv", delimitation.str());
   for (const auto& [name, text] : files) {
-    if (absl::Status w = WriteFile(std::filesystem::path(directory) / name, text); !w.ok()) {
-      std::cerr << "export: " << w.message() << "\n";
+    if (absl::Status w = WriteFileWhole(std::filesystem::path(directory) / name, text, "export: --csv");
+        !w.ok()) {
+      std::cerr << w.message() << "\n";
       return 1;
     }
   }

@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "client/loop/compare.h"
 #include "client/loop/loop_internal.h"
+#include "client/write_file.h"
 #include "client/loop/measurement_file.h"
 #include "client/summary_stats.h"
 #include "fmt/format.h"
@@ -375,8 +376,8 @@ int RunSynth(const LoopCommands& c) {
       SynthesizeInSession(*session, c, *rows, *noise_sd, &rc);
   if (!synthetic.ok()) return rc != 0 ? rc : 1;
   const std::vector<Measurement>& out = *synthetic;
-  if (absl::Status w = WriteWhole(c.out_path, MeasurementCsv(out)); !w.ok()) {
-    std::cerr << "synth: " << w.message() << "\n";
+  if (absl::Status w = WriteFileWhole(c.out_path, MeasurementCsv(out), "synth: --out"); !w.ok()) {
+    std::cerr << w.message() << "\n";
     return 1;
   }
   std::cerr << fmt::format("synth: {} measured values to {} (runs in {})\n", out.size(),

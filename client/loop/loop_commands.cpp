@@ -1,5 +1,7 @@
 #include "client/loop/loop_commands.h"
 
+#include "client/write_file.h"
+
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -31,20 +33,6 @@ std::unique_ptr<ServiceSession> OpenSession(const LoopCommands& c, const std::st
     return nullptr;
   }
   return std::move(*session);
-}
-
-// Every file is written whole beside its final name and renamed into place.
-absl::Status WriteWhole(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) return absl::UnavailableError(absl::StrFormat("%s: cannot write the file", tmp));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return absl::UnavailableError(absl::StrFormat("%s: cannot rename: %s", tmp, ec.message()));
-  return absl::OkStatus();
 }
 
 absl::StatusOr<std::vector<Measurement>> FetchSet(Client& client, const std::string& name,
@@ -82,7 +70,6 @@ namespace {
 using dem::scenario::Measurement;
 using loop_detail::FetchSet;
 using loop_detail::OpenSession;
-using loop_detail::WriteWhole;
 
 // ---- measurements -------------------------------------------------------------------
 
@@ -136,8 +123,8 @@ int ShowOrExportSet(const LoopCommands& c, bool as_csv) {
       std::cout << csv;
       return 0;
     }
-    if (absl::Status w = WriteWhole(c.out_path, csv); !w.ok()) {
-      std::cerr << what << ": " << w.message() << "\n";
+    if (absl::Status w = WriteFileWhole(c.out_path, csv, what + ": --out"); !w.ok()) {
+      std::cerr << w.message() << "\n";
       return 1;
     }
     std::cerr << fmt::format("{}: {} rows of '{}' to {}\n", what, rows->size(), c.set_name,

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "client/report/html_page.h"
+#include "client/report/labels.h"
 #include "client/report/svg_plot.h"
 #include "fmt/format.h"
 
@@ -50,11 +51,11 @@ LineChart MeasuredChart(const v1::Comparison& c, const std::string& observable) 
   chart.id = "fig-measured-" + observable;
   chart.lines = false;
   chart.flag_legend = "|z| > 2";
-  chart.y_label = observable;
   chart.x_label = "condition";
   PlotSeries measured{"measured +/- u", {}}, predicted{"predicted +/- SE", {}};
   for (const v1::ComparisonRow& r : c.rows()) {
     if (r.scenario() + "." + r.observable() != observable) continue;
+    chart.y_label = WithUnit(observable, UnitOf(r.scenario(), r.observable()));
     const double x = double(chart.x_categories.size());
     chart.x_categories.push_back(r.condition().empty() ? "-" : r.condition());
     measured.points.push_back({x - 0.08, r.measured(), r.u(), "", fmt::format("{}: measured {:.4g} +/- {:.2g}", RowLabel(r), r.measured(), r.u())});

@@ -7,11 +7,10 @@
 #include <set>
 
 #include "client/report/html_page.h"
+#include "client/report/labels.h"
 #include "client/report/svg_plot.h"
 #include "client/summary_stats.h"
 #include "dem/scenarios/catalog.h"
-#include "dem/scenarios/measurable.h"
-#include "dem/scenarios/ore.h"
 #include "fmt/format.h"
 
 namespace crosscut::report {
@@ -70,10 +69,6 @@ std::vector<double> Positions(const std::vector<std::string>& levels, bool* cate
   return x;
 }
 
-std::string WithUnit(const std::string& name, const std::string& unit) {
-  return unit.empty() || unit == "-" || unit == "1" ? name : name + " (" + unit + ")";
-}
-
 // A swept parameter with its unit, as the scenario lists it.
 std::string AxisLabel(const std::string& parameter, const std::string& scenario = "cutter") {
   static const std::map<std::string, std::string> names = {
@@ -88,17 +83,6 @@ std::string AxisLabel(const std::string& parameter, const std::string& scenario 
       if (p.name == parameter) return WithUnit(parameter, p.unit);
   }
   return parameter;
-}
-
-// An observable with its unit (dimensionless ones bare).
-std::string ObservableLabel(const std::string& observable, const std::string& scenario) {
-  if (absl::StatusOr<std::vector<dem::scenario::ObservableSpec>> known =
-          dem::scenario::MeasurableObservables(scenario, dem::scenario::PaperOre());
-      known.ok()) {
-    for (const auto& o : *known)
-      if (o.name == observable) return WithUnit(observable, o.unit);
-  }
-  return observable;
 }
 
 // Flags per (parameter, level): the runs that were obstructed or overflowed.
@@ -327,7 +311,7 @@ std::string ObservablesSweepHtml(const SweepData& s) {
   for (const std::string& observable : observables) {
     LineChart chart;
     chart.id = "fig-response-" + observable;
-    chart.y_label = ObservableLabel(observable, s.status.scenario());
+    chart.y_label = WithUnit(observable, UnitOf(s.status.scenario(), observable));
     chart.caption = fmt::format("{} against each swept parameter, mean +/- SE over the replicates.", observable);
     for (const auto& [parameter, levels] : parameters) {
       bool categorical = false;

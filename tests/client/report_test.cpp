@@ -5,6 +5,8 @@
 #include <regex>
 #include <tuple>
 
+#include "client/analysis/equations.h"
+#include "client/report/calibration_report.h"
 #include "client/report/loop_report.h"
 #include "client/report/svg_plot.h"
 #include "client/report/sweep_report.h"
@@ -180,6 +182,29 @@ TEST(LoopReport, ADiagnosisDrawsOneBarPerCandidateAndSaysItsVerdict) {
   EXPECT_NE(html.find(R"(<figure id="fig-candidates">)"), std::string::npos);
   EXPECT_EQ(Count(html, "class=\"bar\""), 2u);
   EXPECT_NE(html.find("effect: air_drag (air_density = 4.3 +/- 0.05 kg/m^3)"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace crosscut::report
+
+namespace crosscut::report {
+namespace {
+
+// y = 10 + 5 A - 2 B over A, B in [0, 1], the goal 12 +/- 2: the best solution A = 0.4,
+// B = 0; each factor's section has 21 points and the best one.
+TEST(CalibrationReport, DrawsEachResponseAndTheDesirabilityAlongEachFactorThroughTheBest) {
+  analysis::CalibrationProblem p;
+  p.factors = {{"rolling_friction", "A", 0.0, 1.0}, {"sliding_friction", "B", 0.0, 1.0}};
+  absl::StatusOr<analysis::Polynomial> y = analysis::ParsePolynomial("10 + 5*A - 2*B", {"A", "B"}, "test");
+  ASSERT_TRUE(y.ok()) << y.status();
+  p.responses = {{"lifting_cylinder.repose_angle_deg", *y, {"lifting_cylinder.repose_angle_deg", 10, 12, 14}}};
+  analysis::Solution best{{0.4, 0.0}, 1.0, {12.0}, {1.0}};
+  const std::string html = CalibrationHtml(p, {best}, "test.yaml", "now");
+  EXPECT_NE(html.find(R"(<figure id="fig-response-lifting_cylinder.repose_angle_deg">)"), std::string::npos);
+  EXPECT_NE(html.find(R"(<figure id="fig-desirability">)"), std::string::npos);
+  EXPECT_EQ(Count(html, "data-points=\"22\""), 4u);  // 2 factors x 2 figures
+  EXPECT_EQ(Count(html, "class=\"flagged\""), 4u);   // the best solution on each section
+  EXPECT_NE(html.find("best: rolling_friction = 0.4"), std::string::npos);
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The HTML reports in a real browser (docs/report.md): a small cutter sweep, a sphere-drop
 # sweep, and the loop on synthetic drops with a hidden air drag (compare, diagnose, fit,
-# history) are run, reported, rendered by headless Chromium, and checked by
+# history) are run, the paper's calibration equations optimised, each reported, rendered by headless Chromium, and checked by
 # check_report.py: nothing logged to the console, nothing fetched, not blank, and each
 # expected figure there with its series and points.
 #   bash tests/report/browser_test.sh CROSSCUT [--docs DIR]   (--docs: keep the screenshots)
@@ -63,6 +63,12 @@ python3 "$check" --chromium "$chromium" --html "$dir/diagnose.html" --png "$dir/
   --expect fig-candidates=1:3 --height 1400
 python3 "$check" --chromium "$chromium" --html "$dir/history.html" --png "$dir/report-history.png" \
   --expect fig-history=1:2 --height 900
+# The calibration's page from the paper's equations (docs/calibration.md): no simulation.
+"$cli" calibrate optimize --report "$dir/calibration.html" > /dev/null 2> "$dir/calibration.log"
+python3 "$check" --chromium "$chromium" --html "$dir/calibration.html" --png "$dir/report-calibration.png" \
+  --expect fig-response-lifting_cylinder.repose_angle_deg=3:22 \
+  --expect fig-response-draw_down.internal_friction_angle_deg=3:22 --expect fig-desirability=3:22 \
+  --height 2600
 if [[ -n "$docs" ]]; then
   cp "$dir"/report-*.png "$docs/"
   echo "browser_test: screenshots in $docs"
