@@ -14,6 +14,51 @@
 namespace dem::scenario {
 namespace {
 
+// A sphere test's parameters as bound: its own, and the ore and model of the run.
+template <class Params>
+struct BoundSphereTest {
+  Params params;
+  OreModel ore;
+};
+
+// The range a sphere test's parameter must lie in.
+template <class Params>
+struct Allowed {
+  const char* name;
+  double Params::*member;
+  double lo, hi;
+  const char* unit;
+};
+
+// Binds the run's parameters by name, checks each against its range, and the model.
+template <class Params>
+absl::StatusOr<BoundSphereTest<Params>> BindSphereTest(const ScenarioRun& run,
+                                                       const std::vector<fields::Field<Params>>& fields,
+                                                       const std::vector<Allowed<Params>>& allowed) {
+  BoundSphereTest<Params> b;
+  fields::BindOre(run, &b.ore);
+  if (absl::Status s = fields::Apply(run, fields, b.params, &b.ore); !s.ok()) return s;
+  for (const Allowed<Params>& a : allowed) {
+    if (absl::Status s = CheckRange(a.name, b.params.*(a.member), a.lo, a.hi, a.unit); !s.ok())
+      return s;
+  }
+  if (absl::StatusOr<BoundModel> bound = BindOreModel(b.ore); !bound.ok()) return bound.status();
+  return b;
+}
+
+// The run's model, materials, threads and particle cap: what each sphere test simulates with.
+absl::StatusOr<SimulationConfig> SphereConfig(const ScenarioRun& run, const OreModel& ore) {
+  absl::StatusOr<BoundModel> bound = BindOreModel(ore);
+  if (!bound.ok()) return bound.status();
+  SimulationConfig config;
+  config.materials = bound->materials;
+  config.model = bound->model;
+  config.overrides = bound->overrides;
+  config.threads = run.threads;
+  config.max_particles = run.max_particles;
+  return config;
+}
+
 // A sphere dropped on a steel plate: the shortest real DEM job (milliseconds), for
 // smoke tests of the service and its throughput benchmark. Measures the rebound.
 struct SphereDropParams {
@@ -32,24 +77,12 @@ const std::vector<fields::Field<SphereDropParams>>& SphereDropFields() {
   return fields;
 }
 
-struct BoundSphereDrop {
-  SphereDropParams drop;
-  OreModel ore;
-};
-
-absl::StatusOr<BoundSphereDrop> BindSphereDrop(const ScenarioRun& run) {
-  BoundSphereDrop b;
-  fields::BindOre(run, &b.ore);
-  if (absl::Status s = fields::Apply(run, SphereDropFields(), b.drop, &b.ore); !s.ok()) return s;
-  if (absl::Status s = CheckRange("diameter_mm", b.drop.diameter_mm, 0.1, 1000.0, "mm"); !s.ok())
-    return s;
-  if (absl::Status s = CheckRange("drop_height_m", b.drop.drop_height_m, 0.0, 10.0, "m"); !s.ok())
-    return s;
-  if (absl::Status s = CheckRange("max_time_s", b.drop.max_time_s, 1e-3, 60.0, "s"); !s.ok())
-    return s;
-  absl::StatusOr<BoundModel> bound = BindOreModel(b.ore);
-  if (!bound.ok()) return bound.status();
-  return b;
+absl::StatusOr<BoundSphereTest<SphereDropParams>> BindSphereDrop(const ScenarioRun& run) {
+  using P = SphereDropParams;
+  return BindSphereTest<P>(run, SphereDropFields(),
+                           {{"diameter_mm", &P::diameter_mm, 0.1, 1000.0, "mm"},
+                            {"drop_height_m", &P::drop_height_m, 0.0, 10.0, "m"},
+                            {"max_time_s", &P::max_time_s, 1e-3, 60.0, "s"}});
 }
 
 // One sphere of `radius` on a steel plate of half-width `half`, its centre at `height`: the
@@ -57,14 +90,9 @@ absl::StatusOr<BoundSphereDrop> BindSphereDrop(const ScenarioRun& run) {
 absl::StatusOr<std::unique_ptr<Simulation>> SphereOnPlate(const ScenarioRun& run,
                                                           const OreModel& ore, double radius,
                                                           double half, double height) {
-  absl::StatusOr<BoundModel> bound = BindOreModel(ore);
-  if (!bound.ok()) return bound.status();
-  SimulationConfig config;
-  config.materials = bound->materials;
-  config.model = bound->model;
-  config.overrides = bound->overrides;
-  config.threads = run.threads;
-  config.max_particles = run.max_particles;
+  absl::StatusOr<SimulationConfig> made = SphereConfig(run, ore);
+  if (!made.ok()) return made.status();
+  SimulationConfig config = std::move(*made);
   config.walls.push_back(MakeRectangle("plate", Vec3(-half, -half, 0), Vec3(2 * half, 0, 0),
                                        Vec3(0, 2 * half, 0), kSteel));
   ParticleInit sphere;
@@ -107,25 +135,12 @@ const std::vector<fields::Field<SphereRollParams>>& SphereRollFields() {
   return fields;
 }
 
-struct BoundSphereRoll {
-  SphereRollParams roll;
-  OreModel ore;
-};
-
-absl::StatusOr<BoundSphereRoll> BindSphereRoll(const ScenarioRun& run) {
-  BoundSphereRoll b;
-  fields::BindOre(run, &b.ore);
-  if (absl::Status s = fields::Apply(run, SphereRollFields(), b.roll, &b.ore); !s.ok()) return s;
-  if (absl::Status s = CheckRange("diameter_mm", b.roll.diameter_mm, 0.1, 1000.0, "mm"); !s.ok())
-    return s;
-  if (absl::Status s = CheckRange("launch_speed_m_s", b.roll.launch_speed_m_s, 1e-3, 10.0, "m/s");
-      !s.ok())
-    return s;
-  if (absl::Status s = CheckRange("max_time_s", b.roll.max_time_s, 1e-3, 60.0, "s"); !s.ok())
-    return s;
-  absl::StatusOr<BoundModel> bound = BindOreModel(b.ore);
-  if (!bound.ok()) return bound.status();
-  return b;
+absl::StatusOr<BoundSphereTest<SphereRollParams>> BindSphereRoll(const ScenarioRun& run) {
+  using P = SphereRollParams;
+  return BindSphereTest<P>(run, SphereRollFields(),
+                           {{"diameter_mm", &P::diameter_mm, 0.1, 1000.0, "mm"},
+                            {"launch_speed_m_s", &P::launch_speed_m_s, 1e-3, 10.0, "m/s"},
+                            {"max_time_s", &P::max_time_s, 1e-3, 60.0, "s"}});
 }
 
 // Two equal spheres collide head-on in free fall. Both fall alike, so in their own frame
@@ -156,43 +171,21 @@ const std::vector<fields::Field<SpherePairParams>>& SpherePairFields() {
   return fields;
 }
 
-struct BoundSpherePair {
-  SpherePairParams pair;
-  OreModel ore;
-};
-
-absl::StatusOr<BoundSpherePair> BindSpherePair(const ScenarioRun& run) {
-  BoundSpherePair b;
-  fields::BindOre(run, &b.ore);
-  if (absl::Status s = fields::Apply(run, SpherePairFields(), b.pair, &b.ore); !s.ok()) return s;
-  if (absl::Status s = CheckRange("diameter_mm", b.pair.diameter_mm, 0.1, 1000.0, "mm"); !s.ok())
-    return s;
-  if (absl::Status s =
-          CheckRange("approach_speed_m_s", b.pair.approach_speed_m_s, 1e-3, 100.0, "m/s");
-      !s.ok())
-    return s;
-  if (absl::Status s =
-          CheckRange("start_gap_diameters", b.pair.start_gap_diameters, 0.01, 100.0, "-");
-      !s.ok())
-    return s;
-  if (absl::Status s = CheckRange("max_time_s", b.pair.max_time_s, 1e-3, 60.0, "s"); !s.ok())
-    return s;
-  absl::StatusOr<BoundModel> bound = BindOreModel(b.ore);
-  if (!bound.ok()) return bound.status();
-  return b;
+absl::StatusOr<BoundSphereTest<SpherePairParams>> BindSpherePair(const ScenarioRun& run) {
+  using P = SpherePairParams;
+  return BindSphereTest<P>(run, SpherePairFields(),
+                           {{"diameter_mm", &P::diameter_mm, 0.1, 1000.0, "mm"},
+                            {"approach_speed_m_s", &P::approach_speed_m_s, 1e-3, 100.0, "m/s"},
+                            {"start_gap_diameters", &P::start_gap_diameters, 0.01, 100.0, "-"},
+                            {"max_time_s", &P::max_time_s, 1e-3, 60.0, "s"}});
 }
 
 absl::StatusOr<std::unique_ptr<Simulation>> SpheresApart(const ScenarioRun& run,
                                                          const OreModel& ore, double radius,
                                                          double gap, double speed) {
-  absl::StatusOr<BoundModel> bound = BindOreModel(ore);
-  if (!bound.ok()) return bound.status();
-  SimulationConfig config;
-  config.materials = bound->materials;
-  config.model = bound->model;
-  config.overrides = bound->overrides;
-  config.threads = run.threads;
-  config.max_particles = run.max_particles;
+  absl::StatusOr<SimulationConfig> made = SphereConfig(run, ore);
+  if (!made.ok()) return made.status();
+  SimulationConfig config = std::move(*made);
   const double half = radius + 0.5 * gap;
   ParticleInit left, right;
   left.position = Vec3(-half, 0, 0);
@@ -217,22 +210,22 @@ std::pair<double, double> PairGapAndSpeed(const ParticleStore& p, double radius)
 
 absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
                                               const std::function<void(double)>& progress) {
-  absl::StatusOr<BoundSphereDrop> b = BindSphereDrop(run);
+  auto b = BindSphereDrop(run);
   if (!b.ok()) return b.status();
   const auto start = std::chrono::steady_clock::now();
-  const double radius = 0.5e-3 * b->drop.diameter_mm;
+  const double radius = 0.5e-3 * b->params.diameter_mm;
   absl::StatusOr<std::unique_ptr<Simulation>> created =
-      SphereOnPlate(run, b->ore, radius, 10 * radius, radius + b->drop.drop_height_m);
+      SphereOnPlate(run, b->ore, radius, 10 * radius, radius + b->params.drop_height_m);
   if (!created.ok()) return created.status();
   Simulation& sim = **created;
   // Fall, touch, leave the plate, and stop at the rebound's apex (or at rest).
-  const double drop_height = b->drop.drop_height_m;
+  const double drop_height = b->params.drop_height_m;
   bool touched = false, left = false;
   double apex = 0.0, impact_speed = 0.0;
   // Step by step: the contact lasts only some tens of steps, and the impact speed is the
   // one just before it.
   double previous_vz = 0.0;
-  while (sim.time() < b->drop.max_time_s) {
+  while (sim.time() < b->params.max_time_s) {
     if (absl::Status s = sim.Run(1); !s.ok()) return s;
     const double gap = sim.particles().position[0].z() - radius;
     const double vz = sim.particles().velocity[0].z();
@@ -247,7 +240,7 @@ absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
       if (vz <= 0.0) break;
     }
     if (sim.step_count() % 256 == 0) {
-      if (progress) progress(std::min(0.99, sim.time() / b->drop.max_time_s));
+      if (progress) progress(std::min(0.99, sim.time() / b->params.max_time_s));
       if (run.stop.stop_requested()) {
         return absl::CancelledError(
             absl::StrFormat("sphere_drop: stopped at t=%g s (asked to stop)", sim.time()));
@@ -268,10 +261,10 @@ absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
 // rest or max_time_s has passed.
 absl::StatusOr<ScenarioOutcome> RunSphereRoll(const ScenarioRun& run,
                                               const std::function<void(double)>& progress) {
-  absl::StatusOr<BoundSphereRoll> b = BindSphereRoll(run);
+  auto b = BindSphereRoll(run);
   if (!b.ok()) return b.status();
   const auto start = std::chrono::steady_clock::now();
-  const double radius = 0.5e-3 * b->roll.diameter_mm, v0 = b->roll.launch_speed_m_s;
+  const double radius = 0.5e-3 * b->params.diameter_mm, v0 = b->params.launch_speed_m_s;
   // Long enough for any roll it may make: 60 s at the launch speed.
   absl::StatusOr<std::unique_ptr<Simulation>> created =
       SphereOnPlate(run, b->ore, radius, std::max(1.0, 60.0 * v0), radius);
@@ -285,7 +278,7 @@ absl::StatusOr<ScenarioOutcome> RunSphereRoll(const ScenarioRun& run,
   const double launched_at = sim.time(), x0 = p.position[0].x();
   double rolling_speed = std::nan("");
   bool stopped = false;
-  while (sim.time() - launched_at < b->roll.max_time_s) {
+  while (sim.time() - launched_at < b->params.max_time_s) {
     if (absl::Status s = sim.Run(1); !s.ok()) return s;
     const double vx = sim.particles().velocity[0].x();
     // The contact point's slip, v - R w_y (rolling along +x spins about +y).
@@ -296,7 +289,7 @@ absl::StatusOr<ScenarioOutcome> RunSphereRoll(const ScenarioRun& run,
       break;
     }
     if (sim.step_count() % 256 == 0) {
-      if (progress) progress(std::min(0.99, (sim.time() - launched_at) / b->roll.max_time_s));
+      if (progress) progress(std::min(0.99, (sim.time() - launched_at) / b->params.max_time_s));
       if (run.stop.stop_requested()) {
         return absl::CancelledError(
             absl::StrFormat("sphere_roll: stopped at t=%g s (asked to stop)", sim.time()));
@@ -314,19 +307,19 @@ absl::StatusOr<ScenarioOutcome> RunSphereRoll(const ScenarioRun& run,
 
 absl::StatusOr<ScenarioOutcome> RunSpherePair(const ScenarioRun& run,
                                               const std::function<void(double)>& progress) {
-  absl::StatusOr<BoundSpherePair> b = BindSpherePair(run);
+  auto b = BindSpherePair(run);
   if (!b.ok()) return b.status();
   const auto start = std::chrono::steady_clock::now();
-  const double radius = 0.5e-3 * b->pair.diameter_mm;
-  const double start_gap = b->pair.start_gap_diameters * 2.0 * radius;
+  const double radius = 0.5e-3 * b->params.diameter_mm;
+  const double start_gap = b->params.start_gap_diameters * 2.0 * radius;
   absl::StatusOr<std::unique_ptr<Simulation>> created =
-      SpheresApart(run, b->ore, radius, start_gap, b->pair.approach_speed_m_s);
+      SpheresApart(run, b->ore, radius, start_gap, b->params.approach_speed_m_s);
   if (!created.ok()) return created.status();
   Simulation& sim = **created;
   bool touched = false, released = false, parted = false;
   double contact_speed = 0.0, previous_speed = 0.0, contact_time = 0.0;
   auto [gap, speed] = PairGapAndSpeed(sim.particles(), radius);
-  while (sim.time() < b->pair.max_time_s) {
+  while (sim.time() < b->params.max_time_s) {
     if (absl::Status s = sim.Run(1); !s.ok()) return s;
     std::tie(gap, speed) = PairGapAndSpeed(sim.particles(), radius);
     if (!touched && gap <= 0.0) {
@@ -343,7 +336,7 @@ absl::StatusOr<ScenarioOutcome> RunSpherePair(const ScenarioRun& run,
       break;
     }
     if (sim.step_count() % 256 == 0) {
-      if (progress) progress(std::min(0.99, sim.time() / b->pair.max_time_s));
+      if (progress) progress(std::min(0.99, sim.time() / b->params.max_time_s));
       if (run.stop.stop_requested()) {
         return absl::CancelledError(
             absl::StrFormat("sphere_pair: stopped at t=%g s (asked to stop)", sim.time()));
