@@ -122,15 +122,25 @@ void AddGyBands(const std::string& parameter, double d_max, LineChart* chart) {
   }
 }
 
+// A chart of a cutter figure against `parameter`'s levels: its id, its x axis (the levels'
+// values, or the levels as categories when one is not a number) and where each level sits.
+LineChart ChartAgainst(const std::string& figure, const std::string& parameter,
+                       const std::vector<std::string>& levels, const std::string& y_label,
+                       std::vector<double>* x, bool* categorical) {
+  LineChart chart;
+  chart.id = "fig-" + figure + "-" + parameter;
+  *x = Positions(levels, categorical);
+  if (*categorical) chart.x_categories = levels;
+  chart.x_label = AxisLabel(parameter);
+  chart.y_label = y_label;
+  return chart;
+}
+
 LineChart ExtractionChart(const SweepData& s, const std::string& parameter,
                           const std::vector<std::string>& levels) {
-  LineChart chart;
-  chart.id = "fig-extraction-" + parameter;
+  std::vector<double> x;
   bool categorical = false;
-  const std::vector<double> x = Positions(levels, &categorical);
-  if (categorical) chart.x_categories = levels;
-  chart.x_label = AxisLabel(parameter);
-  chart.y_label = "extraction, paper Eq. 1 (%)";
+  LineChart chart = ChartAgainst("extraction", parameter, levels, "extraction, paper Eq. 1 (%)", &x, &categorical);
   chart.y_lines = {100.0};
   const auto flags = RunFlags(s.jobs);
   std::map<double, PlotSeries> by_group;
@@ -157,13 +167,9 @@ LineChart ExtractionChart(const SweepData& s, const std::string& parameter,
 
 LineChart BiasChart(const SweepData& s, const std::string& parameter,
                     const std::vector<std::string>& levels) {
-  LineChart chart;
-  chart.id = "fig-bias-" + parameter;
+  std::vector<double> x;
   bool categorical = false;
-  const std::vector<double> x = Positions(levels, &categorical);
-  if (categorical) chart.x_categories = levels;
-  chart.x_label = AxisLabel(parameter);
-  chart.y_label = "grade bias (%)";
+  LineChart chart = ChartAgainst("bias", parameter, levels, "grade bias (%)", &x, &categorical);
   chart.y_lines = {0.0};
   PlotSeries series{"bias, 95 % CI", {}};
   for (const v1::BiasRow& r : s.bias.rows()) {
@@ -184,13 +190,9 @@ LineChart BiasChart(const SweepData& s, const std::string& parameter,
 
 LineChart DelimitationChart(const SweepData& s, const std::string& parameter,
                             const std::vector<std::string>& levels) {
-  LineChart chart;
-  chart.id = "fig-delimitation-" + parameter;
+  std::vector<double> x;
   bool categorical = false;
-  const std::vector<double> x = Positions(levels, &categorical);
-  if (categorical) chart.x_categories = levels;
-  chart.x_label = AxisLabel(parameter);
-  chart.y_label = "delimitation (%)";
+  LineChart chart = ChartAgainst("delimitation", parameter, levels, "delimitation (%)", &x, &categorical);
   chart.y_lines = {100.0};
   std::map<double, PlotSeries> by_group;
   for (const v1::DelimitationCell& c : s.delimitation.cells()) {
