@@ -185,9 +185,10 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
           absl::StrFormat("wall %s: remove_at=%g must be >= 0 s", w.name, w.remove_at));
     }
   }
-  if (config.steps_per_resolved_time < 10) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "time step: steps_per_resolved_time=%d must be >= 10", config.steps_per_resolved_time));
+  if (config.steps_per_resolved_time < kMinStepsPerResolvedTime) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("time step: steps_per_resolved_time=%d must be >= %d",
+                        config.steps_per_resolved_time, kMinStepsPerResolvedTime));
   }
 
   BindContext context;
@@ -230,13 +231,13 @@ absl::StatusOr<std::unique_ptr<Simulation>> Simulation::Create(SimulationConfig 
       }
       for (const Wall& w : config.walls) probe(a * material_count + w.material, true, min_radius[a], 0.0, a, 0);
     }
-    ts.stable_time_step = ts.resolved_time / 10.0;
+    ts.stable_time_step = ts.resolved_time / kMinStepsPerResolvedTime;
     if (config.time_step > 0.0) {
       if (config.time_step > ts.stable_time_step && !config.force_time_step) {
         return absl::InvalidArgumentError(absl::StrFormat(
-            "time_step=%g s is above the stable %g s (1/10 of the %g s the contact law must "
+            "time_step=%g s is above the stable %g s (1/%d of the %g s the contact law must "
             "resolve); lower it or set force_time_step",
-            config.time_step, ts.stable_time_step, ts.resolved_time));
+            config.time_step, ts.stable_time_step, kMinStepsPerResolvedTime, ts.resolved_time));
       }
       ts.time_step = config.time_step;
       ts.forced = config.time_step > ts.stable_time_step;

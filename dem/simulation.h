@@ -23,13 +23,22 @@
 
 namespace dem {
 
+// The automatic step is dt = t_resolved / N, t_resolved the shortest stage of the stiffest,
+// lightest impact (for hysteretic_linear the unloading quarter period). Velocity Verlet on
+// that spring is stable while omega dt = pi / (2 N) < 2, N > 0.8; the floor of 4 keeps
+// omega dt <= 0.39, where the discrete unloading still ends within a step of the exact one.
+// How N moves restitution, the lab-test angles and the cutter's extraction, measured
+// against their replicate noise: docs/physics.md "Time step".
+inline constexpr int kMinStepsPerResolvedTime = 4;
+inline constexpr int kDefaultStepsPerResolvedTime = 10;
+
 struct SimulationConfig {
   std::vector<Material> materials;
   ModelSpec model;
   std::vector<ParamOverride> overrides;
   std::vector<Wall> walls;
   double time_step = 0.0;           // s; 0 = computed from the contact law
-  int steps_per_resolved_time = 10; // N in dt = t_resolved / N; at least 10 (PHYSICS.md)
+  int steps_per_resolved_time = kDefaultStepsPerResolvedTime;  // N in dt = t_resolved / N
   bool force_time_step = false;     // accept a time_step above the stable one
   double skin = 0.0;                // m; 0 = half the smallest diameter
   int threads = 0;                  // 0 = all cores
@@ -46,7 +55,7 @@ struct SimulationConfig {
 
 struct TimeStepReport {
   double time_step = 0.0;          // s, used
-  double stable_time_step = 0.0;   // s, t_resolved / 10
+  double stable_time_step = 0.0;   // s, t_resolved / kMinStepsPerResolvedTime
   double resolved_time = 0.0;      // s, shortest stage of the critical impact
   double contact_duration = 0.0;   // s, full duration of the critical impact
   double critical_radius = 0.0;    // m, smaller particle of the critical pair

@@ -144,6 +144,13 @@ absl::StatusOr<BoundModel> BindOreModel(const OreModel& ore) {
         std::tuple{"wall_friction", ore.wall_friction, 0.0, 10.0, "-"}}) {
     if (absl::Status st = CheckRange(name, value, lo, hi, unit); !st.ok()) return st;
   }
+  if (ore.steps_per_stage != std::floor(ore.steps_per_stage) ||
+      !(ore.steps_per_stage >= kMinStepsPerResolvedTime && ore.steps_per_stage <= 1000)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "steps_per_stage=%g must be a whole number in [%d, 1000] (time steps per resolved "
+        "contact stage)",
+        ore.steps_per_stage, kMinStepsPerResolvedTime));
+  }
   // ParseModelSpec's errors already begin with "model: ".
   absl::StatusOr<ModelSpec> model = ParseModelOrName(ore.model_spec);
   if (!model.ok()) return model.status();
@@ -162,6 +169,7 @@ absl::StatusOr<BoundModel> BindOreModel(const OreModel& ore) {
     }
   }
   bound.model = std::move(*model);
+  bound.steps_per_resolved_time = static_cast<int>(ore.steps_per_stage);
   // The paper's boundary frictions replace the particle-particle value for walls; a
   // model without a Coulomb law (frictionless) has nothing to override.
   if (absl::StatusOr<std::pair<EffectUse*, int>> sliding =

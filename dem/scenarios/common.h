@@ -13,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "dem/material.h"
 #include "dem/model_spec.h"
+#include "dem/simulation.h"
 #include "dem/particles.h"
 
 namespace dem::scenario {
@@ -41,6 +42,8 @@ struct OreModel {
   double poisson_ratio = 0.3;
   double belt_friction = 0.7;  // particle-belt sliding friction
   double wall_friction = 0.5;  // particle-steel (every other boundary)
+  // The numerics: N in dt = t_resolved / N, a whole number (docs/physics.md "Time step").
+  double steps_per_stage = kDefaultStepsPerResolvedTime;
   std::string model_spec = DefaultModelSpec();
   // Shortcuts for the three calibrated parameters; unset = as in model_spec. Optional, so
   // that no value a user can type means "unset".
@@ -72,6 +75,7 @@ struct BoundModel {
   std::vector<Material> materials;
   ModelSpec model;
   std::vector<ParamOverride> overrides;
+  int steps_per_resolved_time = kDefaultStepsPerResolvedTime;
 };
 // Checks the ore (groups, density, moduli, frictions) and parses the model spec with the
 // shortcuts applied; every error names the field, its value and the allowed range.

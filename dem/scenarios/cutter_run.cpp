@@ -197,6 +197,7 @@ absl::Status CutterRun::SetUp() {
   config_.materials = bound->materials;
   config_.model = bound->model;
   config_.overrides = bound->overrides;
+  config_.steps_per_resolved_time = bound->steps_per_resolved_time;
   config_.threads = p_.threads;
   config_.max_particles = p_.max_particles;
   config_.track_contact_forces = !p_.vtk_directory.empty();  // for the frames only

@@ -561,6 +561,7 @@ SimulationConfig ConfigFor(const LabTestParams& p, const BoundModel& bound, cons
   config.materials = bound.materials;
   config.model = bound.model;
   config.overrides = bound.overrides;
+  config.steps_per_resolved_time = bound.steps_per_resolved_time;
   config.threads = p.threads;
   config.max_particles = p.max_particles;
   config.walls = a.walls;

@@ -19,6 +19,8 @@ const std::vector<OreField>& OreFields() {
       {"belt_friction", "-", "particle-belt sliding friction", &OreModel::belt_friction, nullptr,
        "cutter"},
       {"wall_friction", "-", "particle-steel sliding friction", &OreModel::wall_friction},
+      {"steps_per_stage", "-", "time steps per resolved contact stage, dt = t_resolved / N",
+       &OreModel::steps_per_stage},
   };
   return fields;
 }

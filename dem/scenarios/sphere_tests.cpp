@@ -54,6 +54,7 @@ absl::StatusOr<SimulationConfig> SphereConfig(const ScenarioRun& run, const OreM
   config.materials = bound->materials;
   config.model = bound->model;
   config.overrides = bound->overrides;
+  config.steps_per_resolved_time = bound->steps_per_resolved_time;
   config.threads = run.threads;
   config.max_particles = run.max_particles;
   return config;

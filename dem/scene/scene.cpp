@@ -320,7 +320,8 @@ absl::Status SceneParser::ParseTimeStep(const Field& f) {
     return s;
   }
   int64_t n = c.steps_per_resolved_time;
-  if (absl::Status s = Integer(Get(f.node, f.path, "steps_per_resolved_time"), 10, 1'000'000, &n, false);
+  if (absl::Status s = Integer(Get(f.node, f.path, "steps_per_resolved_time"),
+                                   kMinStepsPerResolvedTime, 1'000'000, &n, false);
       !s.ok()) {
     return s;
   }

@@ -63,13 +63,12 @@ int IndexOf(const Simulation& sim, uint32_t id) { return static_cast<int>(sim.pa
 // Sphere(s) meet head-on along x with no gravity; the force-overlap and force-time
 // curves are read off the particle states each step.
 ImpactResult Impact(const std::string& normal_law, double e, const std::string& geometry,
-                    int steps_per_resolved) {
+                    int steps_per_resolved, double gap) {
   const double r1 = 5e-3;
   const double r2 = geometry == "unequal_spheres" ? 2.5e-3 : 5e-3;
   const double v0 = 0.5;
   std::vector<ParticleInit> particles;
   std::vector<Wall> walls;
-  const double gap = 1e-5;
   particles.push_back(Sphere(Vec3(r1 + gap, 0, 0), r1, Vec3(-v0, 0, 0)));
   if (geometry == "sphere_wall") {
     walls.push_back(MakeRectangle("wall", Vec3(0, -0.02, -0.02), Vec3(0, 0.04, 0), Vec3(0, 0, 0.04), 0, 2, 2));

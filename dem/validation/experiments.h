@@ -31,9 +31,10 @@ int IndexOf(const Simulation& sim, uint32_t id);
 struct ImpactResult {
   double rebound_ratio, residual_overlap, max_overlap, contact_time, predicted_time;
 };
-// geometry: sphere_wall, equal_spheres or unequal_spheres (radii 5 and 2.5 mm).
+// geometry: sphere_wall, equal_spheres or unequal_spheres (radii 5 and 2.5 mm). `gap`, the
+// initial separation, sets where in a step the contact begins.
 ImpactResult Impact(const std::string& normal_law, double e, const std::string& geometry,
-                    int steps_per_resolved = 100);
+                    int steps_per_resolved = 100, double gap = 1e-5);
 
 // ---- 2. a 5 mm sphere on a floor under gravity tilted by `angle` ------------------------
 // `model_tail` adds to a hysteretic_linear(e = 0.3) normal law. Returns the mean

@@ -7,6 +7,9 @@
 
 #include <algorithm>
 
+#include "absl/strings/str_format.h"
+#include "dem/simulation.h"
+
 namespace dem::scenario {
 namespace {
 
@@ -53,6 +56,28 @@ TEST(ScenarioCatalog, AJobBeyondTheParticleCapFailsWithTheCapNamed) {
   EXPECT_EQ(outcome.status().code(), absl::StatusCode::kResourceExhausted);
   EXPECT_NE(outcome.status().message().find("max_particles=50"), std::string::npos)
       << outcome.status();
+}
+
+// steps_per_stage, the numerics every particle scenario takes, sets dt = t_resolved / N:
+// half the steps per stage, twice the step. Off the whole numbers from the floor up it is
+// refused.
+TEST(ScenarioCatalog, StepsPerStageSetTheTimeStepAndOnlyWholeNumbersFromTheFloorAreTaken) {
+  ScenarioRun run;
+  run.scenario = "sphere_drop";
+  absl::StatusOr<ScenarioOutcome> fine = RunScenario(run, {});
+  ASSERT_TRUE(fine.ok()) << fine.status();
+  run.parameters = {{"steps_per_stage", 5}};
+  absl::StatusOr<ScenarioOutcome> coarse = RunScenario(run, {});
+  ASSERT_TRUE(coarse.ok()) << coarse.status();
+  EXPECT_DOUBLE_EQ(coarse->time_step_s, fine->time_step_s * kDefaultStepsPerResolvedTime / 5.0);
+  for (double bad : {3.0, 5.5, 1001.0}) {
+    run.parameters = {{"steps_per_stage", bad}};
+    const absl::Status s = ValidateScenarioRun(run);
+    EXPECT_NE(s.message().find(absl::StrFormat("steps_per_stage=%g must be a whole number in "
+                                               "[4, 1000]", bad)),
+              std::string::npos)
+        << s;
+  }
 }
 
 // Without adhesion or rolling resistance a sphere dropped on the plate rebounds to e^2 of

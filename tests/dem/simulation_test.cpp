@@ -39,7 +39,8 @@ TEST(TimeStep, IsComputedFromTheStiffestLightestPair) {
   const double m = SphereMass(1.25e-3, 2830.0);
   const double expected = 0.3 * 0.5 * kPi * std::sqrt((m / 2) / (1e7 * 2.5e-3 / 2));
   EXPECT_NEAR(ts.resolved_time, expected, 1e-12);
-  EXPECT_NEAR(ts.time_step, expected / 10, 1e-13);
+  EXPECT_NEAR(ts.time_step, expected / kDefaultStepsPerResolvedTime, 1e-13);
+  EXPECT_NEAR(ts.stable_time_step, expected / kMinStepsPerResolvedTime, 1e-13);
   EXPECT_EQ(ts.critical_radius, 1.25e-3);
   EXPECT_GT(ts.contact_duration, ts.resolved_time);
 }
