@@ -52,6 +52,10 @@ void AddOreOptions(CLI::App* app, dem::scenario::OreModel& ore) {
       ->capture_default_str();
   app->add_option("--density", ore.density, "particle density, kg/m^3 (paper: 2830)")
       ->capture_default_str();
+  app->add_option("--steps-per-stage", ore.steps_per_stage,
+                  "time steps per resolved contact stage N, dt = t_resolved / N (whole, >= 4; "
+                  "docs/physics.md)")
+      ->capture_default_str();
 }
 
 void AddScenarioOutputOptions(CLI::App* app, std::string& vtk_directory, double& vtk_interval_s,

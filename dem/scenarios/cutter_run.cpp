@@ -398,11 +398,24 @@ void CutterRun::RemoveParticles(const std::vector<uint32_t>& absorb) {
 // The pilot: once the stream has reached the lip plane and settled into its path, a short
 // window locates it; at its end the strokes are planned and the cutter starts.
 absl::Status CutterRun::PlanStrokesAfterThePilot(double t) {
+  constexpr double kWindow = 0.05;  // s
   if (pilot_.first_arrival >= 0.0 && pilot_.start < 0.0) {
     pilot_.start = pilot_.first_arrival + 0.08;
-    pilot_.end = pilot_.start + 0.05;
+    pilot_.end = pilot_.start + kWindow;
   }
   if (track_.started() || pilot_.end <= 0.0 || t < pilot_.end) return absl::OkStatus();
+  // At smoke scale the feed arrives in pulses (a batch per insertion) and a window can fall
+  // between two: it is widened, a pulse at a time, before the stream is called absent.
+  constexpr double kWidest = 0.5;  // s
+  if (pilot_.x_mass.size() < 10 && pilot_.end - pilot_.start < kWidest - 1e-9) {
+    pilot_.end += kWindow;
+    return absl::OkStatus();
+  }
+  if (pilot_.end - pilot_.start > kWindow + 1e-9) {
+    result_.run_notes.push_back(absl::StrFormat(
+        "pilot window widened to [%g, %g] s: the stream arrived in pulses", pilot_.start,
+        pilot_.end));
+  }
   if (pilot_.x_mass.size() < 10) {
     return absl::InternalError(absl::StrFormat(
         "pilot window [%g, %g] s: only %d particles crossed the lip plane; the stream did "

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -295,6 +296,23 @@ CutterParams SmokeRun(uint64_t seed) {
   p.seed = seed;
   p.threads = 1;
   return p;
+}
+
+// At smoke scale the feed reaches the lip plane in pulses. Seed 3 at 20 steps per stage
+// (the time-step study, docs/physics.md) put the 50 ms pilot window between two: 8
+// particles crossed in it and the run failed. The window now widens a pulse at a time.
+TEST(CutterSmoke, AStreamArrivingInPulsesWidensThePilotWindowRatherThanFailing) {
+  CutterParams p = SmokeRun(3);
+  p.ore.steps_per_stage = 20;
+  p.drain_time_s = 0.3;
+  absl::StatusOr<CutterResult> r = RunCutter(p, {});
+  ASSERT_TRUE(r.ok()) << r.status();
+  const auto widened = std::find_if(r->run_notes.begin(), r->run_notes.end(), [](const auto& n) {
+    return n.find("pilot window widened") != std::string::npos;
+  });
+  EXPECT_NE(widened, r->run_notes.end());
+  EXPECT_TRUE(r->mass_balance_ok) << r->mass_balance_note;
+  EXPECT_GT(r->sample_mass_kg, 0.0);
 }
 
 TEST(CutterSmoke, ShallowCutterAngleHoldsTheSampleInTheCutter) {

@@ -1,0 +1,133 @@
+#!/usr/bin/env bash
+# What the steps per resolved stage N (dt = t_resolved / N) do to the cutter's extraction
+# and bias and to the lab tests' angles, against their replicate noise (docs/physics.md,
+# "Time step"). Two sweeps at smoke, paired seeds, then each level against the reference:
+#   cutter:    aperture 15 and 60 mm (1 and 4 d_max) x N, --cutter-replicates seeds
+#   lab tests: the three tests x N, --lab-replicates seeds
+#   bash bench/time-step.sh [--crosscut PATH] [--dir DIR] [--levels 5,8,10,20]
+#        [--lab-levels 5,10] [--reference 10] [--cutter-replicates 8] [--lab-replicates 3]
+#        [--analyse-only]
+# --analyse-only reads DIR/cutter.db and DIR/lab.db as an earlier run left them.
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+cli="$here/build/client/crosscut" dir="" levels="5,8,10,20" lab_levels="5,10" reference=10
+cutter_replicates=8 lab_replicates=3 analyse_only=0
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --crosscut) cli="$2"; shift 2 ;;
+    --dir) dir="$2"; shift 2 ;;
+    --levels) levels="$2"; shift 2 ;;
+    --lab-levels) lab_levels="$2"; shift 2 ;;
+    --reference) reference="$2"; shift 2 ;;
+    --cutter-replicates) cutter_replicates="$2"; shift 2 ;;
+    --lab-replicates) lab_replicates="$2"; shift 2 ;;
+    --analyse-only) analyse_only=1; shift ;;
+    *) echo "time-step.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+[[ -n "$dir" ]] || dir="$(mktemp -d /tmp/crosscut-time-step.XXXXXX)"
+mkdir -p "$dir"
+for list in "$levels" "$lab_levels"; do
+  [[ ",$list," == *",$reference,"* ]] || { echo "time-step.sh: --reference $reference is not among the levels $list" >&2; exit 2; }
+done
+
+if ((analyse_only == 0)); then
+  cat > "$dir/cutter.yaml" <<EOF
+name: time step, cutter at 1 and 4 d_max
+scenario: cutter
+scale: smoke
+replicates: $cutter_replicates
+seeds: {policy: paired, first: 1}
+design:
+  kind: full_factorial
+  factors:
+    aperture_mm: [15, 60]
+    steps_per_stage: [$levels]
+EOF
+  cat > "$dir/lab.yaml" <<EOF
+name: time step, the three lab tests
+scenario: [lifting_cylinder, shear_box, draw_down]
+scale: smoke
+replicates: $lab_replicates
+seeds: {policy: paired, first: 1}
+design:
+  kind: one_factor
+  factors:
+    steps_per_stage: [$lab_levels]
+EOF
+  for sweep in cutter lab; do
+    echo "time-step: $sweep sweep -> $dir/$sweep.db" >&2
+    "$cli" run "$dir/$sweep.yaml" --db "$dir/$sweep.db" --threads 1 --quiet --report "$dir/$sweep.html" > "$dir/$sweep.txt"
+  done
+fi
+
+python3 - "$dir" "$reference" <<'PY'
+import math, re, sqlite3, sys
+from collections import defaultdict
+
+directory, reference = sys.argv[1], float(sys.argv[2])
+
+def steps(level):
+    m = re.search(r"steps_per_stage=([0-9.]+)", level)
+    return float(m.group(1)) if m else float(level)
+
+def paired(values):
+    """values: {(key, N): {seed: x}} -> rows of (key, N, n, mean diff, SE, z, ref sd)."""
+    rows = []
+    for (key, n_steps), by_seed in sorted(values.items()):
+        if n_steps == reference: continue
+        ref = values.get((key, reference), {})
+        d = [by_seed[s] - ref[s] for s in by_seed if s in ref]
+        if len(d) < 2: continue
+        mean = sum(d) / len(d)
+        sd = math.sqrt(sum((x - mean) ** 2 for x in d) / (len(d) - 1))
+        se = sd / math.sqrt(len(d))
+        r = list(ref.values())
+        rm = sum(r) / len(r)
+        ref_sd = math.sqrt(sum((x - rm) ** 2 for x in r) / (len(r) - 1)) if len(r) > 1 else float("nan")
+        z = mean / se if se > 0 else (0.0 if mean == 0 else float("inf"))
+        rows.append((key, n_steps, len(d), rm, mean, se, z, ref_sd))
+    return rows
+
+def show(title, unit, rows):
+    print(f"\n{title} (each N against N = {reference:g}, paired seeds; SE of the mean difference)")
+    print(f"{'what':<40} {'N':>3} {'n':>3} {'at ref':>9} {'diff':>9} {'+/- SE':>8} {'z':>6} {'ref sd':>8}  verdict")
+    beyond = 0
+    for key, n_steps, n, rm, mean, se, z, ref_sd in rows:
+        verdict = "within noise" if abs(z) <= 2 else "BEYOND NOISE"
+        beyond += abs(z) > 2
+        print(f"{key:<40} {n_steps:>3g} {n:>3} {rm:>9.2f} {mean:>+9.2f} {se:>8.2f} {z:>+6.1f} {ref_sd:>8.2f}  {verdict} ({unit})")
+    print(f"{beyond} of {len(rows)} beyond 2 SE")
+
+def wall(db):
+    out = defaultdict(list)
+    for level, seconds in db.execute("SELECT j.level, r.wall_seconds FROM jobs j JOIN results r ON r.job_id = j.id"):
+        out[steps(level)].append(seconds)
+    return {n: sum(v) / len(v) for n, v in out.items()}
+
+cutter = sqlite3.connect(f"{directory}/cutter.db")
+extraction, bias = defaultdict(dict), defaultdict(dict)
+for level, seed, diameter, e in cutter.execute(
+        "SELECT e.level, j.seed, e.diameter_mm, e.extraction_pct FROM v_job_extraction e JOIN jobs j ON j.id = e.job_id"):
+    aperture = re.search(r"aperture_mm=([0-9.]+)", level).group(1)
+    extraction[(f"A {aperture} mm, {diameter:g} mm group", steps(level))][seed] = e
+for level, seed, b in cutter.execute(
+        "SELECT b.level, j.seed, b.bias_pct FROM v_job_bias b JOIN jobs j ON j.id = b.job_id"):
+    aperture = re.search(r"aperture_mm=([0-9.]+)", level).group(1)
+    bias[(f"A {aperture} mm, bias", steps(level))][seed] = b
+show("Cutter extraction, Eq. 1", "%", paired(extraction))
+show("Cutter bias", "%", paired(bias))
+
+lab = sqlite3.connect(f"{directory}/lab.db")
+angles = defaultdict(dict)
+for scenario, level, seed, name, value in lab.execute(
+        "SELECT j.scenario, j.level, j.seed, o.name, o.value FROM observables o JOIN jobs j ON j.id = o.job_id "
+        "WHERE o.value IS NOT NULL AND o.name LIKE '%angle_deg'"):
+    angles[(f"{scenario}.{name}", steps(level))][seed] = value
+show("Lab-test angles", "deg", paired(angles))
+
+print("\nMean wall time per job (s, one thread), by N:")
+for name, db in (("cutter", cutter), ("lab tests", lab)):
+    w = wall(db)
+    print(f"  {name:<10}" + "  ".join(f"N={n:g}: {s:.1f}" for n, s in sorted(w.items())))
+PY
