@@ -5,12 +5,13 @@
 #   cutter:    aperture 15 and 60 mm (1 and 4 d_max) x N, --cutter-replicates seeds
 #   lab tests: the three tests x N, --lab-replicates seeds
 #   bash bench/time-step.sh [--crosscut PATH] [--dir DIR] [--levels 5,8,10,20]
-#        [--lab-levels 5,10] [--reference 10] [--cutter-replicates 8] [--lab-replicates 3]
+#        [--lab-levels 5,10] [--reference 20] [--lab-reference 10] [--cutter-replicates 8]
+#        [--lab-replicates 3]
 #        [--analyse-only]
 # --analyse-only reads DIR/cutter.db and DIR/lab.db as an earlier run left them.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
-cli="$here/build/client/crosscut" dir="" levels="5,8,10,20" lab_levels="5,10" reference=10
+cli="$here/build/client/crosscut" dir="" levels="5,8,10,20" lab_levels="5,10" reference=20 lab_reference=10
 cutter_replicates=8 lab_replicates=3 analyse_only=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -19,6 +20,7 @@ while [[ $# -gt 0 ]]; do
     --levels) levels="$2"; shift 2 ;;
     --lab-levels) lab_levels="$2"; shift 2 ;;
     --reference) reference="$2"; shift 2 ;;
+    --lab-reference) lab_reference="$2"; shift 2 ;;
     --cutter-replicates) cutter_replicates="$2"; shift 2 ;;
     --lab-replicates) lab_replicates="$2"; shift 2 ;;
     --analyse-only) analyse_only=1; shift ;;
@@ -27,9 +29,8 @@ while [[ $# -gt 0 ]]; do
 done
 [[ -n "$dir" ]] || dir="$(mktemp -d /tmp/crosscut-time-step.XXXXXX)"
 mkdir -p "$dir"
-for list in "$levels" "$lab_levels"; do
-  [[ ",$list," == *",$reference,"* ]] || { echo "time-step.sh: --reference $reference is not among the levels $list" >&2; exit 2; }
-done
+[[ ",$levels," == *",$reference,"* ]] || { echo "time-step.sh: --reference $reference is not among --levels $levels" >&2; exit 2; }
+[[ ",$lab_levels," == *",$lab_reference,"* ]] || { echo "time-step.sh: --lab-reference $lab_reference is not among --lab-levels $lab_levels" >&2; exit 2; }
 
 if ((analyse_only == 0)); then
   cat > "$dir/cutter.yaml" <<EOF
@@ -61,17 +62,17 @@ EOF
   done
 fi
 
-python3 - "$dir" "$reference" <<'PY'
+python3 - "$dir" "$reference" "$lab_reference" <<'PY'
 import math, re, sqlite3, sys
 from collections import defaultdict
 
-directory, reference = sys.argv[1], float(sys.argv[2])
+directory, cutter_reference, lab_reference = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 
 def steps(level):
     m = re.search(r"steps_per_stage=([0-9.]+)", level)
     return float(m.group(1)) if m else float(level)
 
-def paired(values):
+def paired(values, reference):
     """values: {(key, N): {seed: x}} -> rows of (key, N, n, mean diff, SE, z, ref sd)."""
     rows = []
     for (key, n_steps), by_seed in sorted(values.items()):
@@ -89,7 +90,27 @@ def paired(values):
         rows.append((key, n_steps, len(d), rm, mean, se, z, ref_sd))
     return rows
 
-def show(title, unit, rows):
+def chi2_sf(x, k):
+    """P(chi^2_k > x): the regularized upper incomplete gamma Q(k/2, x/2)."""
+    a, x = k / 2.0, x / 2.0
+    if x <= 0: return 1.0
+    if x < a + 1:  # series for P, then Q = 1 - P
+        term = total = 1.0 / a
+        n = a
+        while term > total * 1e-15:
+            n += 1; term *= x / n; total += term
+        return 1.0 - total * math.exp(-x + a * math.log(x) - math.lgamma(a))
+    b, c, d = x + 1 - a, 1e300, 1 / (x + 1 - a)  # continued fraction for Q
+    h = d
+    for i in range(1, 10000):
+        an = -i * (i - a); b += 2
+        d = an * d + b; d = 1e-300 if abs(d) < 1e-300 else d
+        c = b + an / c; c = 1e-300 if abs(c) < 1e-300 else c
+        d = 1 / d; delta = d * c; h *= delta
+        if abs(delta - 1) < 1e-15: break
+    return h * math.exp(-x + a * math.log(x) - math.lgamma(a))
+
+def show(title, unit, rows, reference):
     print(f"\n{title} (each N against N = {reference:g}, paired seeds; SE of the mean difference)")
     print(f"{'what':<40} {'N':>3} {'n':>3} {'at ref':>9} {'diff':>9} {'+/- SE':>8} {'z':>6} {'ref sd':>8}  verdict")
     beyond = 0
@@ -98,11 +119,24 @@ def show(title, unit, rows):
         beyond += abs(z) > 2
         print(f"{key:<40} {n_steps:>3g} {n:>3} {rm:>9.2f} {mean:>+9.2f} {se:>8.2f} {z:>+6.1f} {ref_sd:>8.2f}  {verdict} ({unit})")
     print(f"{beyond} of {len(rows)} beyond 2 SE")
+    # Per N, all rows together: sum of z^2 against chi^2 with one dof a row (rows whose
+    # difference is exactly 0 with SE 0, a group no run sampled, carry no information).
+    for n_steps in sorted({r[1] for r in rows}):
+        zs = [r[6] for r in rows if r[1] == n_steps and r[5] > 0]
+        if zs:
+            chi2 = sum(z * z for z in zs)
+            print(f"  N = {n_steps:g}: chi^2 = {chi2:.1f} over {len(zs)} rows, p = {chi2_sf(chi2, len(zs)):.2f}")
 
 def wall(db):
     out = defaultdict(list)
     for level, seconds in db.execute("SELECT j.level, r.wall_seconds FROM jobs j JOIN results r ON r.job_id = j.id"):
         out[steps(level)].append(seconds)
+    return {n: sum(v) / len(v) for n, v in out.items()}
+
+def steps_per_job(db):
+    out = defaultdict(list)
+    for level, n in db.execute("SELECT j.level, r.steps FROM jobs j JOIN results r ON r.job_id = j.id"):
+        out[steps(level)].append(n)
     return {n: sum(v) / len(v) for n, v in out.items()}
 
 cutter = sqlite3.connect(f"{directory}/cutter.db")
@@ -115,8 +149,8 @@ for level, seed, b in cutter.execute(
         "SELECT b.level, j.seed, b.bias_pct FROM v_job_bias b JOIN jobs j ON j.id = b.job_id"):
     aperture = re.search(r"aperture_mm=([0-9.]+)", level).group(1)
     bias[(f"A {aperture} mm, bias", steps(level))][seed] = b
-show("Cutter extraction, Eq. 1", "%", paired(extraction))
-show("Cutter bias", "%", paired(bias))
+show("Cutter extraction, Eq. 1", "%", paired(extraction, cutter_reference), cutter_reference)
+show("Cutter bias", "%", paired(bias, cutter_reference), cutter_reference)
 
 lab = sqlite3.connect(f"{directory}/lab.db")
 angles = defaultdict(dict)
@@ -124,10 +158,10 @@ for scenario, level, seed, name, value in lab.execute(
         "SELECT j.scenario, j.level, j.seed, o.name, o.value FROM observables o JOIN jobs j ON j.id = o.job_id "
         "WHERE o.value IS NOT NULL AND o.name LIKE '%angle_deg'"):
     angles[(f"{scenario}.{name}", steps(level))][seed] = value
-show("Lab-test angles", "deg", paired(angles))
+show("Lab-test angles", "deg", paired(angles, lab_reference), lab_reference)
 
-print("\nMean wall time per job (s, one thread), by N:")
+print("\nMean time steps and wall time per job (one thread; wall shares the machine), by N:")
 for name, db in (("cutter", cutter), ("lab tests", lab)):
-    w = wall(db)
-    print(f"  {name:<10}" + "  ".join(f"N={n:g}: {s:.1f}" for n, s in sorted(w.items())))
+    w, st = wall(db), steps_per_job(db)
+    print(f"  {name:<10}" + "  ".join(f"N={n:g}: {st[n]:.0f} steps, {s:.0f} s" for n, s in sorted(w.items())))
 PY

@@ -230,6 +230,7 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
                     "sample_pct",
                     "extraction_pct_mean",
                     "extraction_pct_sd",
+                    "extraction_pct_se",
                     "absolute_pct_mean",
                     "absolute_pct_sd",
                     "sample_count_mean",
@@ -261,7 +262,8 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
     const MeanSd e = Summarise(extraction), a = Summarise(absolute);
     groups.rows.push_back({p.ore_diameter_mm, p.simulated_diameter_mm,
                            static_cast<int64_t>(runs.size()), Summarise(lot).mean,
-                           Summarise(sample).mean, e.mean, e.sd, a.mean, a.sd,
+                           Summarise(sample).mean, e.mean, e.sd,
+                           e.sd / std::sqrt(static_cast<double>(runs.size())), a.mean, a.sd,
                            Summarise(count).mean, Summarise(delimitation).mean, p.lot_count,
                            p.delimited_count, p.sample_count, p.extraction_pct,
                            p.retention_pct, FewParticlesNote(p.lot_count)});

@@ -14,6 +14,7 @@
 #include <thread>
 #include <tuple>
 
+#include "client/extraction_se.h"
 #include "client/format_option.h"
 #include "client/report/report_command.h"
 #include "client/service_client.h"
@@ -58,11 +59,6 @@ int Submit(const SweepCommands& c, Client& client, int64_t* sweep_id) {
   return SubmitYaml(client, *spec, sweep_id, c.spec_path);
 }
 
-std::string MeanSdText(double mean, double sd, int64_t n) {
-  if (n < 2 || !std::isfinite(sd)) return fmt::format("{:.1f}", mean);
-  return fmt::format("{:.1f} +/- {:.1f}", mean, sd);
-}
-
 // Rows parameter and level in the sweep's order, one column per size group, and the
 // largest replicate count of the row: the text tables of extraction and delimitation.
 template <class CellMessage, class TextOf>
@@ -102,26 +98,33 @@ int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostrea
   if (!s.ok()) return Fail("table extraction", s, client.server());
   Table t;
   if (format != Format::kTable) {
-    t.columns = {"parameter",         "level", "ore_diameter_mm", "extraction_mean_pct",
-                 "extraction_sd_pct", "n",     "lot_count",   "sample_count",
-                 "few_particles"};
-    for (const v1::ExtractionCell& c : table.cells()) {
+    t.columns = {"parameter",         "level",           "ore_diameter_mm", "extraction_mean_pct",
+                 "extraction_sd_pct", "extraction_se_pct", "n",               "lot_count",
+                 "sample_count",      "few_particles"};
+    const std::vector<double> se = ExtractionStandardErrors(table);
+    for (int i = 0; i < table.cells_size(); ++i) {
+      const v1::ExtractionCell& c = table.cells(i);
       t.rows.push_back({c.parameter(), c.level(), c.diameter_mm(), c.mean_pct(),
-                        std::isfinite(c.sd_pct()) ? Cell(c.sd_pct()) : Cell(std::nan("")), c.n(),
-                        c.lot_count(), c.sample_count(), c.lot_count() < kFewParticles});
+                        std::isfinite(c.sd_pct()) ? Cell(c.sd_pct()) : Cell(std::nan("")),
+                        se[i], c.n(), c.lot_count(), c.sample_count(),
+                        c.lot_count() < kFewParticles});
     }
     t.Print(out, format);
     return 0;
   }
   // The paper's Figures 6 to 14 as numbers, each with the lot particles behind it.
   bool any_few = false;
+  const std::vector<double> se = ExtractionStandardErrors(table);
+  std::map<const v1::ExtractionCell*, double> se_of;
+  for (int i = 0; i < table.cells_size(); ++i) se_of[&table.cells(i)] = se[i];
   t = PivotBySizeGroup(table.cells(), [&](const v1::ExtractionCell& c) {
     const bool few = c.lot_count() < kFewParticles;
     any_few = any_few || few;
-    return fmt::format("{} [{}]{}", MeanSdText(c.mean_pct(), c.sd_pct(), c.n()), c.lot_count(),
-                       few ? "*" : "");
+    const double e = se_of.at(&c);
+    const std::string se_text = std::isfinite(e) ? fmt::format(" +/- {:.1f}", e) : "";
+    return fmt::format("{:.1f}{} [{}]{}", c.mean_pct(), se_text, c.lot_count(), few ? "*" : "");
   });
-  out << "Extraction (paper Eq. 1), % per size group of the ore, mean +/- sd over the replicates "
+  out << "Extraction (paper Eq. 1), % per size group of the ore, mean +/- SE over the replicates "
          "[lot particles behind it]\n";
   t.Print(out, format);
   if (any_few) {

@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "client/extraction_se.h"
 #include "client/report/html_page.h"
 #include "client/report/labels.h"
 #include "client/report/svg_plot.h"
@@ -144,12 +145,14 @@ LineChart ExtractionChart(const SweepData& s, const std::string& parameter,
   chart.y_lines = {100.0};
   const auto flags = RunFlags(s.jobs);
   std::map<double, PlotSeries> by_group;
-  for (const v1::ExtractionCell& c : s.extraction.cells()) {
+  const std::vector<double> errors = ExtractionStandardErrors(s.extraction);
+  for (int cell = 0; cell < s.extraction.cells_size(); ++cell) {
+    const v1::ExtractionCell& c = s.extraction.cells(cell);
     if (c.parameter() != parameter) continue;
     const size_t i = std::find(levels.begin(), levels.end(), c.level()) - levels.begin();
     PlotSeries& series = by_group[c.diameter_mm()];
     series.name = fmt::format("{:g} mm", c.diameter_mm());
-    const double se = c.n() > 1 && std::isfinite(c.sd_pct()) ? c.sd_pct() / std::sqrt(double(c.n())) : std::nan("");
+    const double se = errors[cell];
     const auto flag = flags.find({parameter, c.level()});
     series.points.push_back({x[i], c.mean_pct(), se, flag != flags.end() ? flag->second : "",
                              fmt::format("{:g} mm at {}: {:.1f} % +/- {:.1f} (SE, n = {}; {} lot particles)",
