@@ -8,7 +8,8 @@
 #        [--lab-levels 5,10] [--reference 20] [--lab-reference 10] [--cutter-replicates 8]
 #        [--lab-replicates 3]
 #        [--analyse-only]
-# --analyse-only reads DIR/cutter.db and DIR/lab.db as an earlier run left them.
+# --analyse-only reads DIR/cutter.db and DIR/lab*.db as earlier runs left them (a run of
+# more seeds of a lab test into DIR/lab-more.db joins the comparison).
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 cli="$here/build/client/crosscut" dir="" levels="5,8,10,20" lab_levels="5,10" reference=20 lab_reference=10
@@ -63,7 +64,7 @@ EOF
 fi
 
 python3 - "$dir" "$reference" "$lab_reference" <<'PY'
-import math, re, sqlite3, sys
+import glob, math, re, sqlite3, sys
 from collections import defaultdict
 
 directory, cutter_reference, lab_reference = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
@@ -110,22 +111,45 @@ def chi2_sf(x, k):
         if abs(delta - 1) < 1e-15: break
     return h * math.exp(-x + a * math.log(x) - math.lgamma(a))
 
+def betainc(a, b, x):
+    """Regularized incomplete beta I_x(a, b), by its continued fraction (Lentz)."""
+    if x <= 0: return 0.0
+    if x >= 1: return 1.0
+    if x > (a + 1) / (a + b + 2): return 1.0 - betainc(b, a, 1 - x)
+    front = math.exp(math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) + a * math.log(x) + b * math.log(1 - x)) / a
+    f, c, d = 1.0, 1.0, 0.0
+    for i in range(0, 400):
+        m = i // 2
+        if i == 0: num = 1.0
+        elif i % 2 == 0: num = m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m))
+        else: num = -((a + m) * (a + b + m) * x) / ((a + 2 * m) * (a + 2 * m + 1))
+        d = 1 + num * d; d = 1e-300 if abs(d) < 1e-300 else d; d = 1 / d
+        c = 1 + num / c; c = 1e-300 if abs(c) < 1e-300 else c
+        f *= c * d
+        if abs(c * d - 1) < 1e-14: break
+    return front * (f - 1)
+
+def t_two_sided_p(t, dof):
+    """P(|T_dof| > |t|)."""
+    return betainc(dof / 2.0, 0.5, dof / (dof + t * t))
+
 def show(title, unit, rows, reference):
-    print(f"\n{title} (each N against N = {reference:g}, paired seeds; SE of the mean difference)")
-    print(f"{'what':<40} {'N':>3} {'n':>3} {'at ref':>9} {'diff':>9} {'+/- SE':>8} {'z':>6} {'ref sd':>8}  verdict")
+    print(f"\n{title} (each N against N = {reference:g}, paired seeds; t = mean difference / its SE, n - 1 dof)")
+    print(f"{'what':<40} {'N':>3} {'n':>3} {'at ref':>9} {'diff':>9} {'+/- SE':>8} {'t':>6} {'p':>5} {'ref sd':>8}  verdict")
     beyond = 0
-    for key, n_steps, n, rm, mean, se, z, ref_sd in rows:
-        verdict = "within noise" if abs(z) <= 2 else "BEYOND NOISE"
-        beyond += abs(z) > 2
-        print(f"{key:<40} {n_steps:>3g} {n:>3} {rm:>9.2f} {mean:>+9.2f} {se:>8.2f} {z:>+6.1f} {ref_sd:>8.2f}  {verdict} ({unit})")
-    print(f"{beyond} of {len(rows)} beyond 2 SE")
-    # Per N, all rows together: sum of z^2 against chi^2 with one dof a row (rows whose
-    # difference is exactly 0 with SE 0, a group no run sampled, carry no information).
+    for key, n_steps, n, rm, mean, se, t, ref_sd in rows:
+        p = t_two_sided_p(t, n - 1) if se > 0 else 1.0
+        verdict = "within noise" if p >= 0.05 else "BEYOND NOISE"
+        beyond += p < 0.05
+        print(f"{key:<40} {n_steps:>3g} {n:>3} {rm:>9.2f} {mean:>+9.2f} {se:>8.2f} {t:>+6.1f} {p:>5.2f} {ref_sd:>8.2f}  {verdict} ({unit})")
+    print(f"{beyond} of {len(rows)} beyond noise (paired t test, p < 0.05)")
+    # Per N, all rows together by Fisher's method: -2 sum ln p against chi^2 with 2 dof a
+    # row (rows whose difference is 0 with SE 0, a group no run sampled, carry nothing).
     for n_steps in sorted({r[1] for r in rows}):
-        zs = [r[6] for r in rows if r[1] == n_steps and r[5] > 0]
-        if zs:
-            chi2 = sum(z * z for z in zs)
-            print(f"  N = {n_steps:g}: chi^2 = {chi2:.1f} over {len(zs)} rows, p = {chi2_sf(chi2, len(zs)):.2f}")
+        ps = [t_two_sided_p(r[6], r[2] - 1) for r in rows if r[1] == n_steps and r[5] > 0]
+        if ps:
+            x = -2.0 * sum(math.log(max(p, 1e-300)) for p in ps)
+            print(f"  N = {n_steps:g}: Fisher's chi^2 = {x:.1f} over {len(ps)} rows, p = {chi2_sf(x, 2 * len(ps)):.2f}")
 
 def wall(db):
     out = defaultdict(list)
@@ -152,12 +176,14 @@ for level, seed, b in cutter.execute(
 show("Cutter extraction, Eq. 1", "%", paired(extraction, cutter_reference), cutter_reference)
 show("Cutter bias", "%", paired(bias, cutter_reference), cutter_reference)
 
-lab = sqlite3.connect(f"{directory}/lab.db")
+# Every lab*.db in the directory: more seeds of a test come from another run beside it.
 angles = defaultdict(dict)
-for scenario, level, seed, name, value in lab.execute(
-        "SELECT j.scenario, j.level, j.seed, o.name, o.value FROM observables o JOIN jobs j ON j.id = o.job_id "
-        "WHERE o.value IS NOT NULL AND o.name LIKE '%angle_deg'"):
-    angles[(f"{scenario}.{name}", steps(level))][seed] = value
+for path in sorted(glob.glob(f"{directory}/lab*.db")):
+    for scenario, level, seed, name, value in sqlite3.connect(path).execute(
+            "SELECT j.scenario, j.level, j.seed, o.name, o.value FROM observables o JOIN jobs j ON j.id = o.job_id "
+            "WHERE o.value IS NOT NULL AND o.name LIKE '%angle_deg' AND j.state = 'done'"):
+        angles[(f"{scenario}.{name}", steps(level))][seed] = value
+lab = sqlite3.connect(f"{directory}/lab.db")
 show("Lab-test angles", "deg", paired(angles, lab_reference), lab_reference)
 
 print("\nMean time steps and wall time per job (one thread; wall shares the machine), by N:")
