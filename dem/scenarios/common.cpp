@@ -183,6 +183,17 @@ absl::StatusOr<BoundModel> BindOreModel(const OreModel& ore) {
   return bound;
 }
 
+SimulationConfig ConfigFromModel(const BoundModel& bound, int threads, int64_t max_particles) {
+  SimulationConfig config;
+  config.materials = bound.materials;
+  config.model = bound.model;
+  config.overrides = bound.overrides;
+  config.steps_per_resolved_time = bound.steps_per_resolved_time;
+  config.threads = threads;
+  config.max_particles = max_particles;
+  return config;
+}
+
 StratifiedFeed::StratifiedFeed(const std::vector<SizeGroup>& groups, double density) {
   for (const SizeGroup& g : groups) {
     const double d = g.diameter_mm * 1e-3;

@@ -80,6 +80,10 @@ struct BoundModel {
 // Checks the ore (groups, density, moduli, frictions) and parses the model spec with the
 // shortcuts applied; every error names the field, its value and the allowed range.
 absl::StatusOr<BoundModel> BindOreModel(const OreModel& ore);
+// What every scenario's simulation starts from: the bound model's materials, model,
+// overrides and steps per stage, with the run's threads and particle cap (the walls and
+// the domain are the scenario's own).
+SimulationConfig ConfigFromModel(const BoundModel& bound, int threads, int64_t max_particles);
 
 // "name=value must be in [lo, hi] unit" when value is outside; used by every scenario.
 absl::Status CheckRange(const std::string& name, double value, double lo, double hi,

@@ -194,12 +194,7 @@ absl::Status CutterRun::SetUp() {
   track_ = CutterTrack(
       CutterParkX(plant_.flap_bottom.x(), d_max_, shape_.reach(), drive_, park_offset_m_));
 
-  config_.materials = bound->materials;
-  config_.model = bound->model;
-  config_.overrides = bound->overrides;
-  config_.steps_per_resolved_time = bound->steps_per_resolved_time;
-  config_.threads = p_.threads;
-  config_.max_particles = p_.max_particles;
+  config_ = ConfigFromModel(*bound, p_.threads, p_.max_particles);
   config_.track_contact_forces = !p_.vtk_directory.empty();  // for the frames only
   CutterScene scene = BuildCutterScene(plant_, shape_, p_.belt_speed_m_s, track_.x_park());
   config_.walls = std::move(scene.walls);

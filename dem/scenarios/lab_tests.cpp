@@ -557,13 +557,7 @@ absl::StatusOr<Fill> PlaceFill(const Preset& preset) {
 }
 
 SimulationConfig ConfigFor(const LabTestParams& p, const BoundModel& bound, const Apparatus& a) {
-  SimulationConfig config;
-  config.materials = bound.materials;
-  config.model = bound.model;
-  config.overrides = bound.overrides;
-  config.steps_per_resolved_time = bound.steps_per_resolved_time;
-  config.threads = p.threads;
-  config.max_particles = p.max_particles;
+  SimulationConfig config = ConfigFromModel(bound, p.threads, p.max_particles);
   config.walls = a.walls;
   config.domain = a.domain;
   config.track_contact_forces = !p.vtk_directory.empty();  // for the frames only

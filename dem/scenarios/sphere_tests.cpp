@@ -50,14 +50,7 @@ absl::StatusOr<BoundSphereTest<Params>> BindSphereTest(const ScenarioRun& run,
 absl::StatusOr<SimulationConfig> SphereConfig(const ScenarioRun& run, const OreModel& ore) {
   absl::StatusOr<BoundModel> bound = BindOreModel(ore);
   if (!bound.ok()) return bound.status();
-  SimulationConfig config;
-  config.materials = bound->materials;
-  config.model = bound->model;
-  config.overrides = bound->overrides;
-  config.steps_per_resolved_time = bound->steps_per_resolved_time;
-  config.threads = run.threads;
-  config.max_particles = run.max_particles;
-  return config;
+  return ConfigFromModel(*bound, run.threads, run.max_particles);
 }
 
 // A sphere dropped on a steel plate: the shortest real DEM job (milliseconds), for
