@@ -137,7 +137,8 @@ absl::StatusOr<LabTestParams> BindLabTest(const ScenarioRun& run) {
 // ---- the scenarios, one row each ---------------------------------------------------------
 
 std::vector<ScenarioParameter> CutterParameters(const std::string& scenario) {
-  std::vector<ScenarioParameter> parameters = Describe(CutterFields(), scenario);
+  std::vector<ScenarioParameter> parameters =
+      Describe(CutterFields(), scenario, CutterParams{}.ore);
   parameters.push_back({"cuts", "-", 1.0,
                         "strokes across the stream, one increment each, into one composite "
                         "sample (whole number, 1 to 50)"});
@@ -185,7 +186,7 @@ absl::StatusOr<ScenarioOutcome> RunCutterScenario(const ScenarioRun& run,
 std::vector<std::string> NoObservables(const std::string&) { return {}; }
 
 std::vector<ScenarioParameter> LabTestParameters(const std::string& scenario) {
-  return Describe(LabTestFields(), scenario);
+  return Describe(LabTestFields(), scenario, LabTestParams{}.ore);
 }
 
 std::vector<std::string> LabTestObservables(const std::string& scenario) {

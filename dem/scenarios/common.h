@@ -30,6 +30,13 @@ enum class Scale { kSmoke, kStandard, kPaper };
 const char* ScaleName(Scale scale);
 absl::StatusOr<Scale> ParseScale(const std::string& name);
 
+// The steps per stage of the particle-stream scenarios (the cutter and the lab tests): 5,
+// the largest N whose cutter extraction and bias and lab-test angles stayed within
+// replicate noise of the finest step measured (docs/physics.md "Time step: what N does,
+// measured"). The sphere tests, single contacts checked against their laws with no noise
+// to hide an error in, and scene files keep the kernel's 10.
+inline constexpr int kStreamStepsPerStage = 5;
+
 // The ore and the contact model. Defaults are the paper's (section 2 and Solution 2 of
 // Table 6); `model_spec` may be any spec the catalogue accepts.
 struct OreModel {

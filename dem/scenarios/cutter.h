@@ -54,7 +54,7 @@ struct CutterParams {
   // is kept); 0 = the preset's (smoke 4, standard 2, paper 1).
   double particle_scale = 0.0;
 
-  OreModel ore;
+  OreModel ore{.steps_per_stage = kStreamStepsPerStage};
   uint64_t seed = 1;
   int threads = 0;  // 0 = all cores
   std::stop_token stop;  // as ScenarioRun::stop

@@ -66,7 +66,7 @@ struct LabTestParams {
   double finest_diameter_mm = 0.0;
   double simulated_width_m = 0.0;
 
-  OreModel ore;
+  OreModel ore{.steps_per_stage = kStreamStepsPerStage};
   uint64_t seed = 1;
   int threads = 0;  // 0 = all cores
   std::stop_token stop;  // as ScenarioRun::stop

@@ -52,24 +52,21 @@ std::vector<std::string> Names(const std::vector<ScenarioParameter>& parameters)
 // An explicit model spec wins over the ore's.
 void BindOre(const ScenarioRun& run, OreModel* ore);
 
-// `fields` and the ore fields that apply to `scenario`, with their defaults.
+// `fields` and the ore fields that apply to `scenario`, with their defaults (the ore's
+// those of `ore`: the scenario's own, as the stream scenarios' steps per stage).
 template <typename Params>
 std::vector<ScenarioParameter> Describe(const std::vector<Field<Params>>& fields,
-                                        const std::string& scenario) {
+                                        const std::string& scenario, const OreModel& ore = {}) {
   const Params defaults;
   std::vector<ScenarioParameter> out;
   for (const Field<Params>& f : fields) {
     if (AppliesTo(f.only_for, scenario))
       out.push_back({f.name, f.unit, defaults.*(f.member), f.help});
   }
-  {
-    const OreModel ore;
-    for (const OreField& f : OreFields()) {
-      if (!AppliesTo(f.only_for, scenario)) continue;
-      out.push_back({f.name, f.unit,
-                     f.member ? std::optional<double>(ore.*(f.member)) : ore.*(f.shortcut),
-                     f.help});
-    }
+  for (const OreField& f : OreFields()) {
+    if (!AppliesTo(f.only_for, scenario)) continue;
+    out.push_back({f.name, f.unit,
+                   f.member ? std::optional<double>(ore.*(f.member)) : ore.*(f.shortcut), f.help});
   }
   return out;
 }

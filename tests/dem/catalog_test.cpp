@@ -80,6 +80,20 @@ TEST(ScenarioCatalog, StepsPerStageSetTheTimeStepAndOnlyWholeNumbersFromTheFloor
   }
 }
 
+// The stream scenarios (cutter, lab tests) default to the N measured within their noise; the
+// sphere tests, checked against their laws with no noise to hide an error, keep the kernel's.
+TEST(ScenarioCatalog, TheStreamScenariosTakeFiveStepsPerStageAndTheSphereTestsTheKernelsTen) {
+  const auto default_of = [](const std::string& scenario) {
+    for (const ScenarioParameter& p : *ScenarioParameters(scenario))
+      if (p.name == "steps_per_stage") return p.default_value.value_or(-1);
+    return -2.0;
+  };
+  for (const char* stream : {"cutter", "lifting_cylinder", "shear_box", "draw_down"})
+    EXPECT_EQ(default_of(stream), 5.0) << stream;
+  for (const char* sphere : {"sphere_drop", "sphere_roll", "sphere_pair"})
+    EXPECT_EQ(default_of(sphere), 10.0) << sphere;
+}
+
 // Without adhesion or rolling resistance a sphere dropped on the plate rebounds to e^2 of
 // its drop height (hysteretic linear spring, e = 0.3 against steel, gravity only).
 TEST(ScenarioCatalog, SphereDropReboundsToRestitutionSquared) {

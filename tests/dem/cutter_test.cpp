@@ -260,8 +260,17 @@ TEST(Cutter, AStreamUpstreamOfTheFlapsEdgeIsMetByParkingTheCutterFurtherUpstream
   ASSERT_EQ(r->run_notes.size(), 1u);
   EXPECT_NE(r->run_notes[0].find("parked"), std::string::npos) << r->run_notes[0];
   EXPECT_TRUE(r->mass_balance_ok) << r->mass_balance_note;
-  // Still one full-speed pass over the whole stream: the ideal increment is taken.
-  EXPECT_NEAR(r->sample_mass_kg / r->ideal_increment_kg, 1.0, 0.2);
+  // Still one full-speed pass over the whole stream: what headed between the lips is taken.
+  // Not held to the ideal increment Q W / V: this thin, slow stream arrives in pulses, and
+  // one stroke's increment held 0.81 of it at 10 steps per stage and 1.22 at 5 (72 and 100
+  // ballistic particles), the same lot flow both times.
+  int64_t ballistic = 0, sample = 0;
+  for (const GroupTally& g : r->groups) {
+    ballistic += g.ballistic_count;
+    sample += g.sample_count;
+  }
+  ASSERT_GT(ballistic, 50);
+  EXPECT_NEAR(static_cast<double>(sample) / ballistic, 1.0, 0.1);
   // At the default belt speed nothing is adapted.
   absl::StatusOr<CutterResult> normal = RunCutter(CoarseRun(), {});
   ASSERT_TRUE(normal.ok()) << normal.status();
