@@ -10,7 +10,7 @@ target_link_libraries(crosscut_loop PUBLIC crosscut_convert crosscut_dem crosscu
 # out), shared with the tests.
 add_library(crosscut_report STATIC table.cpp report/svg_plot.cpp report/html_page.cpp
   report/sweep_report.cpp report/loop_report.cpp report/calibration_report.cpp
-  report/labels.cpp extraction_se.cpp)
+  report/labels.cpp extraction_se.cpp fse_free_cells.cpp)
 target_include_directories(crosscut_report PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(crosscut_report PUBLIC crosscut_convert crosscut_dem crosscut_analysis fmt::fmt)
 

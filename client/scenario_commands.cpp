@@ -165,6 +165,7 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
         "    {{\"ore_diameter_mm\": {}, \"simulated_diameter_mm\": {}, \"lot_mass_kg\": {}, \"lot_count\": {}, \"sample_mass_kg\": "
         "{}, "
         "\"sample_count\": {}, \"lot_pct\": {}, \"sample_pct\": {}, \"extraction_pct\": {}, "
+        "\"fse_free_extraction_pct\": {}, \"fse_free_extraction_se_pct\": {}, "
         "\"absolute_extraction_pct\": {}, \"delimited_count\": {}, \"delimitation_pct\": {}, "
         "\"retention_pct\": {}, \"ballistic_count\": {}, \"turned_away_at_edges_count\": {}, "
         "\"turned_away_in_clear_count\": {}, \"gained_count\": {}, "
@@ -174,6 +175,7 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
         "\"on_lips_count\": {}}}{}\n",
         t.ore_diameter_mm, t.simulated_diameter_mm, JsonNumber(t.lot_mass_kg), t.lot_count, JsonNumber(t.sample_mass_kg), t.sample_count,
         JsonNumber(t.lot_percent), JsonNumber(t.sample_percent), JsonNumber(t.extraction_pct),
+        JsonNumber(t.fse_free_extraction_pct), JsonNumber(t.fse_free_extraction_se_pct),
         JsonNumber(t.absolute_extraction_pct), t.delimited_count, JsonNumber(t.delimitation_pct),
         JsonNumber(t.retention_pct), t.ballistic_count, t.turned_away_at_edges_count,
         t.turned_away_in_clear_count, t.gained_count, t.grade_g_t, t.inserted_count, t.reject_count,
@@ -239,7 +241,12 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
                     "delimited_count_total",
                     "sample_count_total",
                     "pooled_extraction_pct",
+                    "pooled_extraction_jackknife_se_pct",
                     "pooled_retention_pct",
+                    "ballistic_count_total",
+                    "fse_free_pct",
+                    "fse_free_counting_se_pct",
+                    "fse_free_jackknife_se_pct",
                     "note"};
   absl::StatusOr<std::vector<dem::scenario::PooledGroupTally>> pooled =
       dem::scenario::PoolCutterRuns(runs);
@@ -253,20 +260,25 @@ int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::Cut
       const auto& t = r.groups[g];
       lot.push_back(t.lot_percent);
       sample.push_back(t.sample_percent);
-      extraction.push_back(t.extraction_pct);
+      // A run whose lot held none of the group has no Eq. 1 for it (the results database's
+      // tables leave it out too), not 0 %: counted as 0 it drags a coarse group's mean down.
+      if (t.lot_count > 0) extraction.push_back(t.extraction_pct);
       absolute.push_back(t.absolute_extraction_pct);
       count.push_back(static_cast<double>(t.sample_count));
       delimitation.push_back(t.delimitation_pct);
     }
     const dem::scenario::PooledGroupTally& p = (*pooled)[g];
     const MeanSd e = Summarise(extraction), a = Summarise(absolute);
+    const double n_e = static_cast<double>(extraction.size());
     groups.rows.push_back({p.ore_diameter_mm, p.simulated_diameter_mm,
-                           static_cast<int64_t>(runs.size()), Summarise(lot).mean,
-                           Summarise(sample).mean, e.mean, e.sd,
-                           e.sd / std::sqrt(static_cast<double>(runs.size())), a.mean, a.sd,
+                           static_cast<int64_t>(extraction.size()), Summarise(lot).mean,
+                           Summarise(sample).mean, e.mean, n_e > 1 ? e.sd : std::nan(""),
+                           n_e > 1 ? e.sd / std::sqrt(n_e) : std::nan(""), a.mean, a.sd,
                            Summarise(count).mean, Summarise(delimitation).mean, p.lot_count,
                            p.delimited_count, p.sample_count, p.extraction_pct,
-                           p.retention_pct, FewParticlesNote(p.lot_count)});
+                           p.extraction_jackknife_se_pct, p.retention_pct, p.ballistic_count, p.fse_free_extraction_pct,
+                           p.fse_free_extraction_se_pct, p.fse_free_extraction_jackknife_se_pct,
+                           FewParticlesNote(p.lot_count)});
   }
   Table mouth;
   mouth.text_digits = 4;  // a few particles' counts support no more
@@ -384,11 +396,12 @@ int RunCutterCommand(CutterCommand& c) {
   groups.text_digits = 4;  // a few particles' counts support no more
   groups.columns = {"ore_size_mm", "simulated_size_mm", "lot_count", "lot_kg", "lot_pct",
                     "sample_count",
-                    "sample_kg", "sample_pct", "extraction_pct", "absolute_pct",
-                    "delimited_pct", "retained_pct", "note"};
+                    "sample_kg", "sample_pct", "extraction_pct", "fse_free_pct",
+                    "fse_free_se_pct", "absolute_pct", "delimited_pct", "retained_pct", "note"};
   for (const auto& t : r.groups) {
     groups.rows.push_back({t.ore_diameter_mm, t.simulated_diameter_mm, t.lot_count, t.lot_mass_kg, t.lot_percent, t.sample_count,
                            t.sample_mass_kg, t.sample_percent, t.extraction_pct,
+                           t.fse_free_extraction_pct, t.fse_free_extraction_se_pct,
                            t.absolute_extraction_pct, t.delimitation_pct, t.retention_pct,
                            FewParticlesNote(t.lot_count)});
   }

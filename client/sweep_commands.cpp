@@ -15,6 +15,7 @@
 #include <tuple>
 
 #include "client/extraction_se.h"
+#include "client/fse_free_cells.h"
 #include "client/format_option.h"
 #include "client/report/report_command.h"
 #include "client/service_client.h"
@@ -90,31 +91,50 @@ Table PivotBySizeGroup(const google::protobuf::RepeatedPtrField<CellMessage>& ce
   return t;
 }
 
+absl::StatusOr<v1::JobList> FetchJobs(Client& client, int64_t sweep_id, grpc::Status* s) {
+  v1::SweepRef ref;
+  ref.set_sweep_id(sweep_id);
+  v1::JobList jobs;
+  *s = client.sweeps().ListJobs(client.Context().get(), ref, &jobs);
+  if (!s->ok()) return absl::UnavailableError(s->error_message());
+  return jobs;
+}
+
+// Eq. 1 and, beside it, Eq. 1 without the fundamental sampling error (docs/cutter.md).
 int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostream& out) {
   v1::SweepRef ref;
   ref.set_sweep_id(sweep_id);
   v1::ExtractionTable table;
   grpc::Status s = client.sweeps().GetExtraction(client.Context().get(), ref, &table);
   if (!s.ok()) return Fail("table extraction", s, client.server());
+  absl::StatusOr<v1::JobList> jobs = FetchJobs(client, sweep_id, &s);
+  if (!jobs.ok()) return Fail("table extraction", s, client.server());
+  const std::map<FseFreeKey, FseFreeCell> fse_free = FseFreeByLevel(*jobs);
+  const auto fse_free_of = [&](const v1::ExtractionCell& c) {
+    const auto it = fse_free.find({c.parameter(), c.level(), c.diameter_mm()});
+    return it == fse_free.end() ? FseFreeCell{std::nan(""), std::nan(""), "", 0, 0} : it->second;
+  };
+  const std::vector<double> se = ExtractionStandardErrors(table);
   Table t;
   if (format != Format::kTable) {
     t.columns = {"parameter",         "level",           "ore_diameter_mm", "extraction_mean_pct",
                  "extraction_sd_pct", "extraction_se_pct", "n",               "lot_count",
-                 "sample_count",      "few_particles"};
-    const std::vector<double> se = ExtractionStandardErrors(table);
+                 "sample_count",      "few_particles",   "fse_free_extraction_pct",
+                 "fse_free_extraction_se_pct", "fse_free_se_basis", "ballistic_count"};
     for (int i = 0; i < table.cells_size(); ++i) {
       const v1::ExtractionCell& c = table.cells(i);
+      const FseFreeCell f = fse_free_of(c);
       t.rows.push_back({c.parameter(), c.level(), c.diameter_mm(), c.mean_pct(),
                         std::isfinite(c.sd_pct()) ? Cell(c.sd_pct()) : Cell(std::nan("")),
                         se[i], c.n(), c.lot_count(), c.sample_count(),
-                        c.lot_count() < kFewParticles});
+                        c.lot_count() < kFewParticles, f.pct, f.se_pct, f.se_basis,
+                        f.ballistic_count});
     }
     t.Print(out, format);
     return 0;
   }
   // The paper's Figures 6 to 14 as numbers, each with the lot particles behind it.
   bool any_few = false;
-  const std::vector<double> se = ExtractionStandardErrors(table);
   std::map<const v1::ExtractionCell*, double> se_of;
   for (int i = 0; i < table.cells_size(); ++i) se_of[&table.cells(i)] = se[i];
   t = PivotBySizeGroup(table.cells(), [&](const v1::ExtractionCell& c) {
@@ -133,6 +153,17 @@ int PrintExtraction(Client& client, int64_t sweep_id, Format format, std::ostrea
         "more\n",
         kFewParticles);
   }
+  if (fse_free.empty()) return 0;
+  Table free = PivotBySizeGroup(table.cells(), [&](const v1::ExtractionCell& c) {
+    const FseFreeCell f = fse_free_of(c);
+    if (!std::isfinite(f.pct)) return std::string("-");
+    const std::string se_text = std::isfinite(f.se_pct) ? fmt::format(" +/- {:.1f}", f.se_pct) : "";
+    return fmt::format("{:.1f}{} [{}]", f.pct, se_text, f.ballistic_count);
+  });
+  out << "\nWithout the fundamental sampling error (docs/cutter.md): the cutter's capture on an "
+         "ideally mixed increment, % +/- SE (jackknife over 3 or more runs, else counting) "
+         "[ballistic particles behind it]\n";
+  free.Print(out, format);
   return 0;
 }
 
@@ -220,15 +251,6 @@ int PrintDelimitation(Client& client, int64_t sweep_id, Format format, std::ostr
          "that\n";
   t.Print(out, format);
   return 0;
-}
-
-absl::StatusOr<v1::JobList> FetchJobs(Client& client, int64_t sweep_id, grpc::Status* s) {
-  v1::SweepRef ref;
-  ref.set_sweep_id(sweep_id);
-  v1::JobList jobs;
-  *s = client.sweeps().ListJobs(client.Context().get(), ref, &jobs);
-  if (!s->ok()) return absl::UnavailableError(s->error_message());
-  return jobs;
 }
 
 // Every file is written whole beside its final name and renamed into place.

@@ -335,6 +335,12 @@ SELECT c.id AS comparison_id, c.model, m.parent, m.created_at AS model_created_a
 FROM comparisons c JOIN model_versions m ON m.name = c.model;
 )sql";
 
+// Schema 5: what the feed put on the belt of each group, the stream's composition that
+// Eq. 1 without the fundamental sampling error weighs the mouth's capture against.
+constexpr char kSchema5[] = R"sql(
+ALTER TABLE tallies ADD COLUMN fed_mass_kg REAL;  -- NULL for results reported before it
+)sql";
+
 }  // namespace
 
 const std::vector<Migration>& Migrations() {
@@ -346,6 +352,7 @@ const std::vector<Migration>& Migrations() {
        "counts beside every extraction; scale and 95 % CI in v_extraction, v_bias, v_delimitation",
        kSchema3},
       {4, "measurement sets, model versions, comparisons; v_comparisons", kSchema4},
+      {5, "tallies: the fed mass of each size group", kSchema5},
   };
   return migrations;
 }

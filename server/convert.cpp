@@ -2,6 +2,8 @@
 
 #include <google/protobuf/descriptor.h>
 
+#include <cmath>
+
 #include "absl/strings/str_format.h"
 
 namespace crosscut {
@@ -116,13 +118,15 @@ absl::StatusOr<db::ResultRow> ToResultRow(const v1::JobResult& result) {
       const v1::Delimitation& d = g.delimitation();
       if (!(d.ideal_mass_kg() > 0 && d.delimited_mass_kg() >= 0 && d.delimited_count() >= 0 &&
             d.ballistic_count() >= 0 && d.turned_away_at_edges_count() >= 0 &&
-            d.turned_away_in_clear_count() >= 0 && d.gained_count() >= 0)) {
+            d.turned_away_in_clear_count() >= 0 && d.gained_count() >= 0 &&
+            d.fed_mass_kg() >= 0 && std::isfinite(d.fed_mass_kg()))) {
         return absl::InvalidArgumentError(absl::StrFormat(
             "result.groups[%d].delimitation: ideal_mass_kg=%g must be > 0 and "
-            "delimited_mass_kg=%g and every count (delimited %d, ballistic %d, turned away at "
-            "edges %d, in the clear %d, gained %d) must be >= 0",
-            k, d.ideal_mass_kg(), d.delimited_mass_kg(), d.delimited_count(), d.ballistic_count(),
-            d.turned_away_at_edges_count(), d.turned_away_in_clear_count(), d.gained_count()));
+            "delimited_mass_kg=%g, fed_mass_kg=%g and every count (delimited %d, ballistic %d, "
+            "turned away at edges %d, in the clear %d, gained %d) must be >= 0",
+            k, d.ideal_mass_kg(), d.delimited_mass_kg(), d.fed_mass_kg(), d.delimited_count(),
+            d.ballistic_count(), d.turned_away_at_edges_count(), d.turned_away_in_clear_count(),
+            d.gained_count()));
       }
       if (d.delimited_count() != d.ballistic_count() - d.turned_away_at_edges_count() -
                                      d.turned_away_in_clear_count() + d.gained_count()) {

@@ -156,7 +156,7 @@ ScenarioOutcome CutterOutcome(const CutterResult& r) {
       out.groups.back().delimitation = DelimitationOutcome{
           g.ideal_mass_kg,   g.delimited_count * g.particle_mass_kg, g.delimited_count,
           g.ballistic_count, g.turned_away_at_edges_count, g.turned_away_in_clear_count,
-          g.gained_count};
+          g.gained_count,    g.inserted_count * g.particle_mass_kg};
     }
   }
   out.particles = r.particles_inserted;

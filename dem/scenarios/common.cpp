@@ -203,6 +203,11 @@ StratifiedFeed::StratifiedFeed(const std::vector<SizeGroup>& groups, double dens
   }
 }
 
+void StratifiedFeed::RandomisePhase(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> phase(-0.5, 0.5);
+  for (size_t g = 0; g < owed_.size(); ++g) owed_[g] = phase(rng) * particle_mass_[g];
+}
+
 std::vector<uint8_t> StratifiedFeed::Next(double mass) {
   std::vector<uint8_t> out;
   for (size_t g = 0; g < owed_.size(); ++g) {

@@ -103,6 +103,12 @@ absl::Status CheckRange(const std::string& name, double value, double lo, double
 class StratifiedFeed {
  public:
   StratifiedFeed(const std::vector<SizeGroup>& groups, double density);
+  // Starts each group owing a random fraction of a particle, in [-1/2, 1/2) of one, so
+  // the times a rare coarse particle is released are a random phase of its period: without
+  // it every seed releases the coarsest group at the same moments, and a stroke meets it at
+  // the same point of its schedule in every replicate (docs/cutter.md, "The feed's phase").
+  // The fed distribution still keeps within one particle of the target per group.
+  void RandomisePhase(std::mt19937_64& rng);
   // Size groups (indices) of the particles that carry `mass` kg more of feed.
   std::vector<uint8_t> Next(double mass);
   double ParticleMass(int group) const { return particle_mass_[group]; }

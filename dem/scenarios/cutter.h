@@ -99,6 +99,10 @@ struct GroupTally {
   // the lips, and how much of that the cutter kept (the rest bounced or spilled out).
   double delimitation_pct = 0.0;  // delimited mass / (Q_i W / V)
   double retention_pct = 0.0;     // sample mass / delimited mass; NaN when none delimited
+  // Eq. 1 on an ideally mixed increment, from the mouth's account: the fundamental sampling
+  // error removed (dem/scenarios/fse_free.h). NaN when no particle of the group headed
+  // between the lips; the SE is the fates' counting error given the ballistic counts.
+  double fse_free_extraction_pct = 0.0, fse_free_extraction_se_pct = 0.0;
 };
 
 struct CutterResult {
@@ -144,8 +148,16 @@ struct PooledGroupTally {
           gained_count = 0;  // the mouth's account, as in GroupTally
   double lot_mass_kg = 0.0, sample_mass_kg = 0.0;
   double extraction_pct = 0.0;  // paper Eq. 1 of the summed lot and sample
+  // its delete-one-run jackknife SE; NaN with fewer than 3 runs or where a leave-one-out
+  // pool holds none of the group in its lot
+  double extraction_jackknife_se_pct = 0.0;
   // summed sample / summed delimited; NaN when no run delimited a particle of the group
   double retention_pct = 0.0;
+  // Eq. 1 without the fundamental sampling error, of the summed counts, with its counting
+  // SE and its between-run (delete-one-run jackknife) SE; NaN where undefined (no ballistic
+  // particle; the jackknife with fewer than 3 runs).
+  double fse_free_extraction_pct = 0.0, fse_free_extraction_se_pct = 0.0;
+  double fse_free_extraction_jackknife_se_pct = 0.0;
 };
 // Runs must share one size distribution (same groups in the same order); empty gives empty.
 absl::StatusOr<std::vector<PooledGroupTally>> PoolCutterRuns(

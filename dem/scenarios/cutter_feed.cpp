@@ -12,6 +12,7 @@ CutterFeed::CutterFeed(const CutterParams& p, const CutterPlant& plant, double f
       bed_max_(bed_min_ + Vec3(plant.batch_length, plant.width, plant.batch_height)),
       bed_x_limit_(-plant.belt_length + 0.01 + plant.batch_length + d_max),
       bed_height_(plant.batch_height) {
+  feeder_.RandomisePhase(rng_);
   const std::vector<SizeGroup>& groups = p.ore.groups;
   for (size_t g = 0; g < groups.size(); ++g) {
     radius_.push_back(groups[g].diameter_mm * 1e-3 / 2.0);

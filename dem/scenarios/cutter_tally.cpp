@@ -1,8 +1,11 @@
 #include "dem/scenarios/cutter_tally.h"
 
+#include <cmath>
 #include <limits>
+#include <optional>
 
 #include "absl/strings/str_format.h"
+#include "dem/scenarios/fse_free.h"
 #include "fmt/format.h"
 
 namespace dem::scenario {
@@ -52,6 +55,64 @@ void AddRatios(GroupTally& t, const CutterTally& all, double lot_window_s,
                         : std::numeric_limits<double>::quiet_NaN();
 }
 
+double OrNan(const std::optional<double>& value) {
+  return value.value_or(std::numeric_limits<double>::quiet_NaN());
+}
+
+// A group's counts at the mouth, what the estimator without the fundamental sampling
+// error reads.
+CaptureCounts Capture(const GroupTally& t) {
+  return {t.inserted_count * t.particle_mass_kg,
+          t.ballistic_count,
+          t.turned_away_at_edges_count + t.turned_away_in_clear_count,
+          t.gained_count,
+          t.delimited_count,
+          t.sample_count};
+}
+
+std::vector<CaptureCounts> Captures(const std::vector<GroupTally>& groups) {
+  std::vector<CaptureCounts> out;
+  for (const GroupTally& t : groups) out.push_back(Capture(t));
+  return out;
+}
+
+// Eq. 1 of the summed lot and sample of every run but `skip` (runs.size(): none skipped),
+// per group; NaN where the pooled lot holds none of the group.
+std::vector<double> PooledEquationOne(const std::vector<CutterResult>& runs, size_t skip) {
+  const size_t n_groups = runs.front().groups.size();
+  std::vector<double> lot(n_groups, 0.0), sample(n_groups, 0.0);
+  double lot_all = 0.0, sample_all = 0.0;
+  for (size_t k = 0; k < runs.size(); ++k) {
+    if (k == skip) continue;
+    for (size_t g = 0; g < n_groups; ++g) {
+      lot[g] += runs[k].groups[g].lot_mass_kg;
+      sample[g] += runs[k].groups[g].sample_mass_kg;
+    }
+    lot_all += runs[k].lot_mass_kg;
+    sample_all += runs[k].sample_mass_kg;
+  }
+  std::vector<double> out(n_groups, std::numeric_limits<double>::quiet_NaN());
+  for (size_t g = 0; g < n_groups; ++g)
+    if (lot[g] > 0 && sample_all > 0) out[g] = 100.0 * (sample[g] / sample_all) / (lot[g] / lot_all);
+  return out;
+}
+
+// The delete-one-run jackknife SE of the pooled Eq. 1, per group.
+std::vector<double> PooledEquationOneJackknifeSe(const std::vector<CutterResult>& runs) {
+  const size_t n = runs.size(), n_groups = runs.front().groups.size();
+  std::vector<double> se(n_groups, std::numeric_limits<double>::quiet_NaN());
+  if (n < 3) return se;
+  std::vector<std::vector<double>> loo;
+  for (size_t r = 0; r < n; ++r) loo.push_back(PooledEquationOne(runs, r));
+  for (size_t g = 0; g < n_groups; ++g) {
+    double mean = 0.0, ss = 0.0;
+    for (const auto& e : loo) mean += e[g] / n;
+    for (const auto& e : loo) ss += (e[g] - mean) * (e[g] - mean);
+    se[g] = std::sqrt((n - 1.0) / n * ss);  // NaN when any leave-one-out pool is undefined
+  }
+  return se;
+}
+
 }  // namespace
 
 CutterTally TallyCutter(const std::vector<GroupCounts>& groups, double lot_window_s,
@@ -75,6 +136,11 @@ CutterTally TallyCutter(const std::vector<GroupCounts>& groups, double lot_windo
   all.ideal_increment_kg =
       lot_window_s > 0.0 ? all.lot_mass_kg / lot_window_s * ideal_exposure_s : 0.0;
   for (GroupTally& t : all.groups) AddRatios(t, all, lot_window_s, ideal_exposure_s);
+  const std::vector<FseFreeGroup> fse_free = FseFreeExtraction(Captures(all.groups));
+  for (size_t g = 0; g < all.groups.size(); ++g) {
+    all.groups[g].fse_free_extraction_pct = OrNan(fse_free[g].extraction_pct);
+    all.groups[g].fse_free_extraction_se_pct = OrNan(fse_free[g].se_pct);
+  }
   const double lot_total = all.lot_mass_kg, sample_total = all.sample_mass_kg;
   all.lot_grade_g_t = lot_total > 0 ? lot_grade / lot_total : 0.0;
   all.sample_grade_g_t = sample_total > 0 ? sample_grade / sample_total : 0.0;
@@ -120,6 +186,17 @@ absl::StatusOr<std::vector<PooledGroupTally>> PoolCutterRuns(
     }
     lot_all_kg += run.lot_mass_kg;
     sample_all_kg += run.sample_mass_kg;
+  }
+  const std::vector<double> jackknife_eq1 = PooledEquationOneJackknifeSe(runs);
+  for (size_t g = 0; g < n_groups; ++g) pooled[g].extraction_jackknife_se_pct = jackknife_eq1[g];
+  std::vector<std::vector<CaptureCounts>> captures;
+  for (const CutterResult& run : runs) captures.push_back(Captures(run.groups));
+  const std::vector<FseFreeGroup> fse_free = FseFreeExtraction(SumCaptureCounts(captures));
+  const std::vector<std::optional<double>> jackknife = FseFreeJackknifeSe(captures);
+  for (size_t g = 0; g < n_groups; ++g) {
+    pooled[g].fse_free_extraction_pct = OrNan(fse_free[g].extraction_pct);
+    pooled[g].fse_free_extraction_se_pct = OrNan(fse_free[g].se_pct);
+    pooled[g].fse_free_extraction_jackknife_se_pct = OrNan(jackknife[g]);
   }
   for (PooledGroupTally& p : pooled) {
     p.extraction_pct =

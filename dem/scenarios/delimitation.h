@@ -17,6 +17,9 @@ struct DelimitationOutcome {
   double delimited_mass_kg = 0.0;  // passed the lip plane between the lips
   int64_t delimited_count = 0, ballistic_count = 0, turned_away_at_edges_count = 0,
           turned_away_in_clear_count = 0, gained_count = 0;
+  // What the feed put on the belt of the group: the stream's composition, against which
+  // Eq. 1 without the fundamental sampling error weighs the capture (fse_free.h).
+  double fed_mass_kg = 0.0;
 };
 
 // One field: a mass (kg, `mass` set) or a count (`count` set).
@@ -28,8 +31,8 @@ struct DelimitationField {
   int64_t DelimitationOutcome::*count = nullptr;
 };
 
-// In the proto's field order (crosscut.v1.Delimitation numbers them 1 to 7).
-inline constexpr std::array<DelimitationField, 7> kDelimitationFields{{
+// In the proto's field order (crosscut.v1.Delimitation numbers them 1 to 8).
+inline constexpr std::array<DelimitationField, 8> kDelimitationFields{{
     {"ideal_mass_kg", "kg", "the group's share of the ideal increment, Q_i W / V (> 0)",
      &DelimitationOutcome::ideal_mass_kg, nullptr},
     {"delimited_mass_kg", "kg", "mass that passed the lip plane between the lips",
@@ -47,6 +50,8 @@ inline constexpr std::array<DelimitationField, 7> kDelimitationFields{{
      &DelimitationOutcome::turned_away_in_clear_count},
     {"gained_count", "1", "heading outside the lips but passed between them all the same",
      nullptr, &DelimitationOutcome::gained_count},
+    {"fed_mass_kg", "kg", "mass of the group the feed put on the belt (the stream's composition)",
+     &DelimitationOutcome::fed_mass_kg, nullptr},
 }};
 
 }  // namespace dem::scenario

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <set>
+
+#include "absl/strings/str_join.h"
 
 namespace dem::scenario {
 namespace {
@@ -107,6 +110,36 @@ TEST(StratifiedFeed, FedMassFollowsTheDistributionToOneParticlePerGroup) {
   }
 }
 
+// With a random phase each group starts owing up to half a particle either way: the fed
+// mass keeps within one particle of the target, and seeds release the coarsest group's
+// particles at different batches (without the phase, at the same batch in every seed).
+TEST(StratifiedFeed, ARandomPhaseKeepsToOneParticleAndMovesWhenTheCoarsestGroupIsReleased) {
+  const std::vector<SizeGroup> groups = PaperSizeGroups();
+  std::set<int> first_coarse_batch;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    StratifiedFeed feed(groups, 2830.0);
+    std::mt19937_64 rng(seed);
+    feed.RandomisePhase(rng);
+    std::vector<double> mass(groups.size(), 0.0);
+    double total = 0.0;
+    int first = -1;
+    for (int batch = 0; batch < 500; ++batch) {
+      for (uint8_t g : feed.Next(0.037)) {
+        mass[g] += feed.ParticleMass(g);
+        if (g == 0 && first < 0) first = batch;
+      }
+      total += 0.037;
+      for (size_t g = 0; g < groups.size(); ++g)
+        ASSERT_LE(std::abs(mass[g] - total * groups[g].mass_fraction), feed.ParticleMass(g) + 1e-12)
+            << "seed " << seed << ", group " << g << " after batch " << batch;
+    }
+    first_coarse_batch.insert(first);
+  }
+  // A 15 mm particle (5.0 g) is owed every 2.7 batches of 37 g: the first release falls in
+  // batch 0, 1 or 2, and the eight seeds meet all three.
+  EXPECT_EQ(first_coarse_batch, (std::set<int>{0, 1, 2}));
+}
+
 // Two runs of a coarse group of 1 g particles and a fine one of 0.1 g. Run 1 delimited
 // none of the coarse group; run 2 delimited 2 and kept 1.
 CutterResult TwoGroupRun(int64_t coarse_lot, int64_t coarse_delimited, int64_t coarse_sample,
@@ -131,6 +164,28 @@ CutterResult TwoGroupRun(int64_t coarse_lot, int64_t coarse_delimited, int64_t c
     r.sample_mass_kg += t.sample_mass_kg;
   }
   return r;
+}
+
+// The pooled Eq. 1's jackknife leaves out one run at a time: undefined for two runs; for
+// three it is sqrt(2/3 sum (E_-r - mean)^2) over the three leave-one-out pools.
+TEST(PoolCutterRuns, ThePooledEquationOnesJackknifeLeavesOutOneRunAtATime) {
+  const std::vector<CutterResult> two = {TwoGroupRun(3, 0, 0, 100, 40, 40),
+                                         TwoGroupRun(5, 2, 1, 100, 50, 45)};
+  EXPECT_TRUE(std::isnan((*PoolCutterRuns(two))[0].extraction_jackknife_se_pct));
+  const std::vector<CutterResult> runs = {TwoGroupRun(3, 0, 0, 100, 40, 40),
+                                          TwoGroupRun(5, 2, 1, 100, 50, 45),
+                                          TwoGroupRun(4, 3, 3, 100, 50, 50)};
+  // Coarse lot/sample g and fine lot/sample g of each run: (3, 0 | 10, 4), (5, 1 | 10, 4.5),
+  // (4, 3 | 10, 5). Leaving out run r, E = 100 (s_c / (s_c + s_f)) / (l_c / (l_c + l_f)).
+  const auto eq1 = [](double lc, double sc, double lf, double sf) {
+    return 100.0 * (sc / (sc + sf)) / (lc / (lc + lf));
+  };
+  const double e[3] = {eq1(9, 4, 20, 9.5), eq1(7, 3, 20, 9.0), eq1(8, 1, 20, 8.5)};
+  const double mean = (e[0] + e[1] + e[2]) / 3;
+  double ss = 0;
+  for (double x : e) ss += (x - mean) * (x - mean);
+  EXPECT_NEAR((*PoolCutterRuns(runs))[0].extraction_jackknife_se_pct, std::sqrt(2.0 / 3.0 * ss),
+              1e-9);
 }
 
 TEST(PoolCutterRuns, PoolsTheSummedTalliesAndLeavesAnUndelimitedGroupsRetentionUndefined) {
@@ -257,8 +312,10 @@ TEST(Cutter, AStreamUpstreamOfTheFlapsEdgeIsMetByParkingTheCutterFurtherUpstream
   slow.belt_speed_m_s = 0.3;
   absl::StatusOr<CutterResult> r = RunCutter(slow, {});
   ASSERT_TRUE(r.ok()) << r.status();
-  ASSERT_EQ(r->run_notes.size(), 1u);
-  EXPECT_NE(r->run_notes[0].find("parked"), std::string::npos) << r->run_notes[0];
+  // The parking is noted (a thin stream may also widen the pilot window, a note of its own).
+  EXPECT_TRUE(std::any_of(r->run_notes.begin(), r->run_notes.end(), [](const std::string& n) {
+    return n.find("parked") != std::string::npos;
+  })) << absl::StrJoin(r->run_notes, "; ");
   EXPECT_TRUE(r->mass_balance_ok) << r->mass_balance_note;
   // Still one full-speed pass over the whole stream: what headed between the lips is taken.
   // Not held to the ideal increment Q W / V: this thin, slow stream arrives in pulses, and
@@ -307,19 +364,19 @@ CutterParams SmokeRun(uint64_t seed) {
   return p;
 }
 
-// At smoke scale the feed reaches the lip plane in pulses. Seed 3 at 20 steps per stage
-// (the time-step study, docs/physics.md) put the 50 ms pilot window between two: 8
-// particles crossed in it and the run failed. The window now widens a pulse at a time.
+// A thin stream reaches the lip plane in pulses. Seed 3 of the smoke preset at 20 steps per
+// stage (the time-step study, docs/physics.md) once put the 50 ms pilot window between two:
+// 8 particles crossed in it and the run failed. The window now widens a pulse at a time;
+// the slow belt's thin stream of two coarse groups needs it.
 TEST(CutterSmoke, AStreamArrivingInPulsesWidensThePilotWindowRatherThanFailing) {
-  CutterParams p = SmokeRun(3);
-  p.ore.steps_per_stage = 20;
-  p.drain_time_s = 0.3;
+  CutterParams p = CoarseRun();
+  p.belt_speed_m_s = 0.3;
   absl::StatusOr<CutterResult> r = RunCutter(p, {});
   ASSERT_TRUE(r.ok()) << r.status();
   const auto widened = std::find_if(r->run_notes.begin(), r->run_notes.end(), [](const auto& n) {
     return n.find("pilot window widened") != std::string::npos;
   });
-  EXPECT_NE(widened, r->run_notes.end());
+  EXPECT_NE(widened, r->run_notes.end()) << absl::StrJoin(r->run_notes, "; ");
   EXPECT_TRUE(r->mass_balance_ok) << r->mass_balance_note;
   EXPECT_GT(r->sample_mass_kg, 0.0);
 }

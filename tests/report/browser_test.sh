@@ -22,6 +22,9 @@ name: two apertures
 scenario: cutter
 scale: smoke
 replicates: 2
+# Seeds 8 and 9 put a 15 mm particle in the lot at both apertures, so every figure has
+# every series at both levels (at 1 d_max a smoke stroke's lot held one in 4 seeds of 10).
+seeds: {policy: paired, first: 8}
 design: {kind: one_factor, factors: {aperture_mm: [15, 60]}}
 YAML
 cat > "$dir/drops.yaml" <<'YAML'

@@ -36,7 +36,7 @@ TEST(Convert, AScenariosDelimitationReachesTheDatabaseRowAndComesBackFieldForFie
   group.diameter_mm = 15;
   group.lot_mass_kg = 2.0;
   group.sample_mass_kg = 0.2;
-  group.delimitation = dem::scenario::DelimitationOutcome{0.25, 0.21, 17, 20, 2, 3, 2};
+  group.delimitation = dem::scenario::DelimitationOutcome{0.25, 0.21, 17, 20, 2, 3, 2, 3.5};
   outcome.groups.push_back(group);
   const v1::JobResult sent = ToJobResult(outcome, "kernel-x");
   ASSERT_TRUE(sent.groups(0).has_delimitation());
@@ -54,6 +54,24 @@ TEST(Convert, AScenariosDelimitationReachesTheDatabaseRowAndComesBackFieldForFie
     }
   }
   EXPECT_EQ(ToJobResult(*row).SerializeAsString(), sent.SerializeAsString());
+}
+
+// The fed mass weighs Eq. 1 without the fundamental sampling error: a negative or infinite
+// one is refused with the field's name and value, like every other delimitation field.
+TEST(Convert, AResultWithANegativeFedMassIsRefusedNamingTheField) {
+  v1::JobResult result;
+  v1::GroupTally* g = result.add_groups();
+  g->set_diameter_mm(15);
+  g->set_lot_mass_kg(2.0);
+  g->set_sample_mass_kg(0.2);
+  v1::Delimitation* d = g->mutable_delimitation();
+  d->set_ideal_mass_kg(0.25);
+  d->set_delimited_count(1);
+  d->set_ballistic_count(1);
+  d->set_fed_mass_kg(-1.0);
+  absl::StatusOr<db::ResultRow> row = ToResultRow(result);
+  ASSERT_FALSE(row.ok());
+  EXPECT_NE(row.status().message().find("fed_mass_kg=-1"), std::string::npos) << row.status();
 }
 
 }  // namespace

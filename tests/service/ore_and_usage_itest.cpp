@@ -129,6 +129,10 @@ TEST_F(ServiceTest, ASevenGroupOreSweepRunsThroughServerWorkerAndTables) {
   const std::string spec = WriteSpec("seven-sweep.yaml",
                                      "name: seven groups\nscenario: cutter\nscale: smoke\n"
                                      "ore: seven.yaml\n"
+                                     // Seed 3 puts a 16 mm particle in the lot at both
+                                     // apertures (seeds 1, 2 and 4 miss it at one), so the
+                                     // table has all seven groups at both levels.
+                                     "seeds: {policy: paired, first: 3}\n"
                                      "design: {factors: {aperture_mm: [45, 60]}}\n");
   StartServer(0);
   StartWorker("worker-a");

@@ -216,7 +216,10 @@ TEST_F(ServiceTest, OverTlsWithATokenASweepRunsAndAPlaintextOrUntrustedClientIsR
 
 TEST_F(ServiceTest, AWorkerStoppedBySigtermReturnsItsLeaseAndExitsCleanly) {
   StartServer(0);
-  const int64_t sweep = Submit(WriteSpec("one.yaml", "scenario: cutter\nscale: smoke\n"));
+  // Four strokes: at 5 steps per stage a one-stroke smoke job is over in 5 s, before the
+  // lease's progress is seen.
+  const int64_t sweep =
+      Submit(WriteSpec("one.yaml", "scenario: cutter\nscale: smoke\nbase: {cuts: 4}\n"));
   StartWorker("worker-stopped");
   ASSERT_TRUE(WaitFor(
       [&] {
