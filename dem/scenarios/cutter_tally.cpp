@@ -99,16 +99,14 @@ std::vector<double> PooledEquationOne(const std::vector<CutterResult>& runs, siz
 
 // The delete-one-run jackknife SE of the pooled Eq. 1, per group.
 std::vector<double> PooledEquationOneJackknifeSe(const std::vector<CutterResult>& runs) {
-  const size_t n = runs.size(), n_groups = runs.front().groups.size();
-  std::vector<double> se(n_groups, std::numeric_limits<double>::quiet_NaN());
-  if (n < 3) return se;
-  std::vector<std::vector<double>> loo;
-  for (size_t r = 0; r < n; ++r) loo.push_back(PooledEquationOne(runs, r));
+  const size_t n_groups = runs.front().groups.size();
+  std::vector<std::vector<double>> loo;  // by run left out
+  for (size_t r = 0; r < runs.size(); ++r) loo.push_back(PooledEquationOne(runs, r));
+  std::vector<double> se(n_groups);
   for (size_t g = 0; g < n_groups; ++g) {
-    double mean = 0.0, ss = 0.0;
-    for (const auto& e : loo) mean += e[g] / n;
-    for (const auto& e : loo) ss += (e[g] - mean) * (e[g] - mean);
-    se[g] = std::sqrt((n - 1.0) / n * ss);  // NaN when any leave-one-out pool is undefined
+    std::vector<double> values;
+    for (const auto& e : loo) values.push_back(e[g]);
+    se[g] = OrNan(JackknifeSe(values));
   }
   return se;
 }

@@ -76,6 +76,16 @@ std::vector<CaptureCounts> SumCaptureCounts(const std::vector<std::vector<Captur
   return sum;
 }
 
+std::optional<double> JackknifeSe(const std::vector<double>& leave_one_out) {
+  const double n = static_cast<double>(leave_one_out.size());
+  if (n < 3) return std::nullopt;
+  double mean = 0.0, ss = 0.0;
+  for (double x : leave_one_out) mean += x / n;
+  for (double x : leave_one_out) ss += (x - mean) * (x - mean);
+  if (!std::isfinite(ss)) return std::nullopt;
+  return std::sqrt((n - 1.0) / n * ss);
+}
+
 std::vector<std::optional<double>> FseFreeJackknifeSe(
     const std::vector<std::vector<CaptureCounts>>& runs) {
   const size_t n = runs.size();
@@ -89,16 +99,10 @@ std::vector<std::optional<double>> FseFreeJackknifeSe(
     leave_one_out.push_back(FseFreeExtraction(SumCaptureCounts(rest)));
   }
   for (size_t g = 0; g < se.size(); ++g) {
-    double mean = 0.0;
-    bool all = true;
-    for (const auto& loo : leave_one_out) {
-      if (!loo[g].extraction_pct) all = false;
-      else mean += *loo[g].extraction_pct / n;
-    }
-    if (!all) continue;
-    double ss = 0.0;
-    for (const auto& loo : leave_one_out) ss += std::pow(*loo[g].extraction_pct - mean, 2);
-    se[g] = std::sqrt((n - 1.0) / n * ss);
+    std::vector<double> values;
+    for (const auto& loo : leave_one_out)
+      values.push_back(loo[g].extraction_pct.value_or(std::nan("")));
+    se[g] = JackknifeSe(values);
   }
   return se;
 }

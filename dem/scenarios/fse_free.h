@@ -45,6 +45,10 @@ std::vector<FseFreeGroup> FseFreeExtraction(const std::vector<CaptureCounts>& gr
 // Sums runs (or strokes) group by group; every run must list the same groups.
 std::vector<CaptureCounts> SumCaptureCounts(const std::vector<std::vector<CaptureCounts>>& runs);
 
+// The delete-one jackknife SE, sqrt((n - 1) / n sum (x_r - mean)^2), of an estimate whose
+// leave-one-out values are `leave_one_out` (n of them); unset below 3 or if any is NaN.
+std::optional<double> JackknifeSe(const std::vector<double>& leave_one_out);
+
 // The delete-one-run jackknife SE of the pooled E_i: it takes the runs as the unit, so
 // whatever makes particles' fates move together (a cluster turned away at once, the
 // stream's slow swings) is in it. Unset with fewer than 3 runs, or where a leave-one-out
