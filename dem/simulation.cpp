@@ -407,6 +407,32 @@ absl::Status Simulation::Impl::SetWallMotion(size_t wall, const Motion& motion) 
   return absl::OkStatus();
 }
 
+absl::Status Simulation::Impl::EndShuttleAfterPass(size_t wall, int passes) {
+  if (wall >= walls_.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("wall index %d must be in [0, %d)", wall, walls_.size()));
+  }
+  Motion& m = walls_[wall].motion;
+  if (m.kind != Motion::Kind::kTranslation || !std::isfinite(m.distance)) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "wall '%s' is not a shuttle (a translation of finite distance)", walls_[wall].name));
+  }
+  if (passes < 1 || passes > m.passes) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "wall '%s': passes=%d must be in [1, %d], the legs it was set to make",
+        walls_[wall].name, passes, m.passes));
+  }
+  const double next_leg_starts = m.start_time + passes * (m.LegDuration() + m.dwell);
+  if (passes < m.passes && time_ > next_leg_starts) {
+    return absl::FailedPreconditionError(absl::StrFormat(
+        "wall '%s': leg %d began at t=%g s, before now (t=%g s); it can no longer end after "
+        "leg %d",
+        walls_[wall].name, passes + 1, next_leg_starts, time_, passes));
+  }
+  m.passes = passes;
+  return absl::OkStatus();
+}
+
 void Simulation::Impl::RemoveOutsideDomain() {
   if (!config_.domain && !any_removal_pending_) return;
   const Vec3 lo = config_.domain ? config_.domain->first : Vec3::Constant(-1e300);
@@ -1062,6 +1088,9 @@ void Simulation::RemoveParticles(const std::vector<uint32_t>& ids) { impl_->Remo
 void Simulation::ClearRemoved() { impl_->removed_.clear(); }
 absl::Status Simulation::SetWallMotion(size_t wall, const Motion& motion) {
   return impl_->SetWallMotion(wall, motion);
+}
+absl::Status Simulation::EndShuttleAfterPass(size_t wall, int passes) {
+  return impl_->EndShuttleAfterPass(wall, passes);
 }
 double Simulation::time() const { return impl_->time_; }
 int64_t Simulation::step_count() const { return impl_->step_; }

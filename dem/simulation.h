@@ -109,6 +109,10 @@ class Simulation {
   // Replaces the motion of a wall that has not started to move yet (a cutter triggered
   // once the stream is measured); refused for a wall already in motion.
   absl::Status SetWallMotion(size_t wall, const Motion& motion);
+  // Ends a shuttle after its first `passes` legs (a sampler told to stop once it has enough
+  // increments). Allowed until the next leg would start, so the path so far is unchanged;
+  // refused for a wall that is not a shuttle, or once leg `passes` + 1 has begun.
+  absl::Status EndShuttleAfterPass(size_t wall, int passes);
 
   double time() const;
   int64_t step_count() const;

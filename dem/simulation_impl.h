@@ -26,6 +26,7 @@ struct Simulation::Impl {
   absl::Status AddParticles(const std::vector<ParticleInit>& particles);
   void RemoveParticles(const std::vector<uint32_t>& ids);
   absl::Status SetWallMotion(size_t wall, const Motion& motion);
+  absl::Status EndShuttleAfterPass(size_t wall, int passes);
   EnergyReport Energies() const;
 
   void StepOnce(bool drifted, bool drift_next);

@@ -444,5 +444,34 @@ TEST(WallMotion, CanBeSetBeforeTheWallMovesAndNotAfter) {
   EXPECT_EQ(s.SetWallMotion(5, lift).code(), absl::StatusCode::kInvalidArgument);
 }
 
+TEST(WallMotion, AShuttleEndsAfterAnEarlierLegIfToldDuringTheDwellAndNotOnceTheNextLegBegan) {
+  Wall plate = MakeRectangle("plate", Vec3(0, 0, 0.1), Vec3(0.1, 0, 0), Vec3(0, 0.1, 0), 0);
+  auto sim = Simulation::Create(Config(kModel, {plate}), {Sphere(Vec3(0.5, 0.5, 0.5), 0.005)});
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  Simulation& s = **sim;
+  Motion shuttle;  // legs of 0.9 s (as in Motion.ShuttleGoesForth...), 0.05 s dwell
+  shuttle.kind = Motion::Kind::kTranslation;
+  shuttle.speed = 0.5;
+  shuttle.acceleration = shuttle.deceleration = 5.0;
+  shuttle.distance = 0.4;
+  shuttle.passes = 5;
+  shuttle.dwell = 0.05;
+  shuttle.start_time = s.time();
+  ASSERT_TRUE(s.SetWallMotion(0, shuttle).ok());
+  const double start = s.time(), dt = s.time_step().time_step;
+  // Into the dwell after leg 2: the plate is back where it started.
+  ASSERT_TRUE(s.Run(static_cast<int64_t>(std::ceil((2 * 0.95 - 0.025) / dt))).ok());
+  EXPECT_EQ(s.EndShuttleAfterPass(0, 0).code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.EndShuttleAfterPass(0, 6).code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.EndShuttleAfterPass(0, 1).code(), absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(s.EndShuttleAfterPass(0, 2).ok());
+  EXPECT_EQ(s.walls()[0].motion.passes, 2);
+  // Where leg 3 would have carried it 0.4 m along x, it stays put.
+  ASSERT_TRUE(s.Run(static_cast<int64_t>(std::ceil(0.6 / dt))).ok());
+  EXPECT_GT(s.time() - start, 2 * 0.95 + 0.5);
+  EXPECT_NEAR(s.walls()[0].vertices[0].x(), 0.0, 1e-12);
+  EXPECT_EQ(s.EndShuttleAfterPass(5, 1).code(), absl::StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace dem
