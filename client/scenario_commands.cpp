@@ -132,6 +132,19 @@ void AddCutterOptions(CLI::App* app, CutterCommand& c) {
                   "run's cost)")
       ->check(CLI::Range(1, 50))
       ->capture_default_str();
+  app->add_option("--until-se", c.until_se_pct,
+                  "keep striking until every size group's SE is at most this, % (at least "
+                  "max(--cuts, 3) strokes, at most --max-cuts); says how many it took and why "
+                  "it stopped")
+      ->check(CLI::Range(0.0, 100.0));
+  app->add_option("--until-se-of", c.until_se_of,
+                  "the estimator whose SE --until-se bounds: fse_free (Eq. 1 without the "
+                  "fundamental sampling error), eq1 (paper Eq. 1, stroke jackknife) or both")
+      ->check(CLI::IsMember({"fse_free", "eq1", "both"}))
+      ->capture_default_str();
+  app->add_option("--max-cuts", p.max_cuts, "most strokes --until-se may take")
+      ->check(CLI::Range(3, 50))
+      ->capture_default_str();
   app->add_option("--drain-time", p.drain_time_s,
                   "longest wait after the cut, s (0 = the preset's)")
       ->capture_default_str();
@@ -150,6 +163,17 @@ std::string OreLine(const dem::scenario::OreModel& ore) {
                      ore.groups.size(), ore.density, ore.grade_unit);
 }
 
+std::string StoppingChecksJson(const dem::scenario::CutterResult& r) {
+  std::string out;
+  for (const auto& c : r.stopping_checks) {
+    out += fmt::format("{}{{\"strokes\": {}, \"largest_se_pct\": {}, \"estimator\": \"{}\", "
+                       "\"ore_diameter_mm\": {}}}",
+                       out.empty() ? "" : ", ", c.strokes, JsonNumber(c.largest_se_pct),
+                       c.estimator, c.group_ore_diameter_mm);
+  }
+  return out;
+}
+
 void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::CutterResult& r) {
   std::string out = "{\n";
   out += fmt::format(
@@ -165,7 +189,9 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
         "    {{\"ore_diameter_mm\": {}, \"simulated_diameter_mm\": {}, \"lot_mass_kg\": {}, \"lot_count\": {}, \"sample_mass_kg\": "
         "{}, "
         "\"sample_count\": {}, \"lot_pct\": {}, \"sample_pct\": {}, \"extraction_pct\": {}, "
+        "\"extraction_se_pct\": {}, "
         "\"fse_free_extraction_pct\": {}, \"fse_free_extraction_se_pct\": {}, "
+        "\"fse_free_counting_se_pct\": {}, \"fse_free_stroke_se_pct\": {}, "
         "\"absolute_extraction_pct\": {}, \"delimited_count\": {}, \"delimitation_pct\": {}, "
         "\"retention_pct\": {}, \"ballistic_count\": {}, \"turned_away_at_edges_count\": {}, "
         "\"turned_away_in_clear_count\": {}, \"gained_count\": {}, "
@@ -175,7 +201,9 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
         "\"on_lips_count\": {}}}{}\n",
         t.ore_diameter_mm, t.simulated_diameter_mm, JsonNumber(t.lot_mass_kg), t.lot_count, JsonNumber(t.sample_mass_kg), t.sample_count,
         JsonNumber(t.lot_percent), JsonNumber(t.sample_percent), JsonNumber(t.extraction_pct),
-        JsonNumber(t.fse_free_extraction_pct), JsonNumber(t.fse_free_extraction_se_pct),
+        JsonNumber(t.extraction_se_pct), JsonNumber(t.fse_free_extraction_pct),
+        JsonNumber(t.fse_free_extraction_se_pct), JsonNumber(t.fse_free_counting_se_pct),
+        JsonNumber(t.fse_free_stroke_se_pct),
         JsonNumber(t.absolute_extraction_pct), t.delimited_count, JsonNumber(t.delimitation_pct),
         JsonNumber(t.retention_pct), t.ballistic_count, t.turned_away_at_edges_count,
         t.turned_away_in_clear_count, t.gained_count, t.grade_g_t, t.inserted_count, t.reject_count,
@@ -193,7 +221,8 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
       "\"{}\",\n"
       "  \"simulated_width_m\": {},\n  \"simulated_feed_kg_s\": {},\n  \"stream_x_min_m\": {},\n"
       "  \"stream_x_max_m\": {},\n  \"stream_speed_m_s\": {},\n  \"cut_start_s\": {},\n  "
-      "\"cut_end_s\": {},\n  \"cuts\": {},\n  \"lot_window_s\": {},\n"
+      "\"cut_end_s\": {},\n  \"cuts\": {},\n  \"stop_reason\": \"{}\",\n  \"stopping_checks\": [{}],\n"
+      "  \"lot_window_s\": {},\n"
       "  \"particles_inserted\": {},\n  \"peak_particles\": {},\n  \"steps\": {},\n  "
       "\"time_step_s\": {},\n"
       "  \"simulated_time_s\": {},\n  \"wall_seconds\": {},\n  \"model\": \"{}\",\n"
@@ -204,20 +233,34 @@ void PrintCutterJson(const dem::scenario::CutterParams& p, const dem::scenario::
       JsonNumber(r.draining_kg), JsonNumber(r.peak_held_on_lips_kg), JsonNumber(r.mean_held_on_lips_kg),
       r.mass_balance_ok, r.mass_balance_note, r.simulated_width_m, r.simulated_feed_kg_s,
       r.stream_x_min_m, r.stream_x_max_m, r.stream_speed_m_s, r.cut_start_s, r.cut_end_s,
-      r.cuts, r.lot_window_s,
+      r.cuts, JsonEscape(r.stop_reason), StoppingChecksJson(r), r.lot_window_s,
       r.particles_inserted, r.peak_particles, r.steps, r.time_step_s, r.simulated_time_s,
       r.wall_seconds, r.model_spec, JsonEscape(p.ore.ore_name), JsonEscape(p.ore.grade_unit));
   std::cout << out;
 }
 
+// How many strokes the run took and why; with a stopping rule, its check after each.
+void PrintStrokes(const dem::scenario::CutterResult& r) {
+  std::cout << "\nstrokes: " << r.cuts << ": " << r.stop_reason << "\n";
+  if (r.cuts < 3)
+    std::cout << "extraction_se_pct needs 3 strokes or more (the spread between them); "
+                 "fse_free_se_pct is the counting SE alone\n";
+  for (const auto& check : r.stopping_checks) {
+    std::cout << fmt::format("  check after {} strokes: largest SE {:.2f} % ({}, {:g} mm group)\n",
+                             check.strokes, check.largest_se_pct, check.estimator,
+                             check.group_ore_diameter_mm);
+  }
+}
+
 int PrintReplicates(const CutterCommand& c, const std::vector<dem::scenario::CutterResult>& runs) {
   const size_t n_groups = runs.front().groups.size();
   Table per_run;
-  per_run.columns = {"seed",       "sample_kg", "ideal_kg",        "grade_bias_pct", "obstructed",
-                     "overflowed", "held_kg",   "mass_balance_ok", "wall_s"};
+  per_run.columns = {"seed",     "cuts",       "sample_kg", "ideal_kg",        "grade_bias_pct",
+                     "obstructed", "overflowed", "held_kg",   "mass_balance_ok", "wall_s"};
   for (size_t k = 0; k < runs.size(); ++k) {
     const auto& r = runs[k];
-    per_run.rows.push_back({static_cast<int64_t>(c.params.seed + k), r.sample_mass_kg,
+    per_run.rows.push_back({static_cast<int64_t>(c.params.seed + k), static_cast<int64_t>(r.cuts),
+                            r.sample_mass_kg,
                             r.ideal_increment_kg, r.grade_bias_pct,
                             std::string(r.obstructed ? "yes" : "no"),
                             std::string(r.overflowed ? "yes" : "no"), r.held_mass_kg,
@@ -343,6 +386,8 @@ int RunCutterCommand(CutterCommand& c) {
     return 2;
   }
   c.params.scale = *scale;
+  if (c.until_se_of != "eq1") c.params.until_fse_free_se_pct = c.until_se_pct;
+  if (c.until_se_of != "fse_free") c.params.until_eq1_se_pct = c.until_se_pct;
   if (absl::Status s = dem::scenario::ValidateCutter(c.params); !s.ok()) {
     std::cerr << "sim cutter: " << s.message() << "\n";
     return 2;
@@ -396,12 +441,14 @@ int RunCutterCommand(CutterCommand& c) {
   groups.text_digits = 4;  // a few particles' counts support no more
   groups.columns = {"ore_size_mm", "simulated_size_mm", "lot_count", "lot_kg", "lot_pct",
                     "sample_count",
-                    "sample_kg", "sample_pct", "extraction_pct", "fse_free_pct",
-                    "fse_free_se_pct", "absolute_pct", "delimited_pct", "retained_pct", "note"};
+                    "sample_kg", "sample_pct", "extraction_pct", "extraction_se_pct",
+                    "fse_free_pct", "fse_free_se_pct", "absolute_pct", "delimited_pct",
+                    "retained_pct", "note"};
   for (const auto& t : r.groups) {
     groups.rows.push_back({t.ore_diameter_mm, t.simulated_diameter_mm, t.lot_count, t.lot_mass_kg, t.lot_percent, t.sample_count,
                            t.sample_mass_kg, t.sample_percent, t.extraction_pct,
-                           t.fse_free_extraction_pct, t.fse_free_extraction_se_pct,
+                           t.extraction_se_pct, t.fse_free_extraction_pct,
+                           t.fse_free_extraction_se_pct,
                            t.absolute_extraction_pct, t.delimitation_pct, t.retention_pct,
                            FewParticlesNote(t.lot_count)});
   }
@@ -467,6 +514,7 @@ int RunCutterCommand(CutterCommand& c) {
   }
   if (c.format == Format::kTable) std::cout << "\ngrade bias (paper Table 8) and diagnostics\n";
   summary.Print(std::cout, c.format);
+  if (c.format == Format::kTable) PrintStrokes(r);
   if (!r.mass_balance_ok) std::cerr << "mass balance: " << r.mass_balance_note << "\n";
   for (const std::string& f : r.files_written) {
     if (c.format == Format::kTable) std::cout << "wrote " << f << "\n";

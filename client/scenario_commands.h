@@ -13,6 +13,9 @@ struct CutterCommand {
   std::string scale = "smoke";  // a first look in seconds; standard and paper are slower
   int replicates = 1;  // seeds seed, seed + 1, ...: mean and spread per group
   Format format = Format::kTable;
+  // --until-se PCT --until-se-of ESTIMATOR: the stopping rule, set on params when run.
+  double until_se_pct = 0.0;
+  std::string until_se_of = "fse_free";  // fse_free, eq1 or both
 };
 // Declares the options of `sim cutter` on `app`.
 void AddCutterOptions(CLI::App* app, CutterCommand& command);

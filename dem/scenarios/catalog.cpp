@@ -45,6 +45,12 @@ const std::vector<Field<CutterParams>>& CutterFields() {
       {"drain_time_s", "s", "longest wait for the sample to drain (0 = preset)", &P::drain_time_s},
       {"simulated_width_m", "m", "simulated stream width (0 = preset)", &P::simulated_width_m},
       {"particle_scale", "-", "diameters and aperture times this (0 = preset)", &P::particle_scale},
+      {"until_fse_free_se_pct", "%",
+       "strike until every group's Eq. 1 without the FSE has an SE at most this (0 = off)",
+       &P::until_fse_free_se_pct},
+      {"until_eq1_se_pct", "%",
+       "strike until every group's Eq. 1 has a stroke-jackknife SE at most this (0 = off)",
+       &P::until_eq1_se_pct},
   };
   return fields;
 }
@@ -100,17 +106,19 @@ absl::StatusOr<CutterParams> BindCutter(const ScenarioRun& run) {
   p.stop = run.stop;
   p.max_particles = run.max_particles;
   BindOre(run, &p.ore);
-  // `cuts` is a count, the only whole-number parameter; the rest are fields.
+  // `cuts` and `max_cuts` are counts, the only whole-number parameters; the rest are fields.
   ScenarioRun fields_only = run;
-  if (auto it = fields_only.parameters.find("cuts"); it != fields_only.parameters.end()) {
+  for (auto [name, count] : {std::pair{"cuts", &p.cuts}, std::pair{"max_cuts", &p.max_cuts}}) {
+    auto it = fields_only.parameters.find(name);
+    if (it == fields_only.parameters.end()) continue;
     if (!std::isfinite(it->second) || it->second != std::floor(it->second) || it->second < 1 ||
         it->second > 50) {
       return absl::InvalidArgumentError(absl::StrFormat(
-          "cutter: parameter cuts=%g must be a whole number in [1, 50] (increments in the "
+          "cutter: parameter %s=%g must be a whole number in [1, 50] (strokes in the "
           "composite sample)",
-          it->second));
+          name, it->second));
     }
-    p.cuts = static_cast<int>(it->second);
+    *count = static_cast<int>(it->second);
     fields_only.parameters.erase(it);
   }
   if (absl::Status s = Apply(fields_only, CutterFields(), p, &p.ore); !s.ok()) return s;
@@ -141,7 +149,10 @@ std::vector<ScenarioParameter> CutterParameters(const std::string& scenario) {
       Describe(CutterFields(), scenario, CutterParams{}.ore);
   parameters.push_back({"cuts", "-", 1.0,
                         "strokes across the stream, one increment each, into one composite "
-                        "sample (whole number, 1 to 50)"});
+                        "sample (whole number, 1 to 50; with a stopping rule, the fewest)"});
+  parameters.push_back({"max_cuts", "-", static_cast<double>(CutterParams{}.max_cuts),
+                        "most strokes a stopping rule (until_*_se_pct) may take (whole "
+                        "number, 3 to 50)"});
   return parameters;
 }
 

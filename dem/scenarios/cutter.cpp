@@ -44,7 +44,31 @@ double PresetParticleScale(Scale scale) {
   return 1.0;
 }
 
+absl::Status ValidateStoppingRule(const CutterParams& p) {
+  for (const auto& [name, value] : {std::pair{"until_fse_free_se_pct", p.until_fse_free_se_pct},
+                                    std::pair{"until_eq1_se_pct", p.until_eq1_se_pct}}) {
+    if (!(value >= 0.0 && value <= 100.0)) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "%s=%g %% must be in [0, 100] (0 = no stopping rule)", name, value));
+    }
+  }
+  if (!StoppingRuleOn(p)) return absl::OkStatus();
+  if (p.max_cuts < MinimumStrokes(p) || p.max_cuts > kMaxCuts) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "max_cuts=%d must be in [%d, %d]: the stopping rule takes at least max(cuts=%d, 3) "
+        "strokes (its jackknife needs 3)",
+        p.max_cuts, MinimumStrokes(p), kMaxCuts, p.cuts));
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
+
+bool StoppingRuleOn(const CutterParams& p) {
+  return p.until_fse_free_se_pct > 0.0 || p.until_eq1_se_pct > 0.0;
+}
+int MinimumStrokes(const CutterParams& p) { return StoppingRuleOn(p) ? std::max(p.cuts, 3) : p.cuts; }
+int PlannedStrokes(const CutterParams& p) { return StoppingRuleOn(p) ? p.max_cuts : p.cuts; }
 
 absl::Status ValidateCutter(const CutterParams& p) {
   struct Check {
@@ -85,6 +109,7 @@ absl::Status ValidateCutter(const CutterParams& p) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "cuts=%d must be in [1, %d] (increments in the composite sample)", p.cuts, kMaxCuts));
   }
+  if (absl::Status s = ValidateStoppingRule(p); !s.ok()) return s;
   if (p.simulated_width_m > p.stream_width_m) {
     return absl::InvalidArgumentError(
         absl::StrFormat("simulated_width_m=%g must not exceed stream_width_m=%g",

@@ -43,6 +43,13 @@ struct CutterParams {
   // reversing after each stroke as a reversing sampler does, into the same receptacle.
   // Each crossing adds one increment's particles at a fraction of a run's cost.
   int cuts = 1;
+  // The stopping rule (`sim cutter --until-se`): with either set, the cutter keeps striking
+  // until every group's SE of that estimator (of both, if both are set) is at most this many
+  // percent, taking at least max(cuts, 3) strokes (the stroke jackknife needs 3) and at most
+  // max_cuts. 0 = off: exactly `cuts` strokes.
+  double until_fse_free_se_pct = 0.0;
+  double until_eq1_se_pct = 0.0;
+  int max_cuts = 50;
   double drain_time_s = 0.0;        // longest wait after the cut for the sample to drain;
                                     // 0 = the preset's (smoke 0.3 s, otherwise 1 s)
 
@@ -94,6 +101,9 @@ struct GroupTally {
   double ideal_mass_kg = 0.0;  // the group's share of the ideal increment, Q_i W / V
   double lot_percent = 0.0, sample_percent = 0.0;
   double extraction_pct = 0.0;           // paper Eq. 1
+  // Its delete-one-stroke jackknife SE: the spread between the composite's increments, so one
+  // run of several strokes has an SE of its own. NaN with fewer than 3 strokes.
+  double extraction_se_pct = 0.0;
   double absolute_extraction_pct = 0.0;  // sample mass / (Q_i W / V)
   // absolute = delimitation x retention: how much of the ideal increment passed between
   // the lips, and how much of that the cutter kept (the rest bounced or spilled out).
@@ -101,8 +111,10 @@ struct GroupTally {
   double retention_pct = 0.0;     // sample mass / delimited mass; NaN when none delimited
   // Eq. 1 on an ideally mixed increment, from the mouth's account: the fundamental sampling
   // error removed (dem/scenarios/fse_free.h). NaN when no particle of the group headed
-  // between the lips; the SE is the fates' counting error given the ballistic counts.
+  // between the lips. Its SE is the larger of the fates' counting error given the ballistic
+  // counts and (3 strokes or more) the delete-one-stroke jackknife.
   double fse_free_extraction_pct = 0.0, fse_free_extraction_se_pct = 0.0;
+  double fse_free_counting_se_pct = 0.0, fse_free_stroke_se_pct = 0.0;
 };
 
 struct CutterResult {
@@ -130,6 +142,16 @@ struct CutterResult {
   double stream_x_min_m = 0.0, stream_x_max_m = 0.0;  // 0.5 % and 99.5 % of the stream
   double cut_start_s = 0.0, cut_end_s = 0.0;  // first window's start, last window's end
   int cuts = 1;                                // increments in the composite sample
+  // Why the strokes ended: the count asked for, or the stopping rule's verdict; and the
+  // rule's check after each stroke (the largest SE over the groups, and whose).
+  std::string stop_reason;
+  struct StoppingCheck {
+    int strokes = 0;
+    double largest_se_pct = 0.0;  // +inf where a group's SE is not yet estimable
+    double group_ore_diameter_mm = 0.0;
+    std::string estimator;  // "fse_free" or "eq1"
+  };
+  std::vector<StoppingCheck> stopping_checks;
   double lot_window_s = 0.0;                   // the cut windows' total duration
   double stream_speed_m_s = 0.0;  // mean vertical speed at the lip plane
   int64_t particles_inserted = 0, steps = 0, peak_particles = 0;
@@ -172,6 +194,12 @@ struct CutterPreset {
   double simulated_feed_kg_s = 0.0;    // at the plant's mass flux per unit stream width
 };
 CutterPreset ResolveCutterPreset(const CutterParams& params);
+
+// The stopping rule (CutterParams::until_*): whether it is on, the fewest strokes a run
+// takes, and how many it plans (max_cuts with the rule on, else cuts).
+bool StoppingRuleOn(const CutterParams& p);
+int MinimumStrokes(const CutterParams& p);
+int PlannedStrokes(const CutterParams& p);
 
 // Checks every parameter (name, value and allowed range in the error).
 absl::Status ValidateCutter(const CutterParams& params);

@@ -26,12 +26,13 @@ class CutterMouth {
       : half_aperture_(shape.half_aperture),
         half_length_(shape.half_length),
         plane_z_(2.0 * d_max),
-        counts_(groups) {}
+        groups_(groups) {}
 
   // A particle fed in (ids are consecutive from 0), not yet predicted.
   void Add() {
     prediction_.push_back(MouthPrediction::kNone);
     delimited_.push_back(0);
+    stroke_.push_back(-1);
   }
   // A particle's move from height `last_z` to `x` at time `t`: predicted once, when it
   // first falls through the mouth plane.
@@ -40,26 +41,41 @@ class CutterMouth {
     if (prediction_[id] == MouthPrediction::kNone && last_z > plane_z_ && x.z() <= plane_z_)
       Predict(id, group, x, v, radius, t, track);
   }
-  // Down through the lip plane at `x` with the cutter at `cutter_x`: delimited the first
-  // time it passes between the lips. Any passage counts: a particle that first crossed on
-  // a lip face and bounced back over the slot is taken through it all the same.
-  void Pass(uint32_t id, uint8_t group, const Vec3& x, double cutter_x) {
+  // Down through the lip plane at `x` at time `t`, with the cutter at `cutter_x`: delimited
+  // the first time it passes between the lips. Any passage counts: a particle that first
+  // crossed on a lip face and bounced back over the slot is taken through it all the same.
+  void Pass(uint32_t id, uint8_t group, const Vec3& x, double cutter_x, double t,
+            const CutterTrack& track) {
     if (!delimited_[id] && std::abs(x.x() - cutter_x) < half_aperture_ &&
         std::abs(x.y()) < half_length_)
-      Delimit(id, group);
+      Delimit(id, group, track.StrokeAt(t));
   }
   bool delimited(uint32_t id) const { return delimited_[id] != 0; }
-  const MouthCounts& counts(size_t group) const { return counts_[group]; }
+  // The stroke (0-based) the particle headed into or, if it was not heading in, passed in;
+  // -1 for one neither predicted in nor delimited.
+  int stroke(uint32_t id) const { return stroke_[id]; }
+  // Summed over the strokes, and for one stroke (zero counts for a stroke with none).
+  MouthCounts counts(size_t group) const;
+  MouthCounts stroke_counts(size_t stroke, size_t group) const {
+    return stroke < by_stroke_.size() ? by_stroke_[stroke][group] : MouthCounts{};
+  }
+  size_t strokes_counted() const { return by_stroke_.size(); }
+  // Moves what was counted in stroke `strokes` or later into the last kept one (the plan
+  // ended after `strokes` strokes; a stray event past it belongs to the last).
+  void FoldStrokesFrom(size_t strokes);
 
  private:
   void Predict(uint32_t id, uint8_t group, const Vec3& x, const Vec3& v, double radius, double t,
                const CutterTrack& track);
-  void Delimit(uint32_t id, uint8_t group);
+  void Delimit(uint32_t id, uint8_t group, int stroke_now);
+  MouthCounts& At(int stroke, uint8_t group);
 
   double half_aperture_, half_length_, plane_z_;
-  std::vector<MouthPrediction> prediction_;  // by id
-  std::vector<uint8_t> delimited_;           // by id
-  std::vector<MouthCounts> counts_;          // by group
+  size_t groups_;
+  std::vector<MouthPrediction> prediction_;       // by id
+  std::vector<uint8_t> delimited_;                // by id
+  std::vector<int16_t> stroke_;                   // by id
+  std::vector<std::vector<MouthCounts>> by_stroke_;  // [stroke][group]
 };
 
 }  // namespace dem::scenario

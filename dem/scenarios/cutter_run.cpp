@@ -24,6 +24,47 @@ namespace {
 // Where a particle ended up; every inserted particle has exactly one of these at the end.
 enum class Fate : uint8_t { kActive, kSample, kReject, kLeft };
 
+// Keeps the first `n` strokes, what was counted in later ones (a stray event past the last)
+// added to the last kept.
+void FoldStrokesFrom(std::vector<std::vector<StrokeCounts>>& strokes, size_t n, size_t groups) {
+  if (n == 0) return;
+  if (strokes.size() < n) strokes.resize(n, std::vector<StrokeCounts>(groups));
+  for (size_t k = n; k < strokes.size(); ++k) {
+    for (size_t g = 0; g < groups; ++g) {
+      StrokeCounts& into = strokes[n - 1][g];
+      into.lot += strokes[k][g].lot;
+      into.sample += strokes[k][g].sample;
+      into.mouth += strokes[k][g].mouth;
+    }
+  }
+  strokes.resize(n);
+}
+
+// Every count split by stroke must add up to the run's: each group whose strokes do not,
+// named; empty when all do.
+std::string StrokesThatDoNotAddUp(const std::vector<std::vector<StrokeCounts>>& strokes,
+                                  const std::vector<GroupCounts>& groups) {
+  std::string note;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    StrokeCounts sum;
+    for (const std::vector<StrokeCounts>& stroke : strokes) {
+      sum.lot += stroke[g].lot;
+      sum.sample += stroke[g].sample;
+      sum.mouth += stroke[g].mouth;
+    }
+    const MouthCounts& m = groups[g].mouth;
+    if (sum.lot != groups[g].lot || sum.sample != groups[g].sample ||
+        sum.mouth.ballistic != m.ballistic || sum.mouth.delimited != m.delimited) {
+      note += fmt::format(
+          "group {} ({} mm): the strokes' lot, sample, ballistic, delimited add up to {}, {}, "
+          "{}, {}, the run's are {}, {}, {}, {}; ",
+          g + 1, groups[g].ore_diameter_mm, sum.lot, sum.sample, sum.mouth.ballistic,
+          sum.mouth.delimited, groups[g].lot, groups[g].sample, m.ballistic, m.delimited);
+    }
+  }
+  return note;
+}
+
 double Quantile(std::vector<std::pair<double, double>> value_weight, double q) {
   std::sort(value_weight.begin(), value_weight.end());
   double total = 0.0;
@@ -86,6 +127,13 @@ class CutterRun {
   void MeasureFillAtStrokeEnd(double t, double xc);
   void RemoveParticles(const std::vector<uint32_t>& absorb);
   absl::Status PlanStrokesAfterThePilot(double t);
+  absl::Status ApplyStoppingRule(double t, double xc);
+  absl::Status EndAfterStroke(int strokes);
+  StrokeCounts& Stroke(int stroke, uint8_t group);
+  int SampleStroke(uint32_t id, double t) const;
+  std::vector<std::vector<StrokeCounts>> StrokesWithMouth() const;
+  std::vector<std::vector<StrokeCounts>> ProvisionalStrokes(int done, double t, double xc) const;
+  void DescribeTheStop(const std::vector<std::vector<StrokeCounts>>& strokes);
   absl::Status Feed(double t);
   void AccountForTheRemaining();
   void Tally();
@@ -119,6 +167,7 @@ class CutterRun {
   std::vector<uint8_t> crossed_, in_lot_, held_at_end_;
   std::vector<float> last_z_;
   std::vector<GroupCounts> counts_;
+  std::vector<std::vector<StrokeCounts>> strokes_;  // [stroke][group]: lot and sample
 
   // Timeline: feed; first arrivals at the lip plane; the pilot; the strokes; the feed
   // stops so that the stream stays steady to the end of the cut; drain.
@@ -126,6 +175,8 @@ class CutterRun {
   double next_batch_ = 0.0, feed_stop_ = 1e300, run_end_ = 1e300, estimated_end_ = 0.0;
   Pilot pilot_;
   size_t windows_closed_ = 0;  // strokes whose fill has been checked
+  int next_rule_check_ = 0;    // strokes done at the stopping rule's next check
+  bool stopped_by_rule_ = false;
   int64_t peak_particles_ = 0;
   double fill_top_at_cut_end_ = -std::numeric_limits<double>::infinity();
   double peak_riding_ = 0.0, riding_sum_ = 0.0;  // kg on the lips or over the slot, in the cut
@@ -244,7 +295,8 @@ absl::Status CutterRun::CreateSimulation() {
   for (const SizeGroup& g : params_.ore.groups) ore_diameter_mm_.push_back(g.diameter_mm);
   const double reach = shape_.reach(), speed = drive_.speed;
   estimated_end_ = 1.2 +
-                   p_.cuts * ((2.0 * reach + 0.15) / speed + 2.0 * speed / p_.acceleration_m_s2) +
+                   PlannedStrokes(p_) *
+                       ((2.0 * reach + 0.15) / speed + 2.0 * speed / p_.acceleration_m_s2) +
                    p_.drain_time_s * 0.3;
   return absl::OkStatus();
 }
@@ -264,6 +316,7 @@ absl::Status CutterRun::Loop() {
       if (absl::Status s = WriteFrame(); !s.ok()) return s;
     }
     if (absl::Status s = PlanStrokesAfterThePilot(t); !s.ok()) return s;
+    if (absl::Status s = ApplyStoppingRule(t, xc); !s.ok()) return s;
     if (absl::Status s = Feed(t); !s.ok()) return s;
 
     if (progress_) progress_(std::min(0.99, t / estimated_end_));
@@ -300,12 +353,13 @@ double CutterRun::TrackParticles(double t, double xc, std::vector<uint32_t>& abs
     mouth_->Watch(id, g, last_z_[id], x, ps.velocity[k], ps.radius[k], t, track_);
     const bool down_through_lip_plane = last_z_[id] > 0.0f && x.z() <= 0.0;
     if (down_through_lip_plane && !crossed_[id]) FirstCrossing(id, k, t);
-    if (down_through_lip_plane) mouth_->Pass(id, g, x, xc);
+    if (down_through_lip_plane) mouth_->Pass(id, g, x, xc, t, track_);
     last_z_[id] = static_cast<float>(x.z());
     max_speed_sq = std::max(max_speed_sq, ps.velocity[k].squaredNorm());
     if (mouth_->delimited(id) && InCutterReceptacle(shape_, x, ps.radius[k], xc)) {
       fate_[id] = Fate::kSample;
       ++counts_[g].sample;
+      ++Stroke(SampleStroke(id, t), g).sample;
       absorb.push_back(id);
       continue;
     }
@@ -327,6 +381,7 @@ void CutterRun::FirstCrossing(uint32_t id, size_t k, double t) {
   if (pilot_.first_arrival < 0.0) pilot_.first_arrival = t;
   if (track_.InWindow(t)) {
     ++counts_[ps.size_group[k]].lot;
+    ++Stroke(track_.StrokeAt(t), ps.size_group[k]).lot;
     in_lot_[id] = 1;
   }
   if (t >= pilot_.start && t < pilot_.end && pilot_.start >= 0.0) {
@@ -426,7 +481,7 @@ absl::Status CutterRun::PlanStrokesAfterThePilot(double t) {
   setting.x_park = track_.x_park();
   setting.reach = shape_.reach();
   setting.half_aperture = shape_.half_aperture;
-  setting.cuts = p_.cuts;
+  setting.cuts = PlannedStrokes(p_);
   absl::StatusOr<StrokePlan> plan =
       PlanStrokes(t, setting, drive_, p_.flap_distance_m, park_shortfall_m_);
   if (!plan.ok()) return plan.status();
@@ -437,12 +492,119 @@ absl::Status CutterRun::PlanStrokesAfterThePilot(double t) {
   feed_stop_ = cut_end - pilot_.first_arrival + 0.1;
   result_.cut_start_s = cut_start;
   result_.cut_end_s = cut_end;
+  next_rule_check_ = MinimumStrokes(p_);
+  const int planned = PlannedStrokes(p_);
   spdlog::info(
       "cutter: stream at the lip plane x = {:.3f} .. {:.3f} m, {:.2f} m/s down; {} cut{} "
-      "from t = {:.3f} s to {:.3f} s",
-      result_.stream_x_min_m, result_.stream_x_max_m, result_.stream_speed_m_s, p_.cuts,
-      p_.cuts == 1 ? "" : "s", cut_start, cut_end);
+      "from t = {:.3f} s to {:.3f} s{}",
+      result_.stream_x_min_m, result_.stream_x_max_m, result_.stream_speed_m_s, planned,
+      planned == 1 ? "" : "s", cut_start, cut_end,
+      StoppingRuleOn(p_) ? " at most (the stopping rule may end them sooner)" : "");
   return absl::OkStatus();
+}
+
+StrokeCounts& CutterRun::Stroke(int stroke, uint8_t group) {
+  const size_t k = static_cast<size_t>(std::max(stroke, 0));
+  if (k >= strokes_.size()) strokes_.resize(k + 1, std::vector<StrokeCounts>(counts_.size()));
+  return strokes_[k][group];
+}
+
+// A sample particle's stroke: the one it headed into or passed in at the mouth, so that a
+// stroke's capture is sample over ballistic of the same particles; else the stroke now.
+int CutterRun::SampleStroke(uint32_t id, double t) const {
+  const int stroke = mouth_->stroke(id);
+  return stroke >= 0 ? stroke : track_.StrokeAt(t);
+}
+
+// Every stroke's lot and sample with its mouth counts.
+std::vector<std::vector<StrokeCounts>> CutterRun::StrokesWithMouth() const {
+  const size_t n =
+      std::max({track_.plan().windows.size(), strokes_.size(), mouth_->strokes_counted()});
+  std::vector<std::vector<StrokeCounts>> out(n, std::vector<StrokeCounts>(counts_.size()));
+  for (size_t k = 0; k < n; ++k) {
+    for (size_t g = 0; g < counts_.size(); ++g) {
+      if (k < strokes_.size()) out[k][g] = strokes_[k][g];
+      out[k][g].mouth = mouth_->stroke_counts(k, g);
+    }
+  }
+  return out;
+}
+
+// The first `done` strokes as the final account would tally them if the run ended now:
+// what is in the cutter body counts as sample.
+std::vector<std::vector<StrokeCounts>> CutterRun::ProvisionalStrokes(int done, double t,
+                                                                     double xc) const {
+  std::vector<std::vector<StrokeCounts>> strokes = StrokesWithMouth();
+  FoldStrokesFrom(strokes, static_cast<size_t>(done), counts_.size());
+  const ParticleStore& ps = sim_->particles();
+  for (size_t k = 0; k < ps.size(); ++k) {
+    const uint32_t id = ps.id[k];
+    if (fate_[id] == Fate::kActive && InCutterBody(shape_, ps.position[k], ps.radius[k], xc))
+      ++strokes[std::min(SampleStroke(id, t), done - 1)][ps.size_group[k]].sample;
+  }
+  return strokes;
+}
+
+// The stopping rule: in the dwell after each stroke from the fewest allowed on, the
+// provisional tally decides whether the next stroke is struck. The decision reads only what
+// the run has counted so far, so it is the same whatever the thread count.
+absl::Status CutterRun::ApplyStoppingRule(double t, double xc) {
+  if (!StoppingRuleOn(p_) || !track_.started() || stopped_by_rule_) return absl::OkStatus();
+  const int done = next_rule_check_;
+  const int planned = static_cast<int>(track_.plan().windows.size());
+  if (done >= planned || t < track_.plan().StrokeStop(done) + 0.5 * kReversalDwell)
+    return absl::OkStatus();
+  ++next_rule_check_;
+  const StoppingVerdict v =
+      CheckStoppingRule(counts_, StrokeStandardErrors(counts_, ProvisionalStrokes(done, t, xc)),
+                        p_.until_fse_free_se_pct, p_.until_eq1_se_pct);
+  const double size_mm = counts_[v.group].ore_diameter_mm;
+  result_.stopping_checks.push_back({done, v.largest_se_pct, size_mm, v.estimator});
+  spdlog::info("cutter: after {} strokes the largest SE is {:.2f} % ({}, the {:g} mm group){}",
+               done, v.largest_se_pct, v.estimator, size_mm, v.met ? ": stopping" : "");
+  if (!v.met) return absl::OkStatus();
+  stopped_by_rule_ = true;
+  return EndAfterStroke(done);
+}
+
+// Ends the strokes after `strokes` of them: the cutter stays where that stroke stopped, and
+// the feed stops as it would have for a plan of that many.
+absl::Status CutterRun::EndAfterStroke(int strokes) {
+  if (absl::Status s = sim_->EndShuttleAfterPass(cutter_wall_, strokes); !s.ok()) return s;
+  track_.EndAfterStroke(strokes);
+  mouth_->FoldStrokesFrom(static_cast<size_t>(strokes));
+  FoldStrokesFrom(strokes_, static_cast<size_t>(strokes), counts_.size());
+  const double cut_end = track_.plan().windows.back().second;
+  feed_stop_ = std::min(feed_stop_, cut_end - pilot_.first_arrival + 0.1);
+  result_.cut_end_s = cut_end;
+  estimated_end_ = track_.plan().stop_time + p_.drain_time_s * 0.3;
+  return absl::OkStatus();
+}
+
+// Why the strokes ended, in words, with the final tally's largest SE.
+void CutterRun::DescribeTheStop(const std::vector<std::vector<StrokeCounts>>& strokes) {
+  const size_t cuts = strokes.size();
+  if (!StoppingRuleOn(p_)) {
+    result_.stop_reason = fmt::format("{} stroke{} asked for (cuts={})", cuts,
+                                      cuts == 1 ? "" : "s", p_.cuts);
+    return;
+  }
+  const StoppingVerdict v =
+      CheckStoppingRule(counts_, StrokeStandardErrors(counts_, strokes), p_.until_fse_free_se_pct,
+                        p_.until_eq1_se_pct);
+  const double limit = v.estimator == "eq1" ? p_.until_eq1_se_pct : p_.until_fse_free_se_pct;
+  const std::string worst =
+      fmt::format("the largest SE is the {:g} mm group's {} SE, {:.2f} % (limit {:g} %)",
+                  counts_[v.group].ore_diameter_mm, v.estimator, v.largest_se_pct, limit);
+  if (stopped_by_rule_) {
+    result_.stop_reason = fmt::format(
+        "stopping rule met after {} strokes, at the check in the dwell; in the final tally {}{}",
+        cuts, worst,
+        v.met ? "" : ": what was still in the cutter at the check did not all end in the sample");
+  } else {
+    result_.stop_reason = fmt::format("max_cuts={} strokes struck{}; in the final tally {}", cuts,
+                                      v.met ? "" : " without meeting the stopping rule", worst);
+  }
 }
 
 // Feeds the belt every batch_dt until the feed stops.
@@ -482,6 +644,7 @@ void CutterRun::AccountForTheRemaining() {
       // Sample either way; held only if it has come to rest (it would not drain).
       fate_[id] = Fate::kSample;
       ++counts_[g].sample;
+      ++Stroke(SampleStroke(id, sim_->time()), g).sample;
       if (ps.velocity[k].norm() < 0.05) {
         ++counts_[g].sample_held;
         held_at_end_[id] = 1;
@@ -505,10 +668,14 @@ void CutterRun::Tally() {
   for (size_t g = 0; g < counts_.size(); ++g) counts_[g].mouth = mouth_->counts(g);
   double window = 0.0;  // total time the aperture spent over the stream
   for (const auto& [from, to] : track_.plan().windows) window += to - from;
+  const int cuts = static_cast<int>(track_.plan().windows.size());
   // The ideal composite: Q W / V for each of the cuts, with Q the lot's mass flow.
-  const double ideal_exposure_s = p_.cuts * (2.0 * shape_.half_aperture) / drive_.speed;
-  CutterTally tally = TallyCutter(counts_, window, ideal_exposure_s);
+  const double ideal_exposure_s = cuts * (2.0 * shape_.half_aperture) / drive_.speed;
+  const std::vector<std::vector<StrokeCounts>> strokes = StrokesWithMouth();
+  CutterTally tally = TallyCutter(counts_, window, ideal_exposure_s, strokes);
+  DescribeTheStop(strokes);
   std::string balance_note = std::move(tally.unbalanced_groups);
+  balance_note += StrokesThatDoNotAddUp(strokes, counts_);
   if (active_ids_ != active_in_store_) {
     balance_note += fmt::format("{} particles were never removed but only {} are still simulated; ",
                                 active_ids_, active_in_store_);
@@ -532,7 +699,7 @@ void CutterRun::Tally() {
   r.overflowed = fill_top_at_cut_end_ > -d_max_;
   r.mass_balance_ok = balance_note.empty();
   r.mass_balance_note = r.mass_balance_ok ? "every inserted particle accounted for" : balance_note;
-  r.cuts = p_.cuts;
+  r.cuts = cuts;
   r.lot_window_s = window;
   for (const GroupCounts& c : counts_) r.particles_inserted += c.inserted;
   r.steps = sim_->step_count();

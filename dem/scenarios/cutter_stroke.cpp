@@ -1,5 +1,7 @@
 #include "dem/scenarios/cutter_stroke.h"
 
+#include <limits>
+
 #include "absl/strings/str_format.h"
 
 namespace dem::scenario {
@@ -75,6 +77,27 @@ absl::StatusOr<StrokePlan> PlanStrokes(double now, const StrokeSetting& s, const
   }
   plan.stop_time = now + s.cuts * stroke_period - kReversalDwell;
   return plan;
+}
+
+int CutterTrack::StrokeAt(double t) const {
+  int nearest = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < plan_.windows.size(); ++k) {
+    const auto [from, to] = plan_.windows[k];
+    const double distance = t < from ? from - t : (t > to ? t - to : 0.0);
+    if (distance < best) {
+      best = distance;
+      nearest = static_cast<int>(k);
+    }
+  }
+  return nearest;
+}
+
+void CutterTrack::EndAfterStroke(int strokes) {
+  if (strokes < 1 || static_cast<size_t>(strokes) >= plan_.windows.size()) return;
+  plan_.windows.resize(strokes);
+  plan_.stop_time = plan_.StrokeStop(strokes);
+  plan_.motion.passes = strokes;
 }
 
 }  // namespace dem::scenario

@@ -39,6 +39,10 @@ struct StrokePlan {
   Motion motion;
   std::vector<std::pair<double, double>> windows;  // (from, to), s
   double stop_time = 0.0;                          // the last stroke's stop, s
+  // When stroke `k` (1-based) comes to rest; the next starts kReversalDwell later.
+  double StrokeStop(int k) const {
+    return motion.start_time + k * (motion.LegDuration() + motion.dwell) - motion.dwell;
+  }
 };
 
 // The stream where the pilot found it at the lip plane, and the cutter there.
@@ -72,6 +76,12 @@ class CutterTrack {
       if (t >= from && t <= to) return true;
     return false;
   }
+  // The stroke (0-based) an event at `t` belongs to: the one whose window holds it or is
+  // nearest (strokes are a reversal apart, their windows far shorter); 0 before the plan.
+  int StrokeAt(double t) const;
+  // Ends the plan after its first `strokes` strokes (the sampler's motion must be ended to
+  // match: Simulation::EndShuttleAfterPass).
+  void EndAfterStroke(int strokes);
 
  private:
   double x_park_;

@@ -1,5 +1,6 @@
 #include "dem/scenarios/cutter_tally.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -76,20 +77,26 @@ std::vector<CaptureCounts> Captures(const std::vector<GroupTally>& groups) {
   return out;
 }
 
-// Eq. 1 of the summed lot and sample of every run but `skip` (runs.size(): none skipped),
+// One unit of a pool (a run, or a stroke of one run): each group's lot and sample mass.
+struct LotAndSample {
+  double lot_kg = 0.0, sample_kg = 0.0;
+};
+using PoolUnits = std::vector<std::vector<LotAndSample>>;  // [unit][group]
+
+// Eq. 1 of the summed lot and sample of every unit but `skip` (units.size(): none skipped),
 // per group; NaN where the pooled lot holds none of the group.
-std::vector<double> PooledEquationOne(const std::vector<CutterResult>& runs, size_t skip) {
-  const size_t n_groups = runs.front().groups.size();
+std::vector<double> PooledEquationOne(const PoolUnits& units, size_t skip) {
+  const size_t n_groups = units.front().size();
   std::vector<double> lot(n_groups, 0.0), sample(n_groups, 0.0);
   double lot_all = 0.0, sample_all = 0.0;
-  for (size_t k = 0; k < runs.size(); ++k) {
+  for (size_t k = 0; k < units.size(); ++k) {
     if (k == skip) continue;
     for (size_t g = 0; g < n_groups; ++g) {
-      lot[g] += runs[k].groups[g].lot_mass_kg;
-      sample[g] += runs[k].groups[g].sample_mass_kg;
+      lot[g] += units[k][g].lot_kg;
+      sample[g] += units[k][g].sample_kg;
+      lot_all += units[k][g].lot_kg;
+      sample_all += units[k][g].sample_kg;
     }
-    lot_all += runs[k].lot_mass_kg;
-    sample_all += runs[k].sample_mass_kg;
   }
   std::vector<double> out(n_groups, std::numeric_limits<double>::quiet_NaN());
   for (size_t g = 0; g < n_groups; ++g)
@@ -97,24 +104,98 @@ std::vector<double> PooledEquationOne(const std::vector<CutterResult>& runs, siz
   return out;
 }
 
-// The delete-one-run jackknife SE of the pooled Eq. 1, per group.
-std::vector<double> PooledEquationOneJackknifeSe(const std::vector<CutterResult>& runs) {
-  const size_t n_groups = runs.front().groups.size();
-  std::vector<std::vector<double>> loo;  // by run left out
-  for (size_t r = 0; r < runs.size(); ++r) loo.push_back(PooledEquationOne(runs, r));
-  std::vector<double> se(n_groups);
+// The delete-one-unit jackknife SE of the pooled Eq. 1, per group.
+std::vector<std::optional<double>> EquationOneJackknifeSe(const PoolUnits& units) {
+  const size_t n_groups = units.empty() ? 0 : units.front().size();
+  std::vector<std::vector<double>> loo;  // by unit left out
+  for (size_t r = 0; r < units.size(); ++r) loo.push_back(PooledEquationOne(units, r));
+  std::vector<std::optional<double>> se(n_groups);
   for (size_t g = 0; g < n_groups; ++g) {
     std::vector<double> values;
     for (const auto& e : loo) values.push_back(e[g]);
-    se[g] = OrNan(JackknifeSe(values));
+    se[g] = JackknifeSe(values);
   }
   return se;
 }
 
+PoolUnits RunsAsUnits(const std::vector<CutterResult>& runs) {
+  PoolUnits units;
+  for (const CutterResult& run : runs) {
+    units.emplace_back();
+    for (const GroupTally& t : run.groups) units.back().push_back({t.lot_mass_kg, t.sample_mass_kg});
+  }
+  return units;
+}
+
 }  // namespace
 
+std::optional<double> StrokeSe::fse_free_pct() const {
+  if (!fse_free_counting_pct) return fse_free_stroke_pct;
+  if (!fse_free_stroke_pct) return fse_free_counting_pct;
+  return std::max(*fse_free_counting_pct, *fse_free_stroke_pct);
+}
+
+std::vector<StrokeSe> StrokeStandardErrors(const std::vector<GroupCounts>& groups,
+                                           const std::vector<std::vector<StrokeCounts>>& strokes) {
+  std::vector<StrokeSe> se(groups.size());
+  if (strokes.empty()) return se;
+  PoolUnits units;
+  std::vector<std::vector<CaptureCounts>> captures;
+  // Every stroke draws on one stream: the composition's weights are the run's, split evenly.
+  const double share = 1.0 / static_cast<double>(strokes.size());
+  for (const std::vector<StrokeCounts>& stroke : strokes) {
+    units.emplace_back();
+    captures.emplace_back();
+    for (size_t g = 0; g < groups.size(); ++g) {
+      const StrokeCounts c = g < stroke.size() ? stroke[g] : StrokeCounts{};
+      const double mass = groups[g].particle_mass_kg;
+      units.back().push_back({c.lot * mass, c.sample * mass});
+      captures.back().push_back({groups[g].inserted * mass * share, c.mouth.ballistic,
+                                 c.mouth.turned_away_at_edges + c.mouth.turned_away_in_clear,
+                                 c.mouth.gained, c.mouth.delimited, c.sample});
+    }
+  }
+  const std::vector<std::optional<double>> eq1 = EquationOneJackknifeSe(units);
+  const std::vector<FseFreeGroup> counting = FseFreeExtraction(SumCaptureCounts(captures));
+  const std::vector<std::optional<double>> stroke = FseFreeJackknifeSe(captures);
+  for (size_t g = 0; g < groups.size(); ++g) {
+    se[g].eq1_pct = eq1[g];
+    se[g].fse_free_counting_pct = counting[g].se_pct;
+    se[g].fse_free_stroke_pct = stroke[g];
+  }
+  return se;
+}
+
+StoppingVerdict CheckStoppingRule(const std::vector<GroupCounts>& groups,
+                                  const std::vector<StrokeSe>& se, double fse_free_limit_pct,
+                                  double eq1_limit_pct) {
+  StoppingVerdict verdict;
+  verdict.met = true;
+  double worst_ratio = -1.0;
+  const auto judge = [&](size_t g, const std::optional<double>& value, double limit,
+                         const char* estimator) {
+    if (limit <= 0.0) return;
+    const double v = value.value_or(std::numeric_limits<double>::infinity());
+    if (!(v <= limit)) verdict.met = false;
+    const double ratio = std::isnan(v) ? std::numeric_limits<double>::infinity() : v / limit;
+    if (ratio > worst_ratio) {
+      worst_ratio = ratio;
+      verdict.largest_se_pct = std::isnan(v) ? std::numeric_limits<double>::infinity() : v;
+      verdict.group = g;
+      verdict.estimator = estimator;
+    }
+  };
+  for (size_t g = 0; g < groups.size() && g < se.size(); ++g) {
+    if (groups[g].inserted <= 0) continue;  // not in this ore's feed
+    judge(g, se[g].fse_free_pct(), fse_free_limit_pct, "fse_free");
+    judge(g, se[g].eq1_pct, eq1_limit_pct, "eq1");
+  }
+  return verdict;
+}
+
 CutterTally TallyCutter(const std::vector<GroupCounts>& groups, double lot_window_s,
-                        double ideal_exposure_s) {
+                        double ideal_exposure_s,
+                        const std::vector<std::vector<StrokeCounts>>& strokes) {
   CutterTally all;
   double lot_grade = 0.0, sample_grade = 0.0;  // mass times grade
   for (size_t g = 0; g < groups.size(); ++g) {
@@ -135,9 +216,16 @@ CutterTally TallyCutter(const std::vector<GroupCounts>& groups, double lot_windo
       lot_window_s > 0.0 ? all.lot_mass_kg / lot_window_s * ideal_exposure_s : 0.0;
   for (GroupTally& t : all.groups) AddRatios(t, all, lot_window_s, ideal_exposure_s);
   const std::vector<FseFreeGroup> fse_free = FseFreeExtraction(Captures(all.groups));
+  const std::vector<StrokeSe> by_stroke = StrokeStandardErrors(groups, strokes);
   for (size_t g = 0; g < all.groups.size(); ++g) {
-    all.groups[g].fse_free_extraction_pct = OrNan(fse_free[g].extraction_pct);
-    all.groups[g].fse_free_extraction_se_pct = OrNan(fse_free[g].se_pct);
+    GroupTally& t = all.groups[g];
+    t.fse_free_extraction_pct = OrNan(fse_free[g].extraction_pct);
+    t.fse_free_counting_se_pct = OrNan(fse_free[g].se_pct);
+    t.fse_free_stroke_se_pct = OrNan(by_stroke[g].fse_free_stroke_pct);
+    t.fse_free_extraction_se_pct =
+        OrNan(StrokeSe{std::nullopt, fse_free[g].se_pct, by_stroke[g].fse_free_stroke_pct}
+                  .fse_free_pct());
+    t.extraction_se_pct = OrNan(by_stroke[g].eq1_pct);
   }
   const double lot_total = all.lot_mass_kg, sample_total = all.sample_mass_kg;
   all.lot_grade_g_t = lot_total > 0 ? lot_grade / lot_total : 0.0;
@@ -185,8 +273,9 @@ absl::StatusOr<std::vector<PooledGroupTally>> PoolCutterRuns(
     lot_all_kg += run.lot_mass_kg;
     sample_all_kg += run.sample_mass_kg;
   }
-  const std::vector<double> jackknife_eq1 = PooledEquationOneJackknifeSe(runs);
-  for (size_t g = 0; g < n_groups; ++g) pooled[g].extraction_jackknife_se_pct = jackknife_eq1[g];
+  const std::vector<std::optional<double>> jackknife_eq1 = EquationOneJackknifeSe(RunsAsUnits(runs));
+  for (size_t g = 0; g < n_groups; ++g)
+    pooled[g].extraction_jackknife_se_pct = OrNan(jackknife_eq1[g]);
   std::vector<std::vector<CaptureCounts>> captures;
   for (const CutterResult& run : runs) captures.push_back(Captures(run.groups));
   const std::vector<FseFreeGroup> fse_free = FseFreeExtraction(SumCaptureCounts(captures));

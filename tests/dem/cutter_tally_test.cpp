@@ -1,5 +1,7 @@
 #include "dem/scenarios/cutter_tally.h"
 
+#include "dem/scenarios/fse_free.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -153,6 +155,107 @@ TEST(CutterTally, AGroupWithNothingDelimitedHasNoRetentionAndNoSampleMeansNoExtr
   EXPECT_EQ(no_window.ideal_increment_kg, 0.0);
   EXPECT_EQ(no_window.groups[0].absolute_extraction_pct, 0.0);
   EXPECT_EQ(no_window.groups[0].delimitation_pct, 0.0);
+}
+
+// Three strokes of two groups of 1 kg particles, 100 fed each, 10 of each in every stroke's
+// lot and heading between the lips, all delimited; the sample splits 2/8, 5/5 and 8/2. Left
+// out in turn, the pooled Eq. 1 of the first group reads 13/20 : 7/20 -> 130 %, then 100 %,
+// then 70 %: a jackknife SE of sqrt(2/3 x 1800) = 34.64 %. The capture without the FSE
+// moves alike (each stroke delimited what headed in), so its stroke SE is the same.
+std::vector<GroupCounts> EvenGroups() {
+  GroupCounts g;
+  g.particle_mass_kg = 1.0;
+  g.inserted = 100;
+  return {g, g};
+}
+std::vector<std::vector<StrokeCounts>> ThreeStrokes() {
+  std::vector<std::vector<StrokeCounts>> strokes;
+  for (int first : {2, 5, 8}) {
+    strokes.emplace_back();
+    for (int sample : {first, 10 - first}) {
+      StrokeCounts c;
+      c.lot = 10;
+      c.sample = sample;
+      c.mouth = {.delimited = 10, .ballistic = 10};
+      strokes.back().push_back(c);
+    }
+  }
+  return strokes;
+}
+
+TEST(StrokeStandardErrors, EquationOnesJackknifeLeavesOutOneStrokeAtATime) {
+  const std::vector<StrokeSe> se = StrokeStandardErrors(EvenGroups(), ThreeStrokes());
+  ASSERT_EQ(se.size(), 2u);
+  for (const StrokeSe& g : se) {
+    ASSERT_TRUE(g.eq1_pct.has_value());
+    EXPECT_NEAR(*g.eq1_pct, std::sqrt(2.0 / 3.0 * 1800.0), 1e-9);
+    ASSERT_TRUE(g.fse_free_stroke_pct.has_value());
+    EXPECT_NEAR(*g.fse_free_stroke_pct, std::sqrt(2.0 / 3.0 * 1800.0), 1e-9);
+  }
+}
+
+TEST(StrokeStandardErrors, TheEstimatorWithoutTheFseReportsTheLargerOfCountingAndJackknife) {
+  const std::vector<StrokeSe> se = StrokeStandardErrors(EvenGroups(), ThreeStrokes());
+  // The counting SE of the summed strokes: 30 ballistic, 30 delimited, 15 kept, each group.
+  CaptureCounts summed{100.0, 30, 0, 0, 30, 15};
+  const std::vector<FseFreeGroup> counting = FseFreeExtraction({summed, summed});
+  ASSERT_TRUE(se[0].fse_free_counting_pct.has_value());
+  EXPECT_NEAR(*se[0].fse_free_counting_pct, *counting[0].se_pct, 1e-12);
+  EXPECT_LT(*se[0].fse_free_counting_pct, *se[0].fse_free_stroke_pct);
+  EXPECT_EQ(se[0].fse_free_pct(), se[0].fse_free_stroke_pct);
+  // With two strokes there is no jackknife: the counting SE alone, and Eq. 1 has none.
+  std::vector<std::vector<StrokeCounts>> two = ThreeStrokes();
+  two.pop_back();
+  const std::vector<StrokeSe> few = StrokeStandardErrors(EvenGroups(), two);
+  EXPECT_FALSE(few[0].eq1_pct.has_value());
+  EXPECT_FALSE(few[0].fse_free_stroke_pct.has_value());
+  EXPECT_EQ(few[0].fse_free_pct(), few[0].fse_free_counting_pct);
+}
+
+TEST(StrokeStandardErrors, TheTallyCarriesThemBesideEquationOne) {
+  std::vector<GroupCounts> groups = EvenGroups();
+  for (GroupCounts& g : groups) {
+    g.lot = 30;
+    g.sample = 15;
+    g.reject = 85;
+    g.mouth = {.delimited = 30, .ballistic = 30};
+  }
+  const CutterTally tally = TallyCutter(groups, kLotWindowS, kIdealExposureS, ThreeStrokes());
+  EXPECT_NEAR(tally.groups[0].extraction_se_pct, std::sqrt(2.0 / 3.0 * 1800.0), 1e-9);
+  EXPECT_NEAR(tally.groups[0].fse_free_extraction_se_pct, std::sqrt(2.0 / 3.0 * 1800.0), 1e-9);
+  EXPECT_LT(tally.groups[0].fse_free_counting_se_pct, tally.groups[0].fse_free_extraction_se_pct);
+  // Without strokes: no Eq. 1 SE, and the counting SE is the estimator's.
+  const CutterTally plain = TallyCutter(groups, kLotWindowS, kIdealExposureS);
+  EXPECT_TRUE(std::isnan(plain.groups[0].extraction_se_pct));
+  EXPECT_EQ(plain.groups[0].fse_free_extraction_se_pct, plain.groups[0].fse_free_counting_se_pct);
+}
+
+TEST(StoppingRule, IsMetWhenEveryFedGroupsSeIsWithinItsLimitAndNamesTheWorstOtherwise) {
+  std::vector<GroupCounts> groups(3);
+  groups[0].inserted = 5;
+  groups[2].inserted = 5;  // group 1 is not in this feed: never judged
+  std::vector<StrokeSe> se(3);
+  se[0].fse_free_counting_pct = 3.0;
+  se[2].fse_free_counting_pct = 4.0;
+  StoppingVerdict v = CheckStoppingRule(groups, se, 5.0, 0.0);
+  EXPECT_TRUE(v.met);
+  EXPECT_EQ(v.group, 2u);
+  EXPECT_EQ(v.largest_se_pct, 4.0);
+  EXPECT_EQ(v.estimator, "fse_free");
+  v = CheckStoppingRule(groups, se, 3.5, 0.0);
+  EXPECT_FALSE(v.met);
+  EXPECT_EQ(v.group, 2u);
+  // An SE not yet estimable (Eq. 1 with no stroke jackknife) is never within a limit.
+  v = CheckStoppingRule(groups, se, 5.0, 10.0);
+  EXPECT_FALSE(v.met);
+  EXPECT_EQ(v.estimator, "eq1");
+  EXPECT_TRUE(std::isinf(v.largest_se_pct));
+  se[0].eq1_pct = 9.0;
+  se[2].eq1_pct = 2.0;
+  v = CheckStoppingRule(groups, se, 5.0, 10.0);
+  EXPECT_TRUE(v.met);
+  EXPECT_EQ(v.group, 0u);  // 9 of its 10 % is further over than 4 of 5 %: 0.9 > 0.8
+  EXPECT_EQ(v.estimator, "eq1");
 }
 
 }  // namespace

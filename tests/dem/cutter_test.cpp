@@ -7,6 +7,7 @@
 #include <random>
 #include <set>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 
 namespace dem::scenario {
@@ -332,6 +333,56 @@ TEST(Cutter, AStreamUpstreamOfTheFlapsEdgeIsMetByParkingTheCutterFurtherUpstream
   absl::StatusOr<CutterResult> normal = RunCutter(CoarseRun(), {});
   ASSERT_TRUE(normal.ok()) << normal.status();
   EXPECT_TRUE(normal->run_notes.empty());
+}
+
+TEST(Cutter, TheStoppingRuleEndsTheStrokesAtTheFirstCheckWithinItsLimitWhateverTheThreads) {
+  // A limit no run meets strikes every stroke allowed and checks after strokes 3 and 4.
+  CutterParams never = CoarseRun();
+  never.until_fse_free_se_pct = 1e-6;
+  never.max_cuts = 5;
+  never.threads = 2;
+  absl::StatusOr<CutterResult> a = RunCutter(never, {});
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(a->cuts, 5);
+  ASSERT_EQ(a->stopping_checks.size(), 2u);
+  EXPECT_NE(a->stop_reason.find("max_cuts=5 strokes struck without meeting the stopping rule"),
+            std::string::npos)
+      << a->stop_reason;
+  // The same run with the limit at a check's largest SE stops there: the run is the same up to
+  // that check, on one thread or two.
+  const auto& checks = a->stopping_checks;
+  const size_t stop_at = checks[1].largest_se_pct < checks[0].largest_se_pct ? 1 : 0;
+  CutterParams within = CoarseRun();
+  within.until_fse_free_se_pct = checks[stop_at].largest_se_pct;
+  within.max_cuts = 5;
+  absl::StatusOr<CutterResult> b = RunCutter(within, {});
+  ASSERT_TRUE(b.ok()) << b.status();
+  const int strokes = checks[stop_at].strokes;
+  EXPECT_EQ(b->cuts, strokes);
+  ASSERT_EQ(b->stopping_checks.size(), stop_at + 1);
+  for (size_t k = 0; k <= stop_at; ++k)
+    EXPECT_EQ(b->stopping_checks[k].largest_se_pct, checks[k].largest_se_pct) << k;
+  EXPECT_NE(b->stop_reason.find(absl::StrCat("stopping rule met after ", strokes, " strokes")),
+            std::string::npos)
+      << b->stop_reason;
+  EXPECT_TRUE(b->mass_balance_ok) << b->mass_balance_note;
+  EXPECT_NEAR(b->lot_window_s, a->lot_window_s * strokes / 5.0, 1e-9);
+  EXPECT_LT(b->simulated_time_s, a->simulated_time_s);
+  for (const GroupTally& g : b->groups) {
+    EXPECT_TRUE(std::isfinite(g.fse_free_stroke_se_pct)) << g.ore_diameter_mm << " mm";
+    EXPECT_GE(g.fse_free_extraction_se_pct, g.fse_free_counting_se_pct);
+    EXPECT_GE(g.fse_free_extraction_se_pct, g.fse_free_stroke_se_pct);
+  }
+  // The rule needs three strokes for its jackknife, and a limit in [0, 100] %.
+  within.max_cuts = 2;
+  EXPECT_NE(ValidateCutter(within).message().find("max_cuts=2 must be in [3, 50]"),
+            std::string::npos)
+      << ValidateCutter(within);
+  within.max_cuts = 5;
+  within.until_eq1_se_pct = -1.0;
+  EXPECT_NE(ValidateCutter(within).message().find("until_eq1_se_pct=-1 % must be in [0, 100]"),
+            std::string::npos)
+      << ValidateCutter(within);
 }
 
 TEST(Cutter, TalliesDoNotDependOnTheThreadCount) {
