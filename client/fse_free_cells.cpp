@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "dem/scenarios/fse_free.h"
+#include "server/convert.h"
 
 namespace crosscut {
 namespace {
@@ -19,19 +20,10 @@ struct LevelRuns {
 void AddRun(const v1::JobRecord& job, LevelRuns& level) {
   std::vector<double> diameters;
   std::vector<dem::scenario::CaptureCounts> run;
-  for (const v1::GroupTally& g : job.result().groups()) {
-    diameters.push_back(g.diameter_mm());
-    dem::scenario::CaptureCounts c;
-    c.sample = g.sample_count();
-    if (g.has_delimitation()) {
-      const v1::Delimitation& d = g.delimitation();
-      c.fed_mass_kg = d.fed_mass_kg();
-      c.ballistic = d.ballistic_count();
-      c.turned_away = d.turned_away_at_edges_count() + d.turned_away_in_clear_count();
-      c.gained = d.gained_count();
-      c.delimited = d.delimited_count();
-    }
-    run.push_back(c);
+  for (const dem::scenario::GroupOutcome& g : ToScenarioOutcome(job.result()).groups) {
+    diameters.push_back(g.diameter_mm);
+    run.push_back(g.delimitation ? dem::scenario::CaptureOf(*g.delimitation, g.sample_count)
+                                 : dem::scenario::CaptureCounts{.sample = g.sample_count});
   }
   double fed = 0.0;
   for (const auto& c : run) fed += c.fed_mass_kg;

@@ -46,8 +46,9 @@ void ToReturnResponse(db::Outcome outcome, v1::ReturnResponse* response);
 absl::StatusOr<dem::scenario::ScenarioRun> ToScenarioRun(const v1::JobSpec& spec, int threads);
 v1::JobResult ToJobResult(const dem::scenario::ScenarioOutcome& outcome,
                           const std::string& kernel_version);
-// Client: a job's result as the scenario's outcome (without the delimitation), for the
-// observables a measurement names (dem/scenarios/measurable.h).
+// Client: a job's result as the scenario's outcome, delimitation included: for the
+// observables a measurement names (dem/scenarios/measurable.h) and the pooled Eq. 1
+// without the FSE (client/fse_free_cells.h).
 dem::scenario::ScenarioOutcome ToScenarioOutcome(const v1::JobResult& result);
 // Worker: the report of a finished job, its result or its failure.
 v1::ReportRequest ToReportRequest(int64_t job_id, const std::string& attempt_token,

@@ -27,6 +27,15 @@ double CaptureVariance(const CaptureCounts& g) {
 
 }  // namespace
 
+CaptureCounts CaptureOf(const DelimitationOutcome& d, int64_t sample_count) {
+  return {d.fed_mass_kg,
+          d.ballistic_count,
+          d.turned_away_at_edges_count + d.turned_away_in_clear_count,
+          d.gained_count,
+          d.delimited_count,
+          sample_count};
+}
+
 std::vector<FseFreeGroup> FseFreeExtraction(const std::vector<CaptureCounts>& groups) {
   std::vector<FseFreeGroup> out(groups.size());
   double observed_fed_kg = 0.0;

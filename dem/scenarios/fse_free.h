@@ -15,6 +15,8 @@
 #include <optional>
 #include <vector>
 
+#include "dem/scenarios/delimitation.h"
+
 namespace dem::scenario {
 
 // One size group's counts at the mouth, from one run or summed over strokes and runs.
@@ -26,6 +28,9 @@ struct CaptureCounts {
   int64_t delimited = 0;     // passed between the lips: ballistic - turned away + gained
   int64_t sample = 0;        // kept: ended in the cutter or its receptacle
 };
+
+// A group's counts from a run's delimitation record and its sample count.
+CaptureCounts CaptureOf(const DelimitationOutcome& delimitation, int64_t sample_count);
 
 struct FseFreeGroup {
   // Unset for a group with no ballistic particle: its capture is not observed, and the
