@@ -7,6 +7,7 @@
 #include <set>
 
 #include "client/extraction_se.h"
+#include "client/fse_free_cells.h"
 #include "client/report/html_page.h"
 #include "client/report/labels.h"
 #include "client/report/svg_plot.h"
@@ -168,6 +169,45 @@ LineChart ExtractionChart(const SweepData& s, const std::string& parameter,
   return chart;
 }
 
+// Eq. 1 without the fundamental sampling error (docs/cutter.md), pooled per level from the
+// runs' mouth counts; no series for levels whose runs predate the fed mass (schema 5).
+LineChart FseFreeChart(const SweepData& s, const std::string& parameter,
+                       const std::vector<std::string>& levels,
+                       const std::map<FseFreeKey, FseFreeCell>& cells) {
+  std::vector<double> x;
+  bool categorical = false;
+  LineChart chart = ChartAgainst("fse-free", parameter, levels,
+                                 "extraction without the FSE (%)", &x, &categorical);
+  chart.y_lines = {100.0};
+  std::map<double, PlotSeries> by_group;
+  for (const auto& [key, cell] : cells) {
+    const auto& [cell_parameter, level, diameter] = key;
+    if (cell_parameter != parameter || !std::isfinite(cell.pct)) continue;
+    const size_t i = std::find(levels.begin(), levels.end(), level) - levels.begin();
+    if (i == levels.size()) continue;
+    PlotSeries& series = by_group[diameter];
+    series.name = fmt::format("{:g} mm", diameter);
+    series.points.push_back(
+        {x[i], cell.pct, cell.se_pct, "",
+         fmt::format("{:g} mm at {}: {:.1f} % +/- {:.1f} ({} SE, n = {}; {} ballistic particles)",
+                     diameter, level, cell.pct, cell.se_pct, cell.se_basis, cell.n,
+                     cell.ballistic_count)});
+  }
+  for (auto& [d, series] : by_group) {
+    std::sort(series.points.begin(), series.points.end(),
+              [](const PlotPoint& a, const PlotPoint& b) { return a.x < b.x; });
+    chart.series.push_back(std::move(series));
+  }
+  if (!categorical) AddGyBands(parameter, LargestDiameter(s.extraction), &chart);
+  chart.caption = fmt::format(
+      "Eq. 1 on an ideally mixed increment: of what headed between the lips, what the cutter "
+      "kept, set against the stream's composition, so the chance of which coarse particles fell "
+      "in the increment (Gy's fundamental sampling error) is taken out; +/- the larger of its "
+      "counting and between-run SE. 100 % is a correct cutter, against {}.",
+      AxisLabel(parameter));
+  return chart;
+}
+
 LineChart BiasChart(const SweepData& s, const std::string& parameter,
                     const std::vector<std::string>& levels) {
   std::vector<double> x;
@@ -280,9 +320,12 @@ Table DelimitationTableOf(const SweepData& s) {
 std::string CutterSweepHtml(const SweepData& s) {
   HtmlPage page(fmt::format("Sweep {}: {} (cutter, {} scale)", s.status.sweep_id(), s.status.name(), s.status.scale()));
   page.Provenance(ProvenanceOf(s));
+  const std::map<FseFreeKey, FseFreeCell> fse_free = FseFreeByLevel(s.jobs);
   for (const auto& [parameter, levels] : ParametersOf(s.extraction.cells())) {
     page.Heading(fmt::format("Extraction against {}", AxisLabel(parameter)));
     page.Figure(RenderLineChart(ExtractionChart(s, parameter, levels)));
+    LineChart without_fse = FseFreeChart(s, parameter, levels, fse_free);
+    if (!without_fse.series.empty()) page.Figure(RenderLineChart(without_fse));
     page.Figure(RenderLineChart(BiasChart(s, parameter, levels)));
     page.Figure(RenderLineChart(DelimitationChart(s, parameter, levels)));
   }

@@ -113,6 +113,32 @@ TEST(CutterReport, DrawsExtractionBiasAndDelimitationPerParameterWithGyShadedAnd
   EXPECT_FALSE(std::regex_search(html, std::regex(R"((src|href)=)")));
 }
 
+// Each level's run kept its mouth counts: 100 of 100 fine particles (10 kg fed) kept, and
+// of the 10 coarse ones heading in (1 kg fed) 5 at A 15 mm, all 10 at 60 mm. At 15 mm the
+// ideal increment's capture is (10 x 1 + 1 x 0.5) / 11, so the coarse group reads
+// 100 x 0.5 / (10.5 / 11) = 52.4 % and the fine one 104.8 %.
+TEST(CutterReport, DrawsEquationOneWithoutTheFseWhereTheRunsKeptTheirMouthCounts) {
+  SweepData s = TwoApertures();
+  EXPECT_EQ(CutterSweepHtml(s).find("fig-fse-free"), std::string::npos);  // none kept: none drawn
+  for (v1::JobRecord& j : *s.jobs.mutable_jobs()) {
+    for (const auto& [d, fed, ballistic] : {std::tuple{2.5, 10.0, 100}, std::tuple{15.0, 1.0, 10}}) {
+      v1::GroupTally* g = j.mutable_result()->add_groups();
+      g->set_diameter_mm(d);
+      const int kept = d > 10 && j.level() == "15" ? 5 : ballistic;
+      g->set_sample_count(kept);
+      g->mutable_delimitation()->set_fed_mass_kg(fed);
+      g->mutable_delimitation()->set_ballistic_count(ballistic);
+      g->mutable_delimitation()->set_delimited_count(ballistic);
+      g->mutable_delimitation()->set_ideal_mass_kg(fed / 10.0);
+    }
+  }
+  const std::string html = CutterSweepHtml(s);
+  EXPECT_NE(html.find("<figure id=\"fig-fse-free-aperture_mm\">"), std::string::npos);
+  EXPECT_EQ(Count(html, "data-points=\"2\""), 7u);  // and its two groups' lines
+  EXPECT_NE(html.find("15 mm at 15: 52.4 %"), std::string::npos);
+  EXPECT_NE(html.find("2.5 mm at 15: 104.8 %"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace crosscut::report
 

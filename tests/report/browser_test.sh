@@ -41,7 +41,7 @@ YAML
 check="$here/tests/report/check_report.py"
 python3 "$check" --chromium "$chromium" --html "$dir/cutter.html" --png "$dir/report-cutter.png" \
   --expect fig-extraction-aperture_mm=5:2 --expect fig-bias-aperture_mm=1:2 \
-  --expect fig-delimitation-aperture_mm=5:2 --height 2600
+  --expect fig-delimitation-aperture_mm=5:2 --expect fig-fse-free-aperture_mm=5:2 --height 3200
 python3 "$check" --chromium "$chromium" --html "$dir/drops.html" --png "$dir/report-observables.png" \
   --expect fig-response-impact_speed_m_s=1:4 --expect fig-response-rebound_ratio=1:4 \
   --expect fig-response-restitution=1:4 --height 1800
