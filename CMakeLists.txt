@@ -32,7 +32,19 @@ execute_process(COMMAND git rev-parse --short=10 HEAD WORKING_DIRECTORY ${CMAKE_
 if(NOT CROSSCUT_COMMIT)
   set(CROSSCUT_COMMIT "nogit")
 endif()
-set(CROSSCUT_KERNEL_VERSION "${PROJECT_VERSION}+${CROSSCUT_COMMIT}")
+# The instruction set everything is compiled for (docs/performance.md, "Instruction set"):
+# baseline (x86-64 with SSE2, runs on any x86-64), x86-64-v3 (AVX2 and FMA), x86-64-v4
+# (AVX-512) or native (this CPU's). It is part of the kernel version, so that results are
+# treated as identical only when they came from the same arithmetic.
+set(CROSSCUT_ISA "baseline" CACHE STRING "baseline, x86-64-v3, x86-64-v4 or native")
+set_property(CACHE CROSSCUT_ISA PROPERTY STRINGS baseline x86-64-v3 x86-64-v4 native)
+if(NOT CROSSCUT_ISA MATCHES "^(baseline|x86-64-v3|x86-64-v4|native)$")
+  message(FATAL_ERROR "CROSSCUT_ISA=${CROSSCUT_ISA} must be baseline, x86-64-v3, x86-64-v4 or native")
+endif()
+if(NOT CROSSCUT_ISA STREQUAL "baseline")
+  add_compile_options(-march=${CROSSCUT_ISA})
+endif()
+set(CROSSCUT_KERNEL_VERSION "${PROJECT_VERSION}+${CROSSCUT_COMMIT}.${CROSSCUT_ISA}")
 
 # Data shipped with the repository (benchmark initial states), found at run time.
 set(CROSSCUT_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
