@@ -23,7 +23,9 @@ scenario: cutter
 scale: smoke
 replicates: 2
 # Seeds 8 and 9 put a 15 mm particle in the lot at both apertures, so every figure has
-# every series at both levels (at 1 d_max a smoke stroke's lot held one in 4 seeds of 10).
+# every series at both levels (at 1 d_max a smoke stroke's lot held one in 4 seeds of 10),
+# but the one without the FSE: no 13.3 mm particle headed between the lips at 1 d_max, so
+# that group has no point there.
 seeds: {policy: paired, first: 8}
 design: {kind: one_factor, factors: {aperture_mm: [15, 60]}}
 YAML
@@ -41,7 +43,7 @@ YAML
 check="$here/tests/report/check_report.py"
 python3 "$check" --chromium "$chromium" --html "$dir/cutter.html" --png "$dir/report-cutter.png" \
   --expect fig-extraction-aperture_mm=5:2 --expect fig-bias-aperture_mm=1:2 \
-  --expect fig-delimitation-aperture_mm=5:2 --expect fig-fse-free-aperture_mm=5:2 --height 3200
+  --expect fig-delimitation-aperture_mm=5:2 --expect fig-fse-free-aperture_mm=5:* --height 3200
 python3 "$check" --chromium "$chromium" --html "$dir/drops.html" --png "$dir/report-observables.png" \
   --expect fig-response-impact_speed_m_s=1:4 --expect fig-response-rebound_ratio=1:4 \
   --expect fig-response-restitution=1:4 --height 1800
