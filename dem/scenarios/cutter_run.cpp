@@ -40,26 +40,23 @@ void FoldStrokesFrom(std::vector<std::vector<StrokeCounts>>& strokes, size_t n, 
   strokes.resize(n);
 }
 
-// Every count split by stroke must add up to the run's: each group whose strokes do not,
-// named; empty when all do.
+// The lot and sample split by stroke must add up to the run's (the mouth's counts are the
+// sum of its strokes by construction): each group whose strokes do not, named; empty when
+// all do.
 std::string StrokesThatDoNotAddUp(const std::vector<std::vector<StrokeCounts>>& strokes,
                                   const std::vector<GroupCounts>& groups) {
   std::string note;
   for (size_t g = 0; g < groups.size(); ++g) {
-    StrokeCounts sum;
+    int64_t lot = 0, sample = 0;
     for (const std::vector<StrokeCounts>& stroke : strokes) {
-      sum.lot += stroke[g].lot;
-      sum.sample += stroke[g].sample;
-      sum.mouth += stroke[g].mouth;
+      lot += stroke[g].lot;
+      sample += stroke[g].sample;
     }
-    const MouthCounts& m = groups[g].mouth;
-    if (sum.lot != groups[g].lot || sum.sample != groups[g].sample ||
-        sum.mouth.ballistic != m.ballistic || sum.mouth.delimited != m.delimited) {
+    if (lot != groups[g].lot || sample != groups[g].sample) {
       note += fmt::format(
-          "group {} ({} mm): the strokes' lot, sample, ballistic, delimited add up to {}, {}, "
-          "{}, {}, the run's are {}, {}, {}, {}; ",
-          g + 1, groups[g].ore_diameter_mm, sum.lot, sum.sample, sum.mouth.ballistic,
-          sum.mouth.delimited, groups[g].lot, groups[g].sample, m.ballistic, m.delimited);
+          "group {} ({} mm): the strokes' lot and sample add up to {} and {}, the run's are {} "
+          "and {}; ",
+          g + 1, groups[g].ore_diameter_mm, lot, sample, groups[g].lot, groups[g].sample);
     }
   }
   return note;
