@@ -8,6 +8,8 @@
 #include <random>
 
 #include "absl/strings/str_format.h"
+#include "common/constant_time.h"
+#include "db/file_checks.h"
 #include "db/migrations.h"
 #include "db/sqlite_statement.h"
 
@@ -90,7 +92,8 @@ const char* OutcomeName(Outcome outcome) {
   return "?";
 }
 
-absl::StatusOr<std::unique_ptr<ResultsDb>> ResultsDb::Open(const std::string& path, Clock clock) {
+absl::StatusOr<std::unique_ptr<ResultsDb>> ResultsDb::Open(const std::string& path, Clock clock,
+                                                       const OpenOptions& options) {
   sqlite3* handle = nullptr;
   if (sqlite3_open_v2(path.c_str(), &handle, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
       SQLITE_OK) {
@@ -100,6 +103,21 @@ absl::StatusOr<std::unique_ptr<ResultsDb>> ResultsDb::Open(const std::string& pa
   }
   std::unique_ptr<ResultsDb> db(new ResultsDb(handle, std::move(clock)));
   sqlite3_busy_timeout(handle, 5000);
+  // Before anything writes to it: a foreign or damaged file is left as it was.
+  if (absl::Status s = CheckIsResultsDb(handle, path, static_cast<int>(Migrations().size()));
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = CheckIntegrity(handle, path); !s.ok()) return s;
+  if (options.max_mib > 0) {
+    Statement page_size(handle, "PRAGMA page_size");
+    const double bytes = page_size.Step() ? static_cast<double>(page_size.Int(0)) : 4096.0;
+    const int64_t pages = std::max<int64_t>(1, static_cast<int64_t>(options.max_mib * 1048576.0 / bytes));
+    if (absl::Status s = Exec(handle, absl::StrFormat("PRAGMA max_page_count=%d", pages).c_str());
+        !s.ok()) {
+      return s;
+    }
+  }
   // WAL lets dashboards read while the server writes; NORMAL sync keeps every committed
   // transaction across a process crash (only a power cut can lose the last ones).
   for (const char* pragma :
@@ -107,6 +125,7 @@ absl::StatusOr<std::unique_ptr<ResultsDb>> ResultsDb::Open(const std::string& pa
     if (absl::Status s = Exec(handle, pragma); !s.ok()) return s;
   }
   if (absl::Status s = db->Migrate(); !s.ok()) return s;
+  if (absl::Status s = StampApplicationId(handle); !s.ok()) return s;
   return db;
 }
 
@@ -121,12 +140,6 @@ int ResultsDb::schema_version() {
 absl::Status ResultsDb::Migrate() {
   Statement q(db_, "PRAGMA user_version");
   const int current = q.Step() ? static_cast<int>(q.Int(0)) : 0;
-  const int latest = static_cast<int>(Migrations().size());
-  if (current > latest) {
-    return absl::FailedPreconditionError(absl::StrFormat(
-        "results db: schema version %d is newer than this build knows (%d); use a newer crosscut",
-        current, latest));
-  }
   for (const Migration& m : Migrations()) {
     if (m.version <= current) continue;
     Transaction tx(db_);
@@ -317,7 +330,8 @@ absl::StatusOr<Outcome> ResultsDb::CheckLease(int64_t job_id, const std::string&
   const std::string state = q.Text(0);
   if (state == "done") return Outcome::kAlreadyReported;
   if (state == "cancelled") return Outcome::kCancelled;
-  if (state != "leased" || q.Text(1) != token) return Outcome::kStaleAttempt;
+  // A lease's token is a secret of the worker that holds it: compared in constant time.
+  if (state != "leased" || !SameSecret(q.Text(1), token)) return Outcome::kStaleAttempt;
   return Outcome::kAccepted;
 }
 

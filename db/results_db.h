@@ -118,11 +118,20 @@ struct LeasePolicy {
 // (at submission, or when the twin reports), and a job whose twin is running waits for it.
 // Empty: never reuse.
 
+struct OpenOptions {
+  // > 0: the database may grow to this many MiB (SQLite's max_page_count), a quota for a
+  // shared disk; a write past it is refused as a full disk is (ResourceExhausted).
+  double max_mib = 0.0;
+};
+
 class ResultsDb {
  public:
-  // Opens (creating if needed) and migrates to the latest schema.
+  // Opens (creating if needed) and migrates to the latest schema. A file that is not a
+  // crosscut database, has a newer schema or fails PRAGMA integrity_check is refused,
+  // named, and left as it was (db/file_checks.h).
   static absl::StatusOr<std::unique_ptr<ResultsDb>> Open(const std::string& path,
-                                                         Clock clock = SystemClock());
+                                                         Clock clock = SystemClock(),
+                                                         const OpenOptions& options = {});
   // The kernel whose results may be copied to identical jobs (see above).
   void set_reuse_kernel(std::string kernel_version) { reuse_kernel_ = std::move(kernel_version); }
   ~ResultsDb();

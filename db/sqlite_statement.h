@@ -11,8 +11,30 @@
 
 namespace crosscut::db::sqlite {
 
+// A failed SQLite call as a status, by what it means to the caller: a full disk (or the
+// database at its size cap, max_page_count) is ResourceExhausted, to retry once there is
+// space; a damaged file is DataLoss; the rest is Internal. Each names the file.
+inline absl::Status SqliteStatus(sqlite3* db, int rc, const std::string& what,
+                                 const std::string& detail) {
+  const char* file = sqlite3_db_filename(db, "main");
+  const std::string name = file != nullptr && *file != '\0' ? file : "(in memory)";
+  switch (rc & 0xff) {
+    case SQLITE_FULL:
+      return absl::ResourceExhaustedError(absl::StrFormat(
+          "results db: %s is full (%s: %s): the disk is full or the database is at its size "
+          "cap; nothing of this change was stored",
+          name, what, detail));
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+      return absl::DataLossError(
+          absl::StrFormat("results db: %s is damaged (%s: %s)", name, what, detail));
+    default:
+      return absl::InternalError(absl::StrFormat("results db: %s: %s", what, detail));
+  }
+}
+
 inline absl::Status SqlError(sqlite3* db, const std::string& what) {
-  return absl::InternalError(absl::StrFormat("results db: %s: %s", what, sqlite3_errmsg(db)));
+  return SqliteStatus(db, sqlite3_extended_errcode(db), what, sqlite3_errmsg(db));
 }
 
 // A prepared statement with positional binds; finalized on scope exit.
@@ -82,10 +104,10 @@ class Statement {
 
 inline absl::Status Exec(sqlite3* db, const char* sql) {
   char* message = nullptr;
-  if (sqlite3_exec(db, sql, nullptr, nullptr, &message) != SQLITE_OK) {
-    const std::string text = message ? message : "unknown error";
+  if (const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &message); rc != SQLITE_OK) {
+    const std::string text = message ? message : sqlite3_errstr(rc);
     sqlite3_free(message);
-    return absl::InternalError(absl::StrFormat("results db: %s: %s", sql, text));
+    return SqliteStatus(db, rc, sql, text);
   }
   return absl::OkStatus();
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "common/constant_time.h"
 #include "proto/credentials.h"
 
 namespace crosscut {
@@ -38,14 +39,6 @@ inline grpc::Status ToGrpc(const absl::Status& s) {
   return grpc::Status(code, std::string(s.message()));
 }
 
-// Constant-time comparison, so the token cannot be guessed byte by byte from timing.
-inline bool SameToken(const std::string& a, const std::string& b) {
-  if (a.size() != b.size()) return false;
-  unsigned char diff = 0;
-  for (size_t k = 0; k < a.size(); ++k) diff |= static_cast<unsigned char>(a[k] ^ b[k]);
-  return diff == 0;
-}
-
 inline grpc::Status Authorize(const grpc::ServerContext* context, const std::string& token) {
   if (token.empty()) return grpc::Status::OK;
   const auto& metadata = context->client_metadata();
@@ -56,7 +49,7 @@ inline grpc::Status Authorize(const grpc::ServerContext* context, const std::str
   }
   const std::string value(it->second.data(), it->second.size());
   const std::string expected = BearerMetadataValue(token);
-  if (!SameToken(value, expected)) {
+  if (!SameSecret(value, expected)) {
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "authorization: wrong bearer token");
   }
   return grpc::Status::OK;

@@ -1,10 +1,13 @@
 // crosscut-server: queues sweep jobs, leases them to workers, keeps their results.
+#include <chrono>
 #include <csignal>
 #include <fstream>
 #include <iostream>
 #include <thread>
 
 #include "CLI/CLI.hpp"
+#include "absl/strings/str_format.h"
+#include "db/file_checks.h"
 #include "client/cli_parse.h"
 #include "proto/credentials.h"
 #include "server/sweep_server.h"
@@ -13,6 +16,22 @@
 namespace {
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
+
+// --backup: a consistent, checked copy of the results database, then exit.
+int Backup(const std::string& db_path, const std::string& dest) {
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<crosscut::db::BackupReport> report = crosscut::db::BackupDatabase(db_path, dest);
+  if (!report.ok()) {
+    std::cerr << "crosscut-server: " << report.status().message() << "\n";
+    return 1;
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << absl::StrFormat("crosscut-server: backup of %s to %s: %d pages, %.2f MiB in %.2f s, "
+                               "integrity_check ok\n",
+                               db_path, dest, report->pages, report->bytes / 1048576.0, seconds);
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -38,6 +57,14 @@ int main(int argc, char** argv) {
   app.add_option("--max-particles-per-job", options.limits.max_particles,
                  "cap on the particles alive in one job")
       ->capture_default_str();
+  app.add_option("--max-db-mib", options.max_db_mib,
+                 "cap on the results database's size, MiB (0: none); past it results are "
+                 "refused as on a full disk and the workers retry")
+      ->capture_default_str();
+  std::string backup;
+  app.add_option("--backup", backup,
+                 "copy --db to this file consistently (while a server serves it, or not), "
+                 "check the copy, and exit");
   app.add_option("--port-file", port_file,
                  "write the port listened on to this file (for --listen HOST:0)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
@@ -51,6 +78,11 @@ int main(int argc, char** argv) {
       return 2;
     }
     options.token = *token;
+  }
+  if (!backup.empty()) return Backup(options.db_path, backup);
+  if (!(options.max_db_mib >= 0)) {
+    std::cerr << "crosscut-server: --max-db-mib=" << options.max_db_mib << " must be >= 0 MiB\n";
+    return 2;
   }
   if (options.limits.max_jobs < 1 || options.limits.max_particles < 1) {
     std::cerr << "crosscut-server: --max-jobs-per-sweep and --max-particles-per-job must be >= 1\n";

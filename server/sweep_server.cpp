@@ -69,6 +69,20 @@ std::string WhyCannotListen(const std::string& address) {
   return why;
 }
 
+// A report the database could not store. A full disk (or the --max-db-mib cap) is the
+// one the worker can wait out: it keeps the result, heartbeats its lease and retries.
+grpc::Status RefusedReport(int64_t job_id, const absl::Status& why) {
+  if (why.code() == absl::StatusCode::kResourceExhausted) {
+    spdlog::error("server: job {}'s result not stored: {}; free space (or restart with a larger "
+                  "--max-db-mib): the worker keeps the result and retries",
+                  job_id, std::string(why.message()));
+    return ToGrpc(absl::ResourceExhaustedError(absl::StrFormat(
+        "server: job %d's result not stored: %s; keep it and retry", job_id, why.message())));
+  }
+  spdlog::error("server: job {}'s result not stored: {}", job_id, std::string(why.message()));
+  return ToGrpc(why);
+}
+
 std::string UtcNow(Clock& clock) {
   const std::time_t now = static_cast<std::time_t>(clock.UnixNow());
   std::tm utc{};
@@ -266,7 +280,7 @@ class SweepServer::WorkersService final : public v1::Workers::Service {
         if (!row.ok()) return ToGrpc(row.status());
         outcome = server_.db_->ReportDone(request->job_id(), request->attempt_token(), *row);
       }
-      if (!outcome.ok()) return ToGrpc(outcome.status());
+      if (!outcome.ok()) return RefusedReport(request->job_id(), outcome.status());
       ToReportResponse(*outcome, response);
       if (*outcome != db::Outcome::kAccepted) {
         spdlog::info("server: report for job {} ignored: {}", request->job_id(),
@@ -350,7 +364,8 @@ absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOpti
   }
   server->lock_ = std::move(lock->lock);
   absl::StatusOr<std::unique_ptr<db::ResultsDb>> db =
-      db::ResultsDb::Open(options.db_path, [clock = options.clock] { return clock->UnixNow(); });
+      db::ResultsDb::Open(options.db_path, [clock = options.clock] { return clock->UnixNow(); },
+                          db::OpenOptions{options.max_db_mib});
   if (!db.ok()) return db.status();
   server->db_ = std::move(*db);
   server->db_->set_reuse_kernel(dem::scenario::KernelVersion());

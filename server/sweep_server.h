@@ -30,6 +30,9 @@ struct ServerOptions {
   std::string token;
   std::string tls_cert_path, tls_key_path;
   db::LeasePolicy lease;
+  // > 0: the results database may grow to this many MiB; past it, results are refused as
+  // on a full disk (the workers keep them and retry) until the server restarts with room.
+  double max_db_mib = 0.0;
   SweepLimits limits;
   double watch_interval_s = 0.25;  // how often WatchSweep looks for a change
   double reap_interval_s = 1.0;    // how often expired leases are re-queued

@@ -147,7 +147,10 @@ class Heartbeat {
       v1::HeartbeatResponse response;
       grpc::Status s = server->Heartbeat(link.Context(5).get(), request, &response);
       if (s.ok() && !response.keep_running()) {
-        spdlog::warn("worker {}: job {} stopped: {}", link.me, lease.job_id(), response.reason());
+        // Once stopped (the report taken), a beat that crossed the report says nothing new.
+        if (!finished_) {
+          spdlog::warn("worker {}: job {} stopped: {}", link.me, lease.job_id(), response.reason());
+        }
         lease_lost_ = true;
       }
     }
@@ -168,11 +171,9 @@ struct JobOutcome {
 
 // Runs a leased job with a heartbeat beside it. It stops early when the server takes the
 // lease away, or when the worker stops and is not to finish its jobs.
-JobOutcome RunLeased(const std::shared_ptr<grpc::Channel>& channel, const SlotLink& link,
-                     const v1::LeaseResponse& lease, const WorkerOptions& options,
-                     const std::atomic<bool>& stop) {
+JobOutcome RunLeased(const SlotLink& link, const v1::LeaseResponse& lease, Heartbeat& heartbeat,
+                     const WorkerOptions& options, const std::atomic<bool>& stop) {
   JobOutcome outcome;
-  Heartbeat heartbeat(channel, link, lease);
   spdlog::info("worker {}: job {} {}", link.me, lease.job_id(), SpecLine(lease.spec()));
   // Asked at a progress report, as the run checks its stop token right after each one;
   // the first reason wins. A job asked to stop is not reported, even if it got to its end
@@ -191,7 +192,7 @@ JobOutcome RunLeased(const std::shared_ptr<grpc::Channel>& channel, const SlotLi
         if (outcome.aborted) cancel.request_stop();
       },
       cancel.get_token());
-  heartbeat.Stop();
+  heartbeat.set_progress(1.0);
   return outcome;
 }
 
@@ -229,10 +230,11 @@ void CountReportAnswer(const SlotLink& link, const v1::LeaseResponse& lease,
 }
 
 // Reports a finished job, its result or its failure. A finished result is worth waiting
-// for: retry while the server is away (it may be restarting). On stop, give it a minute
-// more.
+// for: retry while the server is away (restarting) or cannot store it (a full disk), with
+// the heartbeat beside it keeping the lease ours; give up when the lease is lost, or a
+// minute after a stop.
 void Report(const SlotLink& link, const v1::LeaseResponse& lease,
-            const absl::StatusOr<v1::JobResult>& result, double start,
+            const absl::StatusOr<v1::JobResult>& result, Heartbeat& heartbeat, double start,
             const std::atomic<bool>& stop, WorkerStats& stats) {
   const v1::ReportRequest report = ToReportRequest(lease.job_id(), lease.attempt_token(), result);
   const double give_up = std::numeric_limits<double>::infinity();
@@ -241,10 +243,22 @@ void Report(const SlotLink& link, const v1::LeaseResponse& lease,
   while (true) {
     v1::ReportResponse response;
     grpc::Status s = link.server->ReportResult(link.Context(10).get(), report, &response);
-    if (s.ok()) return CountReportAnswer(link, lease, result, response, start, stats);
+    if (s.ok()) {
+      heartbeat.Stop();
+      return CountReportAnswer(link, lease, result, response, start, stats);
+    }
     if (!Transient(s)) {
       spdlog::error("worker {}: report of job {} refused: {}", link.me, lease.job_id(),
                     s.error_message());
+      return;
+    }
+    if (backoff == 0.1) {
+      spdlog::warn("worker {}: report of job {} not taken yet: {}; retrying", link.me,
+                   lease.job_id(), s.error_message());
+    }
+    if (heartbeat.lease_lost()) {
+      spdlog::error("worker {}: job {}'s lease was lost while its report waited; result dropped",
+                    link.me, lease.job_id());
       return;
     }
     if (stop && stop_deadline == give_up) stop_deadline = link.clock.Now() + 60.0;
@@ -329,13 +343,17 @@ void Worker::Slot(int slot, const std::atomic<bool>& stop) {
     if (answer == LeaseAnswer::kTryAgain) continue;
     last_activity_ = options_.clock->Now();
     const double start = options_.clock->Now();
-    JobOutcome outcome = RunLeased(channel_, link, lease, options_, stop);
+    // The heartbeat lasts until the report is taken: the lease stays ours while it waits.
+    Heartbeat heartbeat(channel_, link, lease);
+    JobOutcome outcome = RunLeased(link, lease, heartbeat, options_, stop);
     last_activity_ = options_.clock->Now();
     if (outcome.aborted) {
+      heartbeat.Stop();
       if (*outcome.aborted == kWorkerStopping) ReturnLease(link, lease, *outcome.aborted, stats_);
       continue;
     }
-    Report(link, lease, outcome.result, start, stop, stats_);
+    Report(link, lease, outcome.result, heartbeat, start, stop, stats_);
+    heartbeat.Stop();
   }
 }
 

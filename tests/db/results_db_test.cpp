@@ -2,6 +2,7 @@
 // and the dashboard views against hand-computed numbers. Time is injected.
 #include "db/results_db.h"
 
+#include "db/file_checks.h"
 #include "db/migrations.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 namespace crosscut::db {
 namespace {
@@ -358,6 +360,148 @@ TEST_F(ResultsDbTest, ANewerSchemaIsRefusedRatherThanDamaged) {
   auto db = ResultsDb::Open(path_.string());
   EXPECT_EQ(db.status().code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_NE(db.status().message().find("99"), std::string::npos);
+  EXPECT_NE(db.status().message().find(path_.string()), std::string::npos) << db.status();
+  EXPECT_EQ(Count("PRAGMA user_version"), 99);
+}
+
+std::string FileText(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST_F(ResultsDbTest, AFileThatIsNotSQLiteIsRefusedByNameAndLeftAsItWas) {
+  db_.reset();
+  TearDown();
+  const std::string text = "diameter_mm,mass_kg\n15,0.3\n";  // a CSV given as --db
+  std::ofstream(path_) << text;
+  auto db = ResultsDb::Open(path_.string());
+  EXPECT_EQ(db.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(db.status().message().find(path_.string() + " is not a SQLite database"),
+            std::string::npos)
+      << db.status();
+  EXPECT_EQ(FileText(path_), text);
+  EXPECT_FALSE(std::filesystem::exists(path_.string() + "-wal"));
+}
+
+TEST_F(ResultsDbTest, AnotherProgramsSQLiteDatabaseIsRefusedByNameAndLeftAsItWas) {
+  db_.reset();
+  TearDown();
+  sqlite3* raw = nullptr;
+  sqlite3_open(path_.string().c_str(), &raw);
+  sqlite3_exec(raw, "CREATE TABLE customers (id INTEGER); INSERT INTO customers VALUES (7)",
+               nullptr, nullptr, nullptr);
+  sqlite3_close(raw);
+  auto db = ResultsDb::Open(path_.string());
+  EXPECT_EQ(db.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(db.status().message().find(path_.string() + " is a SQLite database but not crosscut's"),
+            std::string::npos)
+      << db.status();
+  EXPECT_NE(db.status().message().find("tables: customers"), std::string::npos) << db.status();
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM sqlite_schema"), 1);
+  EXPECT_EQ(Count("PRAGMA user_version"), 0);
+
+  // One marked as another program's (its application_id) is refused by that mark.
+  sqlite3_open(path_.string().c_str(), &raw);
+  sqlite3_exec(raw, "PRAGMA application_id = 1234", nullptr, nullptr, nullptr);
+  sqlite3_close(raw);
+  db = ResultsDb::Open(path_.string());
+  EXPECT_NE(db.status().message().find("another program's SQLite database (application_id=0x000004d2"),
+            std::string::npos)
+      << db.status();
+}
+
+TEST_F(ResultsDbTest, ANewDatabaseCarriesCrosscutsApplicationId) {
+  EXPECT_EQ(Count("PRAGMA application_id"), 0x43524F53);
+}
+
+TEST_F(ResultsDbTest, ADamagedDatabaseFailsItsIntegrityCheckAndIsRefusedByName) {
+  Sweep(400);  // several pages of jobs
+  db_.reset();
+  const int64_t pages = Count("PRAGMA page_count");
+  ASSERT_GE(pages, 8);
+  {
+    // Scribble over a whole b-tree page in the middle of the file.
+    std::fstream file(path_, std::ios::in | std::ios::out | std::ios::binary);
+    file.seekp(4096 * (pages / 2));
+    const std::string junk(4096, '\x5a');
+    file.write(junk.data(), static_cast<std::streamsize>(junk.size()));
+  }
+  const std::string damaged = FileText(path_);
+  auto db = ResultsDb::Open(path_.string());
+  EXPECT_EQ(db.status().code(), absl::StatusCode::kDataLoss) << db.status();
+  EXPECT_NE(db.status().message().find(path_.string() + " fails PRAGMA integrity_check"),
+            std::string::npos)
+      << db.status();
+  EXPECT_NE(db.status().message().find("--backup"), std::string::npos) << db.status();
+  EXPECT_EQ(FileText(path_), damaged);
+}
+
+TEST_F(ResultsDbTest, AtItsSizeCapAResultIsRefusedWholeAndTakenLaterWithTheSameLease) {
+  const int64_t sweep = Sweep(60);
+  std::vector<Lease> leases;
+  for (int k = 0; k < 60; ++k) leases.push_back(**db_->LeaseNext("w", policy_));
+  db_.reset();
+  // A cap below the file's size holds it at its size: it can only fill what free room
+  // its pages have.
+  auto capped = ResultsDb::Open(path_.string(), [this] { return now_; }, OpenOptions{0.01});
+  ASSERT_TRUE(capped.ok()) << capped.status();
+  db_ = std::move(*capped);
+  ResultRow big = Result(3.0, 0.3, 1.0, 0.1);
+  for (int g = 0; g < 40; ++g) big.groups.push_back(big.groups[g % 2]);
+  size_t refused = 0;
+  absl::Status why;
+  for (; refused < leases.size(); ++refused) {
+    absl::StatusOr<Outcome> outcome = db_->ReportDone(leases[refused].job_id, leases[refused].token, big);
+    if (!outcome.ok()) {
+      why = outcome.status();
+      break;
+    }
+    ASSERT_EQ(*outcome, Outcome::kAccepted);
+  }
+  ASSERT_LT(refused, leases.size()) << "the cap never filled";
+  EXPECT_EQ(why.code(), absl::StatusCode::kResourceExhausted) << why;
+  EXPECT_NE(why.message().find(path_.string() + " is full"), std::string::npos) << why;
+  const int64_t refused_id = leases[refused].job_id;
+  // Nothing of the refused report: its job still leased to the same attempt, no row of it.
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM results"), static_cast<int64_t>(refused));
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM tallies"), static_cast<int64_t>(refused * big.groups.size()));
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM results WHERE job_id = " + std::to_string(refused_id)), 0);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM jobs WHERE state = 'leased' AND id = " +
+                  std::to_string(refused_id)),
+            1);
+  // Space returns (no cap): the same attempt's report is taken, and the rest.
+  db_.reset();
+  db_ = std::move(*ResultsDb::Open(path_.string(), [this] { return now_; }));
+  for (size_t k = refused; k < leases.size(); ++k) {
+    EXPECT_EQ(*db_->ReportDone(leases[k].job_id, leases[k].token, big), Outcome::kAccepted);
+  }
+  EXPECT_EQ(db_->GetSweep(sweep)->done, 60);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM jobs WHERE attempts = 1"), 60);
+}
+
+TEST_F(ResultsDbTest, ABackupIsAWholeCheckedCopyTakenWhileTheWriterHoldsTheDatabase) {
+  const int64_t sweep = Sweep(5);
+  const Lease lease = **db_->LeaseNext("w", policy_);
+  ASSERT_EQ(*db_->ReportDone(lease.job_id, lease.token, Result(3.0, 0.3, 1.0, 0.1)),
+            Outcome::kAccepted);
+  const std::string copy = path_.string() + ".backup";
+  absl::StatusOr<BackupReport> report = BackupDatabase(path_.string(), copy);
+  ASSERT_TRUE(report.ok()) << report.status();
+  EXPECT_GT(report->pages, 0);
+  EXPECT_FALSE(std::filesystem::exists(copy + ".tmp"));
+  auto from_copy = ResultsDb::Open(copy);
+  ASSERT_TRUE(from_copy.ok()) << from_copy.status();
+  EXPECT_EQ((*from_copy)->GetSweep(sweep)->jobs, 5);
+  EXPECT_EQ((*from_copy)->GetSweep(sweep)->done, 1);
+  from_copy->reset();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(copy + suffix);
+  // A file that is not crosscut's is not copied.
+  std::ofstream(path_.string() + ".txt") << "not a database";
+  report = BackupDatabase(path_.string() + ".txt", copy);
+  EXPECT_EQ(report.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_FALSE(std::filesystem::exists(copy));
+  EXPECT_FALSE(std::filesystem::exists(copy + ".tmp"));
+  std::filesystem::remove(path_.string() + ".txt");
 }
 
 }  // namespace

@@ -218,6 +218,49 @@ TEST_F(SweepServerTest, RepeatedAndStaleReportsAreIgnored) {
   EXPECT_EQ(jobs.jobs(0).result().groups(0).lot_mass_kg(), 1.0);
 }
 
+// A worker holds a job by its lease's attempt token, a 128-bit random secret: a forged
+// token, or a real one for another job, reports nothing, renews nothing, returns nothing.
+TEST_F(SweepServerTest, AWorkerCannotReportRenewOrReturnAJobItDoesNotHold) {
+  StartServer("");
+  v1::SubmitSweepResponse submitted;
+  ASSERT_TRUE(Submit("scenario: sphere_drop\nreplicates: 2\n", "", &submitted).ok());
+  const v1::LeaseResponse held = Lease();
+  ASSERT_TRUE(held.granted());
+  const int64_t other_job = held.job_id() == 1 ? 2 : 1;  // queued, leased to nobody
+  v1::LeaseResponse forged = held;
+  forged.set_attempt_token("1-00000000000000000000000000000000");
+  v1::LeaseResponse foreign = held;
+  foreign.set_job_id(other_job);
+  for (const v1::LeaseResponse& fake : {forged, foreign}) {
+    SCOPED_TRACE(fake.job_id());
+    const v1::ReportResponse report = Report(fake, 99.0);
+    EXPECT_FALSE(report.accepted());
+    EXPECT_NE(report.reason().find("stale attempt"), std::string::npos) << report.reason();
+    v1::HeartbeatRequest beat;
+    beat.set_job_id(fake.job_id());
+    beat.set_attempt_token(fake.attempt_token());
+    v1::HeartbeatResponse renewed;
+    ASSERT_TRUE(workers_->Heartbeat(Context().get(), beat, &renewed).ok());
+    EXPECT_FALSE(renewed.keep_running());
+    v1::ReturnRequest give_back;
+    give_back.set_job_id(fake.job_id());
+    give_back.set_attempt_token(fake.attempt_token());
+    v1::ReturnResponse returned;
+    ASSERT_TRUE(workers_->ReturnLease(Context().get(), give_back, &returned).ok());
+    EXPECT_FALSE(returned.accepted());
+  }
+  v1::SweepRef ref;
+  ref.set_sweep_id(submitted.sweep_id());
+  v1::JobList jobs;
+  ASSERT_TRUE(sweeps_->ListJobs(Context().get(), ref, &jobs).ok());
+  ASSERT_EQ(jobs.jobs_size(), 2);
+  for (const v1::JobRecord& job : jobs.jobs()) {
+    EXPECT_EQ(job.state(), job.job_id() == held.job_id() ? v1::LEASED : v1::QUEUED);
+    EXPECT_FALSE(job.has_result());
+  }
+  EXPECT_TRUE(Report(held, 1.0).accepted());  // the holder's own report still counts
+}
+
 TEST_F(SweepServerTest, MalformedWorkerCallsAreRefusedByField) {
   StartServer("");
   v1::HeartbeatRequest beat;

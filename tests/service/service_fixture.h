@@ -78,9 +78,11 @@ class ServiceTest : public ::testing::Test {
     std::ofstream(Path(name)) << yaml;
     return Path(name);
   }
-  int64_t Query(const std::string& sql) {
+  // The first column of the first row of `sql` on the server's database (or `file`), read
+  // the way a dashboard does: a read-only connection beside the server's writer.
+  int64_t Query(const std::string& sql, const std::string& file = "results.db") {
     sqlite3* db = nullptr;
-    sqlite3_open_v2(Path("results.db").c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+    sqlite3_open_v2(Path(file).c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
     sqlite3_busy_timeout(db, 5000);
     sqlite3_stmt* stmt = nullptr;
     int64_t value = -1;
