@@ -79,3 +79,10 @@ add_subdirectory(${PROJECT_SOURCE_DIR}/examples/effects ${CMAKE_BINARY_DIR}/exam
 add_test(NAME physics_table COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/physics-table.sh check)
 set_tests_properties(physics_table PROPERTIES LABELS style TIMEOUT 60
   ENVIRONMENT "CROSSCUT_CLI=$<TARGET_FILE:crosscut>")
+
+# Randomized faults against real processes (docs/reliability.md): 10 trials of a 12-job
+# smoke cutter sweep with workers and the server killed, restarted and stopped past their
+# lease; every job done once with the undisturbed result. About 6 minutes; the 100-trial
+# figures are the benchmark's.
+add_test(NAME chaos_quick COMMAND crosscut_chaos --trials 10 --seed 1)
+set_tests_properties(chaos_quick PROPERTIES LABELS integration RUN_SERIAL TRUE TIMEOUT 1800)
