@@ -23,3 +23,8 @@ target_compile_definitions(crosscut_chaos PRIVATE
   CROSSCUT_WORKER_BIN="$<TARGET_FILE:crosscut-worker>"
   CROSSCUT_CLI_BIN="$<TARGET_FILE:crosscut>")
 add_dependencies(crosscut_chaos crosscut-server crosscut-worker crosscut)
+
+# The workers' lease latency with 10 000 queued jobs and 50 clients watching, against none
+# (docs/reliability.md): build/bench/crosscut_load.
+add_executable(crosscut_load load.cpp)
+target_link_libraries(crosscut_load PRIVATE crosscut_server CLI11::CLI11)

@@ -21,6 +21,7 @@
 
 #include "CLI/CLI.hpp"
 #include "absl/strings/str_format.h"
+#include "spdlog/sinks/stdout_color_sinks.h"
 #include "spdlog/spdlog.h"
 #include "tests/service/process.h"
 
@@ -348,6 +349,8 @@ int main(int argc, char** argv) {
   app.add_option("--bin-dir", bin_dir,
                  "take crosscut-server, crosscut-worker and crosscut from here (default: the build's)");
   CLI11_PARSE(app, argc, argv);
+  // The trials' lines to stderr: stdout is the summary (--format json: only the JSON).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("chaos"));
   if (!bin_dir.empty()) {
     g_server_bin = (fs::path(bin_dir) / "crosscut-server").string();
     g_worker_bin = (fs::path(bin_dir) / "crosscut-worker").string();

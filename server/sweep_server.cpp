@@ -10,6 +10,8 @@
 #include <chrono>
 #include <cstring>
 #include <ctime>
+#include <map>
+#include <mutex>
 
 #include "absl/strings/str_format.h"
 #include "crosscut.grpc.pb.h"
@@ -98,6 +100,37 @@ std::string LockNote(const ServerOptions& options, const std::string& where,
   return absl::StrFormat("%s (pid %d, %s, since %s)", options.holder, getpid(), where, since);
 }
 
+// Every watcher of a sweep polls its summary each watch interval; with 50 watchers of a
+// 10 000-job sweep those polls held the database long enough to starve the workers'
+// leases (bench/load.cpp: p50 376 ms against 1 ms). So a summary younger than half the
+// interval is shared by every watcher of the sweep: one query per sweep per half
+// interval, whatever the number of watchers.
+class SharedSweepPolls {
+ public:
+  absl::StatusOr<db::SweepSummary> Poll(int64_t sweep_id, double max_age_s, Clock& clock,
+                                        db::ResultsDb& db) {
+    std::lock_guard lock(mutex_);
+    const double now = clock.Now();
+    auto it = polls_.find(sweep_id);
+    if (it != polls_.end() && now - it->second.at < max_age_s) return it->second.summary;
+    absl::StatusOr<db::SweepSummary> summary = db.GetSweep(sweep_id);
+    if (!summary.ok() || summary->finished()) {
+      polls_.erase(sweep_id);  // nothing left to share: no entry outlives its watchers
+    } else {
+      polls_.insert_or_assign(sweep_id, Entry{now, *summary});
+    }
+    return summary;
+  }
+
+ private:
+  struct Entry {
+    double at;
+    db::SweepSummary summary;
+  };
+  std::mutex mutex_;
+  std::map<int64_t, Entry> polls_;
+};
+
 }  // namespace
 
 bool IsLoopback(const std::string& address) {
@@ -162,7 +195,9 @@ class SweepServer::SweepsService final : public v1::Sweeps::Service {
     return Guarded(context, server_.options_.token, [&]() -> grpc::Status {
       std::string last;
       while (!context->IsCancelled() && !server_.stopping_) {
-        absl::StatusOr<db::SweepSummary> s = server_.db_->GetSweep(request->sweep_id());
+        absl::StatusOr<db::SweepSummary> s =
+            polls_.Poll(request->sweep_id(), 0.5 * server_.options_.watch_interval_s,
+                        *server_.options_.clock, *server_.db_);
         if (!s.ok()) return ToGrpc(s.status());
         v1::SweepStatus status;
         ToSweepStatus(*s, &status);
@@ -224,6 +259,7 @@ class SweepServer::SweepsService final : public v1::Sweeps::Service {
 
  private:
   SweepServer& server_;
+  SharedSweepPolls polls_;
 };
 
 class SweepServer::WorkersService final : public v1::Workers::Service {

@@ -75,6 +75,9 @@ set_tests_properties(tutorial_data PROPERTIES LABELS integration TIMEOUT 300)
 # The tutorial's example effects (docs/adding-an-effect.md) in a test binary of their own.
 add_subdirectory(${PROJECT_SOURCE_DIR}/examples/effects ${CMAKE_BINARY_DIR}/examples/effects)
 
+# Fuzz targets, and the replay of their kept corpus (tests/fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)
+
 # docs/physics.md's effect and parameter tables are the catalogue's own Markdown.
 add_test(NAME physics_table COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/physics-table.sh check)
 set_tests_properties(physics_table PROPERTIES LABELS style TIMEOUT 60

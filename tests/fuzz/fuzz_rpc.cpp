@@ -1,0 +1,127 @@
+// Every request message the server accepts, decoded from fuzzed bytes by the server itself
+// and handed to its handlers. An input is up to four calls, each a method byte (which
+// method of the Sweeps, Workers and Loop services, in the proto's order), a length byte and
+// that many bytes of request, so sequences (submit, lease, report) are reached. The
+// server runs in-process on a scratch database, emptied after each input so that inputs
+// stay independent and a finding replays alone.
+#include <google/protobuf/descriptor.h>
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "crosscut.grpc.pb.h"
+#include "server/sweep_server.h"
+#include "spdlog/spdlog.h"
+#include "tests/fuzz/fuzz_target.h"
+
+namespace {
+
+struct Harness {
+  std::string db_path;
+  std::unique_ptr<crosscut::SweepServer> server;
+  std::shared_ptr<grpc::Channel> channel;
+  std::vector<std::pair<std::string, bool>> methods;  // "/pkg.Service/Method", streams its reply
+  sqlite3* wiper = nullptr;
+  std::vector<std::string> tables;
+
+  Harness() {
+    spdlog::set_level(spdlog::level::off);
+    db_path = (std::filesystem::temp_directory_path() /
+               ("crosscut_fuzz_rpc_" + std::to_string(::getpid()) + ".db"))
+                  .string();
+    for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::filesystem::remove(db_path + suffix);
+    crosscut::ServerOptions options;
+    options.db_path = db_path;
+    options.limits.max_jobs = 20;
+    options.limits.max_particles = 1000;
+    options.watch_interval_s = 0.001;
+    server = std::move(*crosscut::SweepServer::Start(options));
+    channel = grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials());
+    const google::protobuf::FileDescriptor* file =
+        google::protobuf::DescriptorPool::generated_pool()
+            ->FindServiceByName("crosscut.v1.Sweeps")
+            ->file();
+    for (int s = 0; s < file->service_count(); ++s) {
+      for (int m = 0; m < file->service(s)->method_count(); ++m) {
+        const google::protobuf::MethodDescriptor* method = file->service(s)->method(m);
+        methods.emplace_back("/" + file->service(s)->full_name() + "/" + method->name(),
+                             method->server_streaming());
+      }
+    }
+    sqlite3_open(db_path.c_str(), &wiper);
+    sqlite3_busy_timeout(wiper, 5000);
+    sqlite3_exec(wiper, "PRAGMA foreign_keys=OFF", nullptr, nullptr, nullptr);
+    sqlite3_stmt* q = nullptr;
+    sqlite3_prepare_v2(wiper,
+                       "SELECT name FROM sqlite_schema WHERE type = 'table' AND name NOT IN "
+                       "('student_t95', 'model_versions') AND name NOT LIKE 'sqlite_%'",
+                       -1, &q, nullptr);
+    while (sqlite3_step(q) == SQLITE_ROW) tables.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(q, 0)));
+    sqlite3_finalize(q);
+  }
+
+  // One call, its request the given bytes; how it ended does not matter, only that the
+  // server survives it.
+  void Call(const std::string& method, bool streams, const std::string& request) {
+    grpc::GenericStub stub(channel);
+    grpc::CompletionQueue queue;
+    grpc::ClientContext context;
+    // A watch of a sweep that never ends would wait for ever: its deadline is short.
+    context.set_deadline(std::chrono::system_clock::now() +
+                         std::chrono::milliseconds(streams ? 5 : 2000));
+    auto await = [&queue] {
+      void* tag = nullptr;
+      bool ok = false;
+      queue.Next(&tag, &ok);
+      return ok;
+    };
+    std::unique_ptr<grpc::GenericClientAsyncReaderWriter> call = stub.PrepareCall(&context, method, &queue);
+    call->StartCall(nullptr);
+    await();
+    grpc::Slice bytes(request);
+    call->Write(grpc::ByteBuffer(&bytes, 1), nullptr);
+    await();
+    call->WritesDone(nullptr);
+    await();
+    // Every reply read (the status waits for them), a watch's until its deadline.
+    grpc::ByteBuffer reply;
+    do {
+      call->Read(&reply, nullptr);
+    } while (await());
+    grpc::Status status;
+    call->Finish(&status, nullptr);
+    await();
+    queue.Shutdown();
+    void* tag = nullptr;
+    bool ok = false;
+    while (queue.Next(&tag, &ok)) {
+    }
+  }
+
+  void Wipe() {
+    for (const std::string& table : tables) {
+      sqlite3_exec(wiper, ("DELETE FROM " + table).c_str(), nullptr, nullptr, nullptr);
+    }
+    sqlite3_exec(wiper, "DELETE FROM model_versions WHERE name != 'paper'", nullptr, nullptr, nullptr);
+  }
+};
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static Harness* harness = new Harness();  // lives as long as the process
+  size_t at = 0;
+  for (int calls = 0; calls < 4 && at + 2 <= size; ++calls) {
+    const auto& [method, streams] = harness->methods[data[at] % harness->methods.size()];
+    const size_t length = std::min<size_t>(data[at + 1], size - at - 2);
+    harness->Call(method, streams, std::string(reinterpret_cast<const char*>(data + at + 2), length));
+    at += 2 + length;
+  }
+  harness->Wipe();
+  return 0;
+}
