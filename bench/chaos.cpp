@@ -204,8 +204,7 @@ void Trial::Chaos(double now) {
 }
 
 double SteadyNow() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 bool Trial::Run(const Reference& reference, Totals& totals) {
@@ -214,13 +213,12 @@ bool Trial::Run(const Reference& reference, Totals& totals) {
   for (int k = 0; k < kWorkers; ++k) StartWorker();
   std::ofstream(Path("sweep.yaml")) << kSweep;
   const std::string address = absl::StrFormat("127.0.0.1:%d", port_);
-  if (RunCommand(g_cli_bin, {"submit", Path("sweep.yaml"), "--server", address},
-                 Path("submit.out"), Path("client.log")) != 0) {
+  if (RunCommand(g_cli_bin, {"submit", Path("sweep.yaml"), "--server", address}, Path("submit.out"),
+                 Path("client.log")) != 0) {
     return false;
   }
   sweep_ = 1;  // the first sweep of a fresh database
-  Process watch(g_cli_bin, {"watch", "1", "--server", address, "--quiet"},
-                Path("watch.log"));
+  Process watch(g_cli_bin, {"watch", "1", "--server", address, "--quiet"}, Path("watch.log"));
   double next = SteadyNow() + Uniform(1.0, 4.0);
   const double give_up = SteadyNow() + 600;
   int watch_code = -1;
@@ -286,7 +284,8 @@ void Trial::Check(const Reference& reference, Totals& totals) {
   for (const auto& [job, n] : CountInLogs(dir_, "worker-", std::regex(R"(job (\d+) done in)"))) {
     doubled += n > 1;
   }
-  doubled += static_cast<int>(Scalar(Path("results.db"), "SELECT COUNT(*) - COUNT(DISTINCT job_id) FROM results"));
+  doubled += static_cast<int>(
+      Scalar(Path("results.db"), "SELECT COUNT(*) - COUNT(DISTINCT job_id) FROM results"));
   int late = 0;
   for (const auto& [job, n] :
        CountInLogs(dir_, "server-", std::regex(R"(report for job (\d+) ignored: stale)"))) {
@@ -328,7 +327,8 @@ std::optional<Reference> RunReference(const fs::path& dir) {
   reference.tables = ReadAll((dir / "run.out").string());
   reference.results = Results(db);
   if (static_cast<int>(reference.results.size()) != kJobs) {
-    spdlog::error("chaos: the undisturbed run has {} results of {}", reference.results.size(), kJobs);
+    spdlog::error("chaos: the undisturbed run has {} results of {}", reference.results.size(),
+                  kJobs);
     return std::nullopt;
   }
   return reference;
@@ -346,8 +346,9 @@ int main(int argc, char** argv) {
   app.add_option("--format", format, "table or json")->check(CLI::IsMember({"table", "json"}));
   app.add_option("--scratch", scratch, "directory for the trials' databases and logs");
   std::string bin_dir;
-  app.add_option("--bin-dir", bin_dir,
-                 "take crosscut-server, crosscut-worker and crosscut from here (default: the build's)");
+  app.add_option(
+      "--bin-dir", bin_dir,
+      "take crosscut-server, crosscut-worker and crosscut from here (default: the build's)");
   CLI11_PARSE(app, argc, argv);
   // The trials' lines to stderr: stdout is the summary (--format json: only the JSON).
   spdlog::set_default_logger(spdlog::stderr_color_mt("chaos"));

@@ -1,7 +1,7 @@
 // Do clients watching a large sweep starve the workers? A server (in-process, over gRPC on
 // loopback) holds a sweep of 10 000 queued jobs; worker threads lease and report the jobs
-// of another sweep as fast as they can (no simulation) and time every lease call. Phases alternate without
-// and with 50 clients each watching the sweep (WatchSweep streams, as `crosscut watch`
+// of another sweep as fast as they can (no simulation) and time every lease call. Phases alternate
+// without and with 50 clients each watching the sweep (WatchSweep streams, as `crosscut watch`
 // does), so that both are measured in one run on the same, shared machine. Prints the
 // lease latency's p50, p99 and maximum per phase and the jobs turned over per second.
 // docs/reliability.md has the figures.
@@ -34,7 +34,8 @@ constexpr int kWorkJobs = 40000;
 
 std::string DropSweep(int jobs) {
   std::string levels;
-  for (int k = 0; k < jobs / 100; ++k) levels += absl::StrFormat("%s%g", k ? ", " : "", 0.001 * (k + 1));
+  for (int k = 0; k < jobs / 100; ++k)
+    levels += absl::StrFormat("%s%g", k ? ", " : "", 0.001 * (k + 1));
   return "scenario: sphere_drop\nreplicates: 100\ndesign: {factors: {drop_height_m: [" + levels +
          "]}}\n";
 }
@@ -80,7 +81,8 @@ void Work(const std::shared_ptr<grpc::Channel>& channel, int threads, Phase& pha
         const grpc::Status s = stub->LeaseJob(&context, request, &lease);
         mine.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
         if (!s.ok() || !lease.granted()) {
-          spdlog::error("crosscut_load: no lease ({}): the workers' queue ran dry", s.error_message());
+          spdlog::error("crosscut_load: no lease ({}): the workers' queue ran dry",
+                        s.error_message());
           break;
         }
         v1::ReportRequest report;
@@ -101,7 +103,8 @@ void Work(const std::shared_ptr<grpc::Channel>& channel, int threads, Phase& pha
 
 // `count` clients each watching the sweep until `stop`.
 std::vector<std::thread> Watch(const std::shared_ptr<grpc::Channel>& channel, int count,
-                               int64_t sweep, std::vector<std::unique_ptr<grpc::ClientContext>>& contexts) {
+                               int64_t sweep,
+                               std::vector<std::unique_ptr<grpc::ClientContext>>& contexts) {
   std::vector<std::thread> watchers;
   for (int k = 0; k < count; ++k) {
     contexts.push_back(std::make_unique<grpc::ClientContext>());
@@ -148,7 +151,8 @@ int main(int argc, char** argv) {
   app.add_option("--jobs", jobs, "queued jobs (a multiple of 100)")->check(CLI::Range(100, 100000));
   app.add_option("--watchers", watchers, "clients watching the sweep")->check(CLI::Range(0, 1000));
   app.add_option("--workers", worker_threads, "worker threads leasing")->check(CLI::Range(1, 64));
-  app.add_option("--phase-seconds", phase_seconds, "length of each phase, s")->check(CLI::Range(0.5, 600.0));
+  app.add_option("--phase-seconds", phase_seconds, "length of each phase, s")
+      ->check(CLI::Range(0.5, 600.0));
   app.add_option("--format", format, "table or json")->check(CLI::IsMember({"table", "json"}));
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);
@@ -185,7 +189,8 @@ int main(int argc, char** argv) {
     RunPhase(channel, submitted.sweep_id(), worker_threads, phase_seconds, phase);
   }
   if (format == "json") {
-    std::cout << "{\"jobs\": " << jobs << ", \"worker_threads\": " << worker_threads << ", \"phases\": [";
+    std::cout << "{\"jobs\": " << jobs << ", \"worker_threads\": " << worker_threads
+              << ", \"phases\": [";
   } else {
     std::cout << absl::StrFormat("%d jobs queued, %d worker threads leasing and reporting\n", jobs,
                                  worker_threads);
@@ -198,16 +203,18 @@ int main(int argc, char** argv) {
                  max = Percentile(p.lease_ms, 1.0), rate = p.reports / p.seconds;
     if (format == "json") {
       std::cout << absl::StrFormat(
-          "%s{\"watchers\": %d, \"leases\": %d, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": %.3f, "
+          "%s{\"watchers\": %d, \"leases\": %d, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": "
+          "%.3f, "
           "\"jobs_per_s\": %.1f}",
           k ? ", " : "", p.watchers, p.lease_ms.size(), p50, p99, max, rate);
     } else {
-      std::cout << absl::StrFormat("%-12s %8d %10.2f %10.2f %10.2f %10.1f\n", p.name, p.lease_ms.size(),
-                                   p50, p99, max, rate);
+      std::cout << absl::StrFormat("%-12s %8d %10.2f %10.2f %10.2f %10.1f\n", p.name,
+                                   p.lease_ms.size(), p50, p99, max, rate);
     }
   }
   if (format == "json") std::cout << "]}\n";
   server->reset();
-  for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::filesystem::remove(path.string() + suffix);
+  for (const char* suffix : {"", "-wal", "-shm", ".lock"})
+    std::filesystem::remove(path.string() + suffix);
   return 0;
 }

@@ -38,9 +38,9 @@ absl::Status CheckIsResultsDb(sqlite3* db, const std::string& path, int latest) 
       Column(db, "SELECT name FROM sqlite_schema WHERE type = 'table' ORDER BY name");
   if (!tables.ok()) {
     if (sqlite3_extended_errcode(db) == SQLITE_NOTADB) {
-      return absl::FailedPreconditionError(absl::StrFormat(
-          "results db: %s is not a SQLite database (%s); is --db the right file?", path,
-          sqlite3_errmsg(db)));
+      return absl::FailedPreconditionError(
+          absl::StrFormat("results db: %s is not a SQLite database (%s); is --db the right file?",
+                          path, sqlite3_errmsg(db)));
     }
     return tables.status();
   }
@@ -80,16 +80,16 @@ absl::Status CheckIsResultsDb(sqlite3* db, const std::string& path, int latest) 
 absl::Status CheckIntegrity(sqlite3* db, const std::string& path) {
   absl::StatusOr<std::vector<std::string>> findings = Column(db, "PRAGMA integrity_check(5)");
   if (!findings.ok()) {  // so damaged that the check itself cannot read it
-    return absl::DataLossError(absl::StrFormat(
-        "results db: %s fails PRAGMA integrity_check: %s; restore a backup "
-        "(crosscut-server --backup) or use another --db",
-        path, sqlite3_errmsg(db)));
+    return absl::DataLossError(
+        absl::StrFormat("results db: %s fails PRAGMA integrity_check: %s; restore a backup "
+                        "(crosscut-server --backup) or use another --db",
+                        path, sqlite3_errmsg(db)));
   }
   if (findings->size() == 1 && findings->front() == "ok") return absl::OkStatus();
-  return absl::DataLossError(absl::StrFormat(
-      "results db: %s fails PRAGMA integrity_check: %s; restore a backup "
-      "(crosscut-server --backup) or use another --db",
-      path, absl::StrJoin(*findings, "; ")));
+  return absl::DataLossError(
+      absl::StrFormat("results db: %s fails PRAGMA integrity_check: %s; restore a backup "
+                      "(crosscut-server --backup) or use another --db",
+                      path, absl::StrJoin(*findings, "; ")));
 }
 
 absl::Status StampApplicationId(sqlite3* db) {
@@ -149,8 +149,8 @@ absl::StatusOr<BackupReport> BackupDatabase(const std::string& source, const std
   std::filesystem::rename(tmp, dest, error);
   if (error) {
     std::filesystem::remove(tmp);
-    return absl::UnavailableError(absl::StrFormat("backup: cannot rename %s to %s: %s", tmp, dest,
-                                                  error.message()));
+    return absl::UnavailableError(
+        absl::StrFormat("backup: cannot rename %s to %s: %s", tmp, dest, error.message()));
   }
   report.bytes = static_cast<int64_t>(std::filesystem::file_size(dest));
   return report;

@@ -93,7 +93,7 @@ const char* OutcomeName(Outcome outcome) {
 }
 
 absl::StatusOr<std::unique_ptr<ResultsDb>> ResultsDb::Open(const std::string& path, Clock clock,
-                                                       const OpenOptions& options) {
+                                                           const OpenOptions& options) {
   sqlite3* handle = nullptr;
   if (sqlite3_open_v2(path.c_str(), &handle, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
       SQLITE_OK) {
@@ -112,7 +112,8 @@ absl::StatusOr<std::unique_ptr<ResultsDb>> ResultsDb::Open(const std::string& pa
   if (options.max_mib > 0) {
     Statement page_size(handle, "PRAGMA page_size");
     const double bytes = page_size.Step() ? static_cast<double>(page_size.Int(0)) : 4096.0;
-    const int64_t pages = std::max<int64_t>(1, static_cast<int64_t>(options.max_mib * 1048576.0 / bytes));
+    const int64_t pages =
+        std::max<int64_t>(1, static_cast<int64_t>(options.max_mib * 1048576.0 / bytes));
     if (absl::Status s = Exec(handle, absl::StrFormat("PRAGMA max_page_count=%d", pages).c_str());
         !s.ok()) {
       return s;
@@ -167,15 +168,16 @@ absl::Status ResultsDb::CopyToTwins(int64_t source, const std::string& job_key) 
   }
   const double now = clock_();
   for (int64_t twin : twins) {
-    Statement result(db_,
-                     "INSERT INTO results(job_id, attempt, worker, kernel_version, spec_hash, job_key, "
-                     "seed, particles, steps, time_step_s, simulated_time_s, wall_seconds, obstructed, "
-                     "overflowed, held_mass_kg, mass_balance_ok, flowed, static_reached) "
-                     "SELECT ?, 0, 'reused: job ' || r.job_id, r.kernel_version, s.spec_hash, r.job_key, "
-                     "r.seed, r.particles, r.steps, r.time_step_s, r.simulated_time_s, r.wall_seconds, "
-                     "r.obstructed, r.overflowed, r.held_mass_kg, r.mass_balance_ok, r.flowed, "
-                     "r.static_reached FROM results r, jobs j JOIN sweeps s ON s.id = j.sweep_id "
-                     "WHERE r.job_id = ? AND j.id = ?");
+    Statement result(
+        db_,
+        "INSERT INTO results(job_id, attempt, worker, kernel_version, spec_hash, job_key, "
+        "seed, particles, steps, time_step_s, simulated_time_s, wall_seconds, obstructed, "
+        "overflowed, held_mass_kg, mass_balance_ok, flowed, static_reached) "
+        "SELECT ?, 0, 'reused: job ' || r.job_id, r.kernel_version, s.spec_hash, r.job_key, "
+        "r.seed, r.particles, r.steps, r.time_step_s, r.simulated_time_s, r.wall_seconds, "
+        "r.obstructed, r.overflowed, r.held_mass_kg, r.mass_balance_ok, r.flowed, "
+        "r.static_reached FROM results r, jobs j JOIN sweeps s ON s.id = j.sweep_id "
+        "WHERE r.job_id = ? AND j.id = ?");
     result.Bind(twin).Bind(source).Bind(twin);
     if (absl::Status s = result.Run(); !s.ok()) return s;
     static const std::string copy_tallies =
@@ -193,7 +195,8 @@ absl::Status ResultsDb::CopyToTwins(int64_t source, const std::string& job_key) 
                           "SELECT ?, name, value FROM observables WHERE job_id = ?");
     observables.Bind(twin).Bind(source);
     if (absl::Status s = observables.Run(); !s.ok()) return s;
-    Statement mark(db_, "UPDATE jobs SET state = 'done', progress = 1, updated_at = ? WHERE id = ?");
+    Statement mark(db_,
+                   "UPDATE jobs SET state = 'done', progress = 1, updated_at = ? WHERE id = ?");
     mark.Bind(now).Bind(twin);
     if (absl::Status s = mark.Run(); !s.ok()) return s;
   }
@@ -254,6 +257,10 @@ absl::StatusOr<int64_t> ResultsDb::CreateSweep(const NewSweep& sweep) {
 
 absl::StatusOr<int> ResultsDb::ExpireLocked(const LeasePolicy& policy) {
   const double now = clock_();
+  // While the database is full no heartbeat can be recorded: a lease counts as expired
+  // only a lease's length after the last full write, so that its worker, heartbeating
+  // all along, renews it once there is room and its result is not run again.
+  if (now - last_full_at_ < policy.lease_seconds) return 0;
   Statement fail(
       db_,
       "UPDATE jobs SET state = 'failed', lease_token = NULL, lease_deadline = NULL, "
@@ -284,16 +291,21 @@ absl::StatusOr<int> ResultsDb::ExpireLeases(const LeasePolicy& policy) {
 absl::StatusOr<std::optional<Lease>> ResultsDb::LeaseNext(const std::string& worker,
                                                           const LeasePolicy& policy) {
   std::lock_guard lock(mutex_);
+  return NotingFull(LeaseNextLocked(worker, policy));
+}
+
+absl::StatusOr<std::optional<Lease>> ResultsDb::LeaseNextLocked(const std::string& worker,
+                                                                const LeasePolicy& policy) {
   Transaction tx(db_);
   if (!tx.status().ok()) return tx.status();
   if (absl::StatusOr<int> n = ExpireLocked(policy); !n.ok()) return n.status();
   // The oldest queued job whose twin is not running (that one will give it its result).
-  Statement next(db_,
-                 reuse_kernel_.empty()
-                     ? "SELECT id, attempts, spec FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1"
-                     : "SELECT q.id, q.attempts, q.spec FROM jobs q WHERE q.state = 'queued' AND NOT "
-                       "EXISTS (SELECT 1 FROM jobs l WHERE l.job_key = q.job_key AND l.state = 'leased') "
-                       "ORDER BY q.id LIMIT 1");
+  Statement next(
+      db_, reuse_kernel_.empty()
+               ? "SELECT id, attempts, spec FROM jobs WHERE state = 'queued' ORDER BY id LIMIT 1"
+               : "SELECT q.id, q.attempts, q.spec FROM jobs q WHERE q.state = 'queued' AND NOT "
+                 "EXISTS (SELECT 1 FROM jobs l WHERE l.job_key = q.job_key AND l.state = 'leased') "
+                 "ORDER BY q.id LIMIT 1");
   if (!next.Step()) {
     if (!next.status().ok()) return next.status();
     if (absl::Status s = tx.Commit(); !s.ok()) return s;
@@ -338,6 +350,11 @@ absl::StatusOr<Outcome> ResultsDb::CheckLease(int64_t job_id, const std::string&
 absl::StatusOr<Outcome> ResultsDb::Heartbeat(int64_t job_id, const std::string& token,
                                              double progress, const LeasePolicy& policy) {
   std::lock_guard lock(mutex_);
+  return NotingFull(HeartbeatLocked(job_id, token, progress, policy));
+}
+
+absl::StatusOr<Outcome> ResultsDb::HeartbeatLocked(int64_t job_id, const std::string& token,
+                                                   double progress, const LeasePolicy& policy) {
   Transaction tx(db_);
   if (!tx.status().ok()) return tx.status();
   absl::StatusOr<Outcome> outcome = CheckLease(job_id, token);
@@ -357,6 +374,11 @@ absl::StatusOr<Outcome> ResultsDb::Heartbeat(int64_t job_id, const std::string& 
 absl::StatusOr<Outcome> ResultsDb::ReportDone(int64_t job_id, const std::string& token,
                                               const ResultRow& r) {
   std::lock_guard lock(mutex_);
+  return NotingFull(ReportDoneLocked(job_id, token, r));
+}
+
+absl::StatusOr<Outcome> ResultsDb::ReportDoneLocked(int64_t job_id, const std::string& token,
+                                                    const ResultRow& r) {
   Transaction tx(db_);
   if (!tx.status().ok()) return tx.status();
   absl::StatusOr<Outcome> outcome = CheckLease(job_id, token);
@@ -432,6 +454,11 @@ absl::StatusOr<Outcome> ResultsDb::ReportDone(int64_t job_id, const std::string&
 absl::StatusOr<Outcome> ResultsDb::ReportFailed(int64_t job_id, const std::string& token,
                                                 const std::string& reason) {
   std::lock_guard lock(mutex_);
+  return NotingFull(ReportFailedLocked(job_id, token, reason));
+}
+
+absl::StatusOr<Outcome> ResultsDb::ReportFailedLocked(int64_t job_id, const std::string& token,
+                                                      const std::string& reason) {
   Transaction tx(db_);
   if (!tx.status().ok()) return tx.status();
   absl::StatusOr<Outcome> outcome = CheckLease(job_id, token);
@@ -447,6 +474,10 @@ absl::StatusOr<Outcome> ResultsDb::ReportFailed(int64_t job_id, const std::strin
 
 absl::StatusOr<Outcome> ResultsDb::ReturnLease(int64_t job_id, const std::string& token) {
   std::lock_guard lock(mutex_);
+  return NotingFull(ReturnLeaseLocked(job_id, token));
+}
+
+absl::StatusOr<Outcome> ResultsDb::ReturnLeaseLocked(int64_t job_id, const std::string& token) {
   Transaction tx(db_);
   if (!tx.status().ok()) return tx.status();
   absl::StatusOr<Outcome> outcome = CheckLease(job_id, token);
@@ -654,8 +685,8 @@ absl::StatusOr<std::vector<JobRow>> ResultsDb::Jobs(int64_t sweep_id) {
     Statement t(db_, select_tallies.c_str());
     t.Bind(row.id);
     while (t.Step()) {
-      row.result->groups.push_back({t.Real(0), t.Real(1), t.Real(2), t.Real(3), t.Int(4),
-                                    t.Int(5), t.Real(6), std::nullopt});
+      row.result->groups.push_back({t.Real(0), t.Real(1), t.Real(2), t.Real(3), t.Int(4), t.Int(5),
+                                    t.Real(6), std::nullopt});
       if (!t.IsNull(7)) {
         row.result->groups.back().delimitation = ReadDelimitation(t, 7);
       }

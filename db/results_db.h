@@ -192,6 +192,24 @@ class ResultsDb {
   ResultsDb(sqlite3* handle, Clock clock) : db_(handle), clock_(std::move(clock)) {}
   absl::Status Migrate();
   absl::StatusOr<int> ExpireLocked(const LeasePolicy& policy);
+  // The worker calls, under the lock; their wrappers note a full database (NotingFull).
+  absl::StatusOr<std::optional<Lease>> LeaseNextLocked(const std::string& worker,
+                                                       const LeasePolicy& policy);
+  absl::StatusOr<Outcome> HeartbeatLocked(int64_t job_id, const std::string& token,
+                                          double progress, const LeasePolicy& policy);
+  absl::StatusOr<Outcome> ReportDoneLocked(int64_t job_id, const std::string& token,
+                                           const ResultRow& result);
+  absl::StatusOr<Outcome> ReportFailedLocked(int64_t job_id, const std::string& token,
+                                             const std::string& reason);
+  absl::StatusOr<Outcome> ReturnLeaseLocked(int64_t job_id, const std::string& token);
+  // Passes `result` on, noting when it says the database is full (ResourceExhausted).
+  template <class T>
+  T NotingFull(T result) {
+    if (!result.ok() && result.status().code() == absl::StatusCode::kResourceExhausted) {
+      last_full_at_ = clock_();
+    }
+    return result;
+  }
   absl::StatusOr<Outcome> CheckLease(int64_t job_id, const std::string& token);
   absl::StatusOr<SweepSummary> SummaryLocked(int64_t sweep_id);
   absl::Status SweepExists(int64_t sweep_id);
@@ -201,6 +219,7 @@ class ResultsDb {
   sqlite3* db_;
   Clock clock_;
   std::string reuse_kernel_;
+  double last_full_at_ = -1e300;  // when a write last found the database full
   std::mutex mutex_;  // one connection, one caller at a time
 };
 

@@ -39,11 +39,16 @@ printf '%-13s %9s %8s %9s %7s %7s %s\n' target inputs seconds inputs/s cov corpu
 for t in $targets; do
   mkdir -p "$work/$t/corpus" "$work/$t/artifacts"
   log="$work/$t/fuzz.log"
+  # The server keeps gRPC's and its own caches across inputs: per-input leak checks there
+  # report those and scan the whole heap each time (a third of the speed). Leaks are
+  # checked in the readers, which keep nothing.
+  leaks=1
+  [[ "$t" == rpc ]] && leaks=0
   start=$SECONDS
   set +e
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     "$build/tests/fuzz/crosscut_fuzz_$t" -runs="$runs" -max_len=4096 -timeout=30 -rss_limit_mb=4096 \
-    -print_final_stats=1 -artifact_prefix="$work/$t/artifacts/" \
+    -print_final_stats=1 -detect_leaks=$leaks -artifact_prefix="$work/$t/artifacts/" \
     "$work/$t/corpus" "tests/fuzz/corpus/$t" > "$log" 2>&1
   rc=$?
   set -e

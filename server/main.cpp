@@ -7,8 +7,8 @@
 
 #include "CLI/CLI.hpp"
 #include "absl/strings/str_format.h"
-#include "db/file_checks.h"
 #include "client/cli_parse.h"
+#include "db/file_checks.h"
 #include "proto/credentials.h"
 #include "server/sweep_server.h"
 #include "spdlog/spdlog.h"
@@ -27,9 +27,10 @@ int Backup(const std::string& db_path, const std::string& dest) {
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << absl::StrFormat("crosscut-server: backup of %s to %s: %d pages, %.2f MiB in %.2f s, "
-                               "integrity_check ok\n",
-                               db_path, dest, report->pages, report->bytes / 1048576.0, seconds);
+  std::cout << absl::StrFormat(
+      "crosscut-server: backup of %s to %s: %d pages, %.2f MiB in %.2f s, "
+      "integrity_check ok\n",
+      db_path, dest, report->pages, report->bytes / 1048576.0, seconds);
   return 0;
 }
 }  // namespace
@@ -69,7 +70,8 @@ int main(int argc, char** argv) {
                  "write the port listened on to this file (for --listen HOST:0)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
-  if (std::optional<int> rc = crosscut::ParseCommandLine(app, "crosscut-server", argc, argv)) return *rc;
+  if (std::optional<int> rc = crosscut::ParseCommandLine(app, "crosscut-server", argc, argv))
+    return *rc;
   spdlog::set_level(spdlog::level::from_str(log_level));
   if (!token_file.empty()) {
     absl::StatusOr<std::string> token = crosscut::ReadBearerTokenFile(token_file);

@@ -75,9 +75,10 @@ std::string WhyCannotListen(const std::string& address) {
 // one the worker can wait out: it keeps the result, heartbeats its lease and retries.
 grpc::Status RefusedReport(int64_t job_id, const absl::Status& why) {
   if (why.code() == absl::StatusCode::kResourceExhausted) {
-    spdlog::error("server: job {}'s result not stored: {}; free space (or restart with a larger "
-                  "--max-db-mib): the worker keeps the result and retries",
-                  job_id, std::string(why.message()));
+    spdlog::error(
+        "server: job {}'s result not stored: {}; free space (or restart with a larger "
+        "--max-db-mib): the worker keeps the result and retries",
+        job_id, std::string(why.message()));
     return ToGrpc(absl::ResourceExhaustedError(absl::StrFormat(
         "server: job %d's result not stored: %s; keep it and retry", job_id, why.message())));
   }
@@ -399,9 +400,9 @@ absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOpti
                              : lock->holder));
   }
   server->lock_ = std::move(lock->lock);
-  absl::StatusOr<std::unique_ptr<db::ResultsDb>> db =
-      db::ResultsDb::Open(options.db_path, [clock = options.clock] { return clock->UnixNow(); },
-                          db::OpenOptions{options.max_db_mib});
+  absl::StatusOr<std::unique_ptr<db::ResultsDb>> db = db::ResultsDb::Open(
+      options.db_path, [clock = options.clock] { return clock->UnixNow(); },
+      db::OpenOptions{options.max_db_mib});
   if (!db.ok()) return db.status();
   server->db_ = std::move(*db);
   server->db_->set_reuse_kernel(dem::scenario::KernelVersion());
@@ -457,6 +458,10 @@ absl::StatusOr<std::unique_ptr<SweepServer>> SweepServer::Start(const ServerOpti
 std::string SweepServer::address() const {
   const size_t colon = options_.listen.rfind(':');
   return options_.listen.substr(0, colon) + ":" + std::to_string(port_);
+}
+
+std::shared_ptr<grpc::Channel> SweepServer::InProcessChannel() {
+  return server_->InProcessChannel(grpc::ChannelArguments());
 }
 
 void SweepServer::Shutdown() {

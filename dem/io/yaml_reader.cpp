@@ -174,7 +174,7 @@ std::string YamlNumber(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   // Five digits still read at a glance (a density of 30000 kg/m^3); beyond, exponents.
   const bool scientific = std::abs(v) >= 1e5 || (v != 0.0 && std::abs(v) < 1e-3);
-  std::string s = absl::StrFormat(scientific ? "%.5e" : "%g", v);
+  std::string s = scientific ? absl::StrFormat("%.5e", v) : absl::StrFormat("%g", v);
   const size_t e = s.find('e');
   if (e == std::string::npos) return s;
   std::string mantissa = s.substr(0, e);

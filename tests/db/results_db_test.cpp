@@ -479,6 +479,32 @@ TEST_F(ResultsDbTest, AtItsSizeCapAResultIsRefusedWholeAndTakenLaterWithTheSameL
   EXPECT_EQ(Count("SELECT COUNT(*) FROM jobs WHERE attempts = 1"), 60);
 }
 
+// A full disk refuses heartbeats as well as results: a lease's deadline then passes while
+// its worker is alive and beating. No lease expires until a lease length (10 s here) after
+// the last full write, so the worker renews it once there is room.
+TEST_F(ResultsDbTest, NoLeaseExpiresUntilALeaseLengthAfterTheDatabaseWasLastFull) {
+  Sweep(60);
+  std::vector<Lease> leases;
+  for (int k = 0; k < 60; ++k) leases.push_back(**db_->LeaseNext("w", policy_));  // due 1010
+  db_.reset();
+  db_ = std::move(*ResultsDb::Open(path_.string(), [this] { return now_; }, OpenOptions{0.01}));
+  ResultRow big = Result(3.0, 0.3, 1.0, 0.1);
+  for (int g = 0; g < 40; ++g) big.groups.push_back(big.groups[g % 2]);
+  now_ = 1009.0;
+  size_t reported = 0;
+  while (reported < leases.size() &&
+         db_->ReportDone(leases[reported].job_id, leases[reported].token, big).ok()) {
+    ++reported;
+  }
+  ASSERT_LT(reported, leases.size()) << "the cap never filled";
+  const int64_t leased = Count("SELECT COUNT(*) FROM jobs WHERE state = 'leased'");
+  now_ = 1015.0;  // past every deadline, 6 s after the full write
+  EXPECT_EQ(*db_->ExpireLeases(policy_), 0);
+  EXPECT_EQ(Count("SELECT COUNT(*) FROM jobs WHERE state = 'leased'"), leased);
+  now_ = 1019.5;  // 10.5 s after it: a lease not renewed meanwhile was not beating
+  EXPECT_EQ(*db_->ExpireLeases(policy_), leased);
+}
+
 TEST_F(ResultsDbTest, ABackupIsAWholeCheckedCopyTakenWhileTheWriterHoldsTheDatabase) {
   const int64_t sweep = Sweep(5);
   const Lease lease = **db_->LeaseNext("w", policy_);

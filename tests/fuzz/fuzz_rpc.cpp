@@ -5,6 +5,7 @@
 // server runs in-process on a scratch database, emptied after each input so that inputs
 // stay independent and a finding replays alone.
 #include <google/protobuf/descriptor.h>
+#include <google/protobuf/stubs/logging.h>
 #include <grpcpp/generic/generic_stub.h>
 #include <grpcpp/grpcpp.h>
 #include <sqlite3.h>
@@ -25,23 +26,31 @@ struct Harness {
   std::string db_path;
   std::unique_ptr<crosscut::SweepServer> server;
   std::shared_ptr<grpc::Channel> channel;
+  std::unique_ptr<grpc::GenericStub> stub;
   std::vector<std::pair<std::string, bool>> methods;  // "/pkg.Service/Method", streams its reply
   sqlite3* wiper = nullptr;
   std::vector<std::string> tables;
 
   Harness() {
     spdlog::set_level(spdlog::level::off);
-    db_path = (std::filesystem::temp_directory_path() /
-               ("crosscut_fuzz_rpc_" + std::to_string(::getpid()) + ".db"))
-                  .string();
-    for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::filesystem::remove(db_path + suffix);
+    // Fuzzed strings are often not UTF-8; protobuf says so on every parse, at length.
+    google::protobuf::SetLogHandler(
+        [](google::protobuf::LogLevel, const char*, int, const std::string&) {});
+    // In memory when /dev/shm is there: the database's I/O is not what is fuzzed.
+    const std::filesystem::path dir = std::filesystem::is_directory("/dev/shm")
+                                          ? std::filesystem::path("/dev/shm")
+                                          : std::filesystem::temp_directory_path();
+    db_path = (dir / ("crosscut_fuzz_rpc_" + std::to_string(::getpid()) + ".db")).string();
+    for (const char* suffix : {"", "-wal", "-shm", ".lock"})
+      std::filesystem::remove(db_path + suffix);
     crosscut::ServerOptions options;
     options.db_path = db_path;
     options.limits.max_jobs = 20;
     options.limits.max_particles = 1000;
     options.watch_interval_s = 0.001;
     server = std::move(*crosscut::SweepServer::Start(options));
-    channel = grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials());
+    channel = server->InProcessChannel();  // the handlers as over TCP, without the socket
+    stub = std::make_unique<grpc::GenericStub>(channel);
     const google::protobuf::FileDescriptor* file =
         google::protobuf::DescriptorPool::generated_pool()
             ->FindServiceByName("crosscut.v1.Sweeps")
@@ -61,14 +70,14 @@ struct Harness {
                        "SELECT name FROM sqlite_schema WHERE type = 'table' AND name NOT IN "
                        "('student_t95', 'model_versions') AND name NOT LIKE 'sqlite_%'",
                        -1, &q, nullptr);
-    while (sqlite3_step(q) == SQLITE_ROW) tables.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(q, 0)));
+    while (sqlite3_step(q) == SQLITE_ROW)
+      tables.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(q, 0)));
     sqlite3_finalize(q);
   }
 
   // One call, its request the given bytes; how it ended does not matter, only that the
   // server survives it.
   void Call(const std::string& method, bool streams, const std::string& request) {
-    grpc::GenericStub stub(channel);
     grpc::CompletionQueue queue;
     grpc::ClientContext context;
     // A watch of a sweep that never ends would wait for ever: its deadline is short.
@@ -80,7 +89,8 @@ struct Harness {
       queue.Next(&tag, &ok);
       return ok;
     };
-    std::unique_ptr<grpc::GenericClientAsyncReaderWriter> call = stub.PrepareCall(&context, method, &queue);
+    std::unique_ptr<grpc::GenericClientAsyncReaderWriter> call =
+        stub->PrepareCall(&context, method, &queue);
     call->StartCall(nullptr);
     await();
     grpc::Slice bytes(request);
@@ -103,12 +113,23 @@ struct Harness {
     }
   }
 
+  // Empties the tables if the server wrote since the last wipe, in one transaction.
   void Wipe() {
-    for (const std::string& table : tables) {
-      sqlite3_exec(wiper, ("DELETE FROM " + table).c_str(), nullptr, nullptr, nullptr);
-    }
-    sqlite3_exec(wiper, "DELETE FROM model_versions WHERE name != 'paper'", nullptr, nullptr, nullptr);
+    sqlite3_stmt* q = nullptr;
+    sqlite3_prepare_v2(wiper, "PRAGMA data_version", -1, &q, nullptr);
+    const int64_t version = sqlite3_step(q) == SQLITE_ROW ? sqlite3_column_int64(q, 0) : -1;
+    sqlite3_finalize(q);
+    if (version == wiped_at) return;  // nothing written by the server since
+    std::string sql = "BEGIN IMMEDIATE;";
+    for (const std::string& table : tables) sql += "DELETE FROM " + table + ";";
+    sql += "DELETE FROM model_versions WHERE name != 'paper'; COMMIT;";
+    sqlite3_exec(wiper, sql.c_str(), nullptr, nullptr, nullptr);
+    // Our own commit does not move data_version for us: the value to compare with next.
+    sqlite3_prepare_v2(wiper, "PRAGMA data_version", -1, &q, nullptr);
+    wiped_at = sqlite3_step(q) == SQLITE_ROW ? sqlite3_column_int64(q, 0) : -1;
+    sqlite3_finalize(q);
   }
+  int64_t wiped_at = -1;
 };
 
 }  // namespace
@@ -119,7 +140,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (int calls = 0; calls < 4 && at + 2 <= size; ++calls) {
     const auto& [method, streams] = harness->methods[data[at] % harness->methods.size()];
     const size_t length = std::min<size_t>(data[at + 1], size - at - 2);
-    harness->Call(method, streams, std::string(reinterpret_cast<const char*>(data + at + 2), length));
+    harness->Call(method, streams,
+                  std::string(reinterpret_cast<const char*>(data + at + 2), length));
     at += 2 + length;
   }
   harness->Wipe();

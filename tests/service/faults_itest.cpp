@@ -3,6 +3,7 @@
 // a backup taken while serving is whole, and a server refuses a file it cannot trust.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <fstream>
 
 #include "absl/strings/str_format.h"
@@ -35,8 +36,8 @@ TEST_F(ServiceTest, AtItsSizeCapTheServerRefusesResultsAndTheWorkerKeepsThemUnti
   capped.insert(capped.end(), {"--max-db-mib", absl::StrFormat("%.6f", mib)});
   StartServer(port, capped);
   StartWorker("worker-patient");
-  ASSERT_TRUE(WaitFor([&] { return server_->Log().find("result not stored") != std::string::npos; },
-                      120))
+  ASSERT_TRUE(
+      WaitFor([&] { return server_->Log().find("result not stored") != std::string::npos; }, 120))
       << server_->Log();
   const int64_t stored = Query("SELECT COUNT(*) FROM results");
   EXPECT_LT(stored, 60);
@@ -57,6 +58,53 @@ TEST_F(ServiceTest, AtItsSizeCapTheServerRefusesResultsAndTheWorkerKeepsThemUnti
   EXPECT_NE(workers_[0]->Log().find("not taken yet"), std::string::npos) << workers_[0]->Log();
 }
 
+// A real full disk: the database on a small tmpfs, filled by a ballast file while a job
+// runs, then given room again by deleting the ballast, with no restart. Mounting needs
+// root; without it the test is skipped and says so.
+TEST_F(ServiceTest, OnARealFullDiskAResultWaitsAndIsTakenWhenSpaceReturnsWithoutARestart) {
+  const std::string disk = Path("disk");
+  std::filesystem::create_directories(disk);
+  if (std::system(("mount -t tmpfs -o size=8m tmpfs '" + disk + "' 2>/dev/null").c_str()) != 0) {
+    GTEST_SKIP() << "mount -t tmpfs needs root; the --max-db-mib test covers the same path";
+  }
+  struct Unmount {
+    std::string at;
+    ~Unmount() { std::system(("umount -l '" + at + "'").c_str()); }
+  } unmount{disk};
+  db_file_ = "disk/results.db";
+  StartServer(0, {"--lease-seconds", "2"});
+  const int64_t sweep = Submit(WriteSpec("cutter.yaml",
+                                         "scenario: cutter\nscale: smoke\nreplicates: 3\n"
+                                         "base: {feed_t_h: 40, simulated_width_m: 0.1}\n"));
+  StartWorker("worker-patient");
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        return Query("SELECT COUNT(*) FROM jobs WHERE state = 'leased' AND progress > 0.2") == 1;
+      },
+      120))
+      << workers_[0]->Log();
+  // Every byte the disk has left goes to the ballast.
+  std::system(("dd if=/dev/zero of='" + disk + "/ballast' bs=64k 2>/dev/null").c_str());
+  ASSERT_TRUE(
+      WaitFor([&] { return server_->Log().find("result not stored") != std::string::npos; }, 60))
+      << server_->Log();
+  EXPECT_NE(server_->Log().find("is full"), std::string::npos) << server_->Log();
+  const int64_t stored = Query("SELECT COUNT(*) FROM results");
+  // Over two lease lengths later the lease stands. (Here the heartbeats still fit in the
+  // pages the WAL file already has; when they do not, no lease expires until a lease
+  // length after the last full write: ResultsDbTest.NoLeaseExpiresUntil...)
+  std::this_thread::sleep_for(std::chrono::seconds(5));
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), stored);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'leased'"), 1);
+  std::filesystem::remove(disk + "/ballast");
+  Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"});
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 3);
+  EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done' AND attempts = 1"), 3);
+  EXPECT_EQ(DoneLines(), 3);
+  workers_.clear();
+  server_.reset();
+}
+
 // A server started on `db`: its exit code and log (it is expected to refuse).
 std::pair<int, std::string> StartRefused(const std::string& db, const std::string& log) {
   Process server(CROSSCUT_SERVER_BIN, {"--listen", "127.0.0.1:0", "--db", db}, log);
@@ -66,14 +114,16 @@ std::pair<int, std::string> StartRefused(const std::string& db, const std::strin
 
 TEST_F(ServiceTest, ABackupTakenWhileServingIsWholeAndTheServerRefusesADamagedOrForeignDb) {
   StartServer(0);
-  const int64_t sweep = Submit(WriteSpec("drops.yaml", "scenario: sphere_drop\nreplicates: 100\n"
-                                                   "design: {factors: {drop_height_m: [0.01, 0.02, 0.03]}}\n"));
+  const int64_t sweep =
+      Submit(WriteSpec("drops.yaml",
+                       "scenario: sphere_drop\nreplicates: 100\n"
+                       "design: {factors: {drop_height_m: [0.01, 0.02, 0.03]}}\n"));
   StartWorker("worker-busy");
   ASSERT_TRUE(WaitFor([&] { return Query("SELECT COUNT(*) FROM results") >= 20; }, 120));
   // While the worker reports.
-  const int code = RunCommand(CROSSCUT_SERVER_BIN,
-                              {"--db", Path("results.db"), "--backup", Path("copy.db")},
-                              Path("backup.out"), Path("backup.log"));
+  const int code =
+      RunCommand(CROSSCUT_SERVER_BIN, {"--db", Path("results.db"), "--backup", Path("copy.db")},
+                 Path("backup.out"), Path("backup.log"));
   ASSERT_EQ(code, 0) << ReadAll(Path("backup.log"));
   EXPECT_NE(ReadAll(Path("backup.out")).find("integrity_check ok"), std::string::npos)
       << ReadAll(Path("backup.out"));

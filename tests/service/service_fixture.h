@@ -35,7 +35,7 @@ class ServiceTest : public ::testing::Test {
   void StartServer(int port, std::vector<std::string> extra = {}) {
     std::filesystem::remove(Path("port"));
     std::vector<std::string> args = {"--listen",    "127.0.0.1:" + std::to_string(port),
-                                     "--db",        Path("results.db"),
+                                     "--db",        Path(db_file_),
                                      "--port-file", Path("port")};
     args.insert(args.end(), extra.begin(), extra.end());
     server_ = std::make_unique<Process>(CROSSCUT_SERVER_BIN, args, Path("server.log"));
@@ -80,9 +80,10 @@ class ServiceTest : public ::testing::Test {
   }
   // The first column of the first row of `sql` on the server's database (or `file`), read
   // the way a dashboard does: a read-only connection beside the server's writer.
-  int64_t Query(const std::string& sql, const std::string& file = "results.db") {
+  int64_t Query(const std::string& sql, const std::string& file = "") {
     sqlite3* db = nullptr;
-    sqlite3_open_v2(Path(file).c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+    sqlite3_open_v2(Path(file.empty() ? db_file_ : file).c_str(), &db, SQLITE_OPEN_READONLY,
+                    nullptr);
     sqlite3_busy_timeout(db, 5000);
     sqlite3_stmt* stmt = nullptr;
     int64_t value = -1;
@@ -111,6 +112,7 @@ class ServiceTest : public ::testing::Test {
   }
 
   std::filesystem::path dir_;
+  std::string db_file_ = "results.db";  // the server's database, in dir_
   std::unique_ptr<Process> server_;
   std::vector<std::unique_ptr<Process>> workers_;
   int port_ = 0;
