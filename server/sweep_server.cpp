@@ -460,10 +460,6 @@ std::string SweepServer::address() const {
   return options_.listen.substr(0, colon) + ":" + std::to_string(port_);
 }
 
-std::shared_ptr<grpc::Channel> SweepServer::InProcessChannel() {
-  return server_->InProcessChannel(grpc::ChannelArguments());
-}
-
 void SweepServer::Shutdown() {
   if (stopping_.exchange(true)) return;
   // gRPC's deadline: real time, whatever the injected clock says.

@@ -14,7 +14,6 @@
 #include "server/sweep_spec.h"
 
 namespace grpc {
-class Channel;
 class Server;
 class Service;
 }
@@ -51,8 +50,6 @@ class SweepServer {
   ~SweepServer();
   int port() const { return port_; }
   std::string address() const;
-  // A channel to this server inside the process, without a socket (fuzzing, benchmarks).
-  std::shared_ptr<grpc::Channel> InProcessChannel();
   db::ResultsDb& database() { return *db_; }
   // Stops accepting calls, ends open watches, waits for handlers.
   void Shutdown();

@@ -2,8 +2,8 @@
 // and handed to its handlers. An input is up to four calls, each a method byte (which
 // method of the Sweeps, Workers and Loop services, in the proto's order), a length byte and
 // that many bytes of request, so sequences (submit, lease, report) are reached. The
-// server runs in-process on a scratch database, emptied after each input so that inputs
-// stay independent and a finding replays alone.
+// server runs in-process, called over loopback, on a scratch database emptied after each
+// input so that inputs stay independent and a finding replays alone.
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/stubs/logging.h>
 #include <grpcpp/generic/generic_stub.h>
@@ -49,7 +49,10 @@ struct Harness {
     options.limits.max_particles = 1000;
     options.watch_interval_s = 0.001;
     server = std::move(*crosscut::SweepServer::Start(options));
-    channel = server->InProcessChannel();  // the handlers as over TCP, without the socket
+    // Over loopback TCP, as clients and workers call it. (gRPC 1.51's in-process channel
+    // leaks every call's arena, about 12 KB a call; TCP does not: heaptrack, RSS flat over
+    // 3800 inputs.)
+    channel = grpc::CreateChannel(server->address(), grpc::InsecureChannelCredentials());
     stub = std::make_unique<grpc::GenericStub>(channel);
     const google::protobuf::FileDescriptor* file =
         google::protobuf::DescriptorPool::generated_pool()
