@@ -63,7 +63,7 @@ struct SizeClass {
 
 // A random pack as read, before its particles are placed.
 struct RandomPack {
-  Vec3 lo, hi;  // the box, m
+  Vec3 lo, hi;                   // the box, m
   std::vector<SizeClass> sizes;  // by descending diameter
   std::vector<int64_t> counts;   // particles per size class
   int64_t total = 0;
@@ -212,11 +212,12 @@ absl::Status SceneParser::ParseMaterials(const Field& f) {
         const Field field = Get(value, path, p.name);
         if (!field.present()) continue;
         double v = p.default_value;
-        if (absl::Status s = Number(field, Closed(p.min, p.max, p.unit), &v, true); !s.ok()) return s;
+        if (absl::Status s = Number(field, Closed(p.min, p.max, p.unit), &v, true); !s.ok())
+          return s;
         m.properties[p.name] = v;
       }
-      if (absl::Status s = Number(Get(value, path, "density"), OpenLow(0, 1e5, "kg/m^3"),
-                                  &m.density, false);
+      if (absl::Status s =
+              Number(Get(value, path, "density"), OpenLow(0, 1e5, "kg/m^3"), &m.density, false);
           !s.ok()) {
         return s;
       }
@@ -312,7 +313,8 @@ absl::Status SceneParser::ParseTimeStep(const Field& f) {
   SimulationConfig& c = scene_.config;
   const Range value_range = Closed(0, 1, "s");
   if (f.node.IsScalar()) return Number(f, value_range, &c.time_step, false);
-  if (absl::Status s = Keys(f.node, f.path, {"value", "steps_per_resolved_time", "force"}); !s.ok()) {
+  if (absl::Status s = Keys(f.node, f.path, {"value", "steps_per_resolved_time", "force"});
+      !s.ok()) {
     return s;
   }
   if (absl::Status s = Number(Get(f.node, f.path, "value"), value_range, &c.time_step, false);
@@ -321,7 +323,7 @@ absl::Status SceneParser::ParseTimeStep(const Field& f) {
   }
   int64_t n = c.steps_per_resolved_time;
   if (absl::Status s = Integer(Get(f.node, f.path, "steps_per_resolved_time"),
-                                   kMinStepsPerResolvedTime, 1'000'000, &n, false);
+                               kMinStepsPerResolvedTime, 1'000'000, &n, false);
       !s.ok()) {
     return s;
   }
@@ -333,7 +335,8 @@ absl::Status SceneParser::ParseDomain(const Field& f) {
   if (!f.present() || f.node.IsNull()) return absl::OkStatus();
   if (absl::Status s = Keys(f.node, f.path, {"min", "max"}); !s.ok()) return s;
   Vec3 lo, hi;
-  if (absl::Status s = Vector(Get(f.node, f.path, "min"), kCoordinate, &lo, true); !s.ok()) return s;
+  if (absl::Status s = Vector(Get(f.node, f.path, "min"), kCoordinate, &lo, true); !s.ok())
+    return s;
   const Field max = Get(f.node, f.path, "max");
   if (absl::Status s = Vector(max, kCoordinate, &hi, true); !s.ok()) return s;
   for (int k = 0; k < 3; ++k) {
@@ -351,7 +354,8 @@ absl::Status SceneParser::ParseMotion(const Field& f, Motion* motion) {
     return MustBe(f.node, f.path, "a map with `type` translation, rotation or lift");
   }
   std::string type;
-  if (absl::Status s = Choice(Get(f.node, f.path, "type"), {"translation", "rotation", "lift"}, &type);
+  if (absl::Status s =
+          Choice(Get(f.node, f.path, "type"), {"translation", "rotation", "lift"}, &type);
       !s.ok()) {
     return s;
   }
@@ -363,17 +367,22 @@ absl::Status SceneParser::ParseMotion(const Field& f, Motion* motion) {
   const YAML::Node& n = f.node;
   absl::Status s;
   if (type == "translation") {
-    if (s = Keys(n, p, {"type", "direction", "speed", "acceleration", "deceleration", "distance",
-                        "passes", "dwell", "start_time"});
+    if (s = Keys(n, p,
+                 {"type", "direction", "speed", "acceleration", "deceleration", "distance",
+                  "passes", "dwell", "start_time"});
         !s.ok()) {
       return s;
     }
     m.kind = Motion::Kind::kTranslation;
-    if (s = Vector(Get(n, p, "direction"), Closed(-1e6, 1e6, ""), &m.direction, true, true); !s.ok()) return s;
+    if (s = Vector(Get(n, p, "direction"), Closed(-1e6, 1e6, ""), &m.direction, true, true);
+        !s.ok())
+      return s;
     m.direction.normalize();
     if (s = Number(Get(n, p, "speed"), speed_range, &m.speed, true); !s.ok()) return s;
-    if (s = Number(Get(n, p, "acceleration"), acceleration_range, &m.acceleration, false); !s.ok()) return s;
-    if (s = Number(Get(n, p, "deceleration"), acceleration_range, &m.deceleration, false); !s.ok()) return s;
+    if (s = Number(Get(n, p, "acceleration"), acceleration_range, &m.acceleration, false); !s.ok())
+      return s;
+    if (s = Number(Get(n, p, "deceleration"), acceleration_range, &m.deceleration, false); !s.ok())
+      return s;
     if (s = Number(Get(n, p, "distance"), distance_range, &m.distance, false); !s.ok()) return s;
     int64_t passes = 1;
     if (s = Integer(Get(n, p, "passes"), 1, 1000, &passes, false); !s.ok()) return s;
@@ -386,19 +395,21 @@ absl::Status SceneParser::ParseMotion(const Field& f, Motion* motion) {
                         "each pass");
     }
   } else if (type == "rotation") {
-    if (s = Keys(n, p, {"type", "axis_point", "axis_direction", "angular_speed", "angle",
-                        "start_time"});
+    if (s = Keys(n, p,
+                 {"type", "axis_point", "axis_direction", "angular_speed", "angle", "start_time"});
         !s.ok()) {
       return s;
     }
     m.kind = Motion::Kind::kRotation;
     if (s = Vector(Get(n, p, "axis_point"), kCoordinate, &m.axis_point, true); !s.ok()) return s;
-    if (s = Vector(Get(n, p, "axis_direction"), Closed(-1e6, 1e6, ""), &m.axis_direction, true, true);
+    if (s = Vector(Get(n, p, "axis_direction"), Closed(-1e6, 1e6, ""), &m.axis_direction, true,
+                   true);
         !s.ok()) {
       return s;
     }
     m.axis_direction.normalize();
-    if (s = Number(Get(n, p, "angular_speed"), Closed(0, 1000, "rad/s"), &m.angular_speed, true); !s.ok()) {
+    if (s = Number(Get(n, p, "angular_speed"), Closed(0, 1000, "rad/s"), &m.angular_speed, true);
+        !s.ok()) {
       return s;
     }
     if (s = Number(Get(n, p, "angle"), OpenLow(0, kInf, "rad"), &m.angle, false); !s.ok()) return s;
@@ -419,7 +430,8 @@ absl::Status SceneParser::ParseWall(const YAML::Node& n, const std::string& path
     return MustBe(n, path, "a map with `type` plane, rectangle, box, cylinder or stl");
   }
   std::string type;
-  if (absl::Status s = Choice(Get(n, path, "type"), {"plane", "rectangle", "box", "cylinder", "stl"}, &type);
+  if (absl::Status s =
+          Choice(Get(n, path, "type"), {"plane", "rectangle", "box", "cylinder", "stl"}, &type);
       !s.ok()) {
     return s;
   }
@@ -454,7 +466,8 @@ absl::Status SceneParser::ParseWall(const YAML::Node& n, const std::string& path
   if (type == "plane") {
     Vec3 point, normal;
     if (s = Vector(Get(n, path, "point"), kCoordinate, &point, true); !s.ok()) return s;
-    if (s = Vector(Get(n, path, "normal"), Closed(-1e6, 1e6, ""), &normal, true, true); !s.ok()) return s;
+    if (s = Vector(Get(n, path, "normal"), Closed(-1e6, 1e6, ""), &normal, true, true); !s.ok())
+      return s;
     wall = MakePlane(name, point, normal, material);
   } else if (type == "rectangle") {
     Vec3 origin, u, v;
@@ -472,7 +485,8 @@ absl::Status SceneParser::ParseWall(const YAML::Node& n, const std::string& path
         return MustBe(df.node, df.path, "[n_u, n_v] (2 whole numbers in [1, 1000])");
       }
       for (int k = 0; k < 2; ++k) {
-        if (s = Integer({df.node[k], df.node, Index(df.path, k)}, 1, 1000, &divisions[k], true); !s.ok()) {
+        if (s = Integer({df.node[k], df.node, Index(df.path, k)}, 1, 1000, &divisions[k], true);
+            !s.ok()) {
           return s;
         }
       }
@@ -517,14 +531,16 @@ absl::Status SceneParser::ParseWall(const YAML::Node& n, const std::string& path
     }
     wall = std::move(*loaded);
   }
-  if (s = Vector(Get(n, path, "surface_velocity"), kVelocity, &wall.surface_velocity, false); !s.ok()) {
+  if (s = Vector(Get(n, path, "surface_velocity"), kVelocity, &wall.surface_velocity, false);
+      !s.ok()) {
     return s;
   }
   const Field motion = Get(n, path, "motion");
   if (motion.present()) {
     if (s = ParseMotion(motion, &wall.motion); !s.ok()) return s;
   }
-  if (s = Number(Get(n, path, "remove_at"), Closed(0, kInf, "s"), &wall.remove_at, false); !s.ok()) {
+  if (s = Number(Get(n, path, "remove_at"), Closed(0, kInf, "s"), &wall.remove_at, false);
+      !s.ok()) {
     return s;
   }
   scene_.config.walls.push_back(std::move(wall));
@@ -563,7 +579,8 @@ absl::Status SceneParser::ParseRandomPack(const Field& f, const ParticleInit& ba
   const Field count_field = Get(n, p, "count");
   const Field mass_field = Get(n, p, "mass");
   if (count_field.present() == mass_field.present()) {
-    return Error(n, absl::StrFormat("%s: give exactly one of `count` (particles) or `mass` (kg)", p));
+    return Error(n,
+                 absl::StrFormat("%s: give exactly one of `count` (particles) or `mass` (kg)", p));
   }
   int64_t count = 0;
   double mass = 0.0;
@@ -573,7 +590,8 @@ absl::Status SceneParser::ParseRandomPack(const Field& f, const ParticleInit& ba
       !s.ok()) {
     return s;
   }
-  if (s = Integer(Get(n, p, "max_attempts"), 1, 1'000'000'000, &pack.max_attempts, false); !s.ok()) {
+  if (s = Integer(Get(n, p, "max_attempts"), 1, 1'000'000'000, &pack.max_attempts, false);
+      !s.ok()) {
     return s;
   }
   if (s = ParsePackSizes(Get(n, p, "sizes"), size_group_base, &pack.sizes); !s.ok()) return s;
@@ -614,8 +632,10 @@ absl::Status SceneParser::ParsePackSizes(const Field& sizes_field, int size_grou
     const std::string ip = Index(sizes_field.path, k);
     if (s = Keys(item, ip, {"diameter", "mass_fraction"}); !s.ok()) return s;
     SizeClass c;
-    if (s = Number(Get(item, ip, "diameter"), OpenLow(0, 20, "m"), &c.diameter, true); !s.ok()) return s;
-    if (s = Number(Get(item, ip, "mass_fraction"), OpenLow(0, 1, ""), &c.mass_fraction, true); !s.ok()) {
+    if (s = Number(Get(item, ip, "diameter"), OpenLow(0, 20, "m"), &c.diameter, true); !s.ok())
+      return s;
+    if (s = Number(Get(item, ip, "mass_fraction"), OpenLow(0, 1, ""), &c.mass_fraction, true);
+        !s.ok()) {
       return s;
     }
     fraction_sum += c.mass_fraction;
@@ -627,9 +647,10 @@ absl::Status SceneParser::ParsePackSizes(const Field& sizes_field, int size_grou
                                                    sizes_field.path, Num(fraction_sum)));
   }
   if (size_group_base + static_cast<int>(sizes.size()) - 1 > 255) {
-    return Error(sizes_field.node, absl::StrFormat("%s: size groups %d..%d exceed 255", sizes_field.path,
-                                                   size_group_base,
-                                                   size_group_base + static_cast<int>(sizes.size()) - 1));
+    return Error(
+        sizes_field.node,
+        absl::StrFormat("%s: size groups %d..%d exceed 255", sizes_field.path, size_group_base,
+                        size_group_base + static_cast<int>(sizes.size()) - 1));
   }
   std::stable_sort(sizes.begin(), sizes.end(),
                    [](const SizeClass& a, const SizeClass& b) { return a.diameter > b.diameter; });
@@ -645,7 +666,8 @@ absl::Status SceneParser::CountPack(const Field& mass_field, int64_t count, doub
   const double density = scene_.config.materials[material].density;
   std::vector<int64_t> counts(sizes.size(), 0);
   std::vector<double> one_mass(sizes.size());
-  for (size_t k = 0; k < sizes.size(); ++k) one_mass[k] = SphereMass(0.5 * sizes[k].diameter, density);
+  for (size_t k = 0; k < sizes.size(); ++k)
+    one_mass[k] = SphereMass(0.5 * sizes[k].diameter, density);
   if (mass_field.present()) {
     for (size_t k = 0; k < sizes.size(); ++k) {
       const double exact = sizes[k].mass_fraction * mass / one_mass[k];
@@ -680,84 +702,117 @@ absl::Status SceneParser::CountPack(const Field& mass_field, int64_t count, doub
 }
 
 // Random sequential addition, largest first, of the pack's particles into its box.
+// Overlap tests of random sequential addition: one hashed grid per size class, its cells
+// one class diameter wide (and at least 2^-20 of the box), so that a particle meets at
+// most 3 x 3 x 3 cells of each class placed before it (larger first), whatever the size
+// ratio. One grid of the largest diameter had small particles scan whole crowds of each
+// other in one cell: quadratic, a hang of over 30 s in the scene fuzzer for a 1 m class
+// beside 2.5 mm ones (tests/fuzz/corpus/scene/timeout-b3814e99...).
+class PackGrid {
+ public:
+  PackGrid(const Vec3& lo, const Vec3& hi, const std::vector<SizeClass>& sizes) : lo_(lo) {
+    const double widest = (hi - lo).maxCoeff();
+    for (const SizeClass& size : sizes) {
+      Level level;
+      level.cell = std::max(size.diameter, widest / double(int64_t{1} << 20));
+      level.radius = 0.5 * size.diameter;
+      for (int d = 0; d < 3; ++d) {
+        level.dims[d] = static_cast<int64_t>(std::floor((hi[d] - lo[d]) / level.cell)) + 1;
+      }
+      levels_.push_back(std::move(level));
+    }
+  }
+
+  // Whether a sphere at x of radius r overlaps any sphere added so far.
+  bool Overlaps(const Vec3& x, double r) const {
+    for (const Level& level : levels_) {
+      if (level.cells.empty()) continue;
+      const double reach = r + level.radius;
+      int64_t from[3], to[3];
+      for (int d = 0; d < 3; ++d) {
+        from[d] = CellOf(level, x[d] - reach, d);
+        to[d] = CellOf(level, x[d] + reach, d);
+      }
+      for (int64_t i = from[0]; i <= to[0]; ++i) {
+        for (int64_t j = from[1]; j <= to[1]; ++j) {
+          for (int64_t k = from[2]; k <= to[2]; ++k) {
+            const auto it = level.cells.find(Key(i, j, k));
+            if (it == level.cells.end()) continue;
+            for (uint32_t other : it->second) {
+              const double touch = r + radii_[other];
+              if ((centres_[other] - x).squaredNorm() < touch * touch) return true;
+            }
+          }
+        }
+      }
+    }
+    return false;
+  }
+
+  void Add(size_t size_class, const Vec3& x, double r) {
+    Level& level = levels_[size_class];
+    level.cells[Key(CellOf(level, x[0], 0), CellOf(level, x[1], 1), CellOf(level, x[2], 2))]
+        .push_back(static_cast<uint32_t>(centres_.size()));
+    centres_.push_back(x);
+    radii_.push_back(r);
+  }
+  const Vec3& last() const { return centres_.back(); }
+  size_t size() const { return centres_.size(); }
+
+ private:
+  struct Level {
+    double cell = 0.0, radius = 0.0;
+    int64_t dims[3] = {1, 1, 1};
+    std::unordered_map<uint64_t, std::vector<uint32_t>> cells;
+  };
+  int64_t CellOf(const Level& level, double coordinate, int d) const {
+    const double c = std::floor((coordinate - lo_[d]) / level.cell);
+    return std::clamp<int64_t>(static_cast<int64_t>(std::clamp(c, -1.0, 1e15)), 0,
+                               level.dims[d] - 1);
+  }
+  static uint64_t Key(int64_t i, int64_t j, int64_t k) {
+    return static_cast<uint64_t>(i) | (static_cast<uint64_t>(j) << 21) |
+           (static_cast<uint64_t>(k) << 42);
+  }
+  Vec3 lo_;
+  std::vector<Level> levels_;
+  std::vector<Vec3> centres_;
+  std::vector<double> radii_;
+};
+
 absl::Status SceneParser::PlaceRandomPack(const Field& f, const RandomPack& pack,
                                           const ParticleInit& base, int size_group_base) {
-  const std::string& p = f.path;
-  const YAML::Node& n = f.node;
   const Vec3& lo = pack.lo;
   const Vec3& hi = pack.hi;
   const std::vector<SizeClass>& sizes = pack.sizes;
-  const std::vector<int64_t>& counts = pack.counts;
-  const int64_t total = pack.total, max_attempts = pack.max_attempts;
-  double largest = 0.0;
-  for (size_t k = 0; k < sizes.size(); ++k) {
-    if (counts[k] > 0) largest = std::max(largest, sizes[k].diameter);
-  }
-  // Random sequential addition, largest first, overlaps rejected with a hashed grid
-  // of cells one largest diameter wide (so a neighbour is at most one cell away).
-  const double cell = largest;
-  int64_t dims[3];
-  for (int d = 0; d < 3; ++d) {
-    dims[d] = static_cast<int64_t>(std::floor((hi[d] - lo[d]) / cell)) + 1;
-    if (dims[d] > (int64_t{1} << 20)) {
-      return Error(n, absl::StrFormat("%s: the box is more than 2^20 largest diameters wide", p));
-    }
-  }
-  auto cell_of = [&](const Vec3& x, int d) {
-    return std::clamp<int64_t>(static_cast<int64_t>(std::floor((x[d] - lo[d]) / cell)), 0, dims[d] - 1);
-  };
-  auto key_of = [](int64_t i, int64_t j, int64_t k) {
-    return static_cast<uint64_t>(i) | (static_cast<uint64_t>(j) << 21) | (static_cast<uint64_t>(k) << 42);
-  };
-  std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
-  std::vector<Vec3> centres;
-  std::vector<double> radii;
-  centres.reserve(total);
-  radii.reserve(total);
+  // Random sequential addition, largest first, overlaps rejected.
+  PackGrid grid(lo, hi, sizes);
   std::mt19937_64 rng(static_cast<uint64_t>(pack.seed));
   double placed_volume = 0.0;
   const double box_volume = (hi - lo).prod();
   for (size_t k = 0; k < sizes.size(); ++k) {
     const double r = 0.5 * sizes[k].diameter;
     const Vec3 span = (hi - lo).array() - 2.0 * r;
-    for (int64_t q = 0; q < counts[k]; ++q) {
+    for (int64_t q = 0; q < pack.counts[k]; ++q) {
       bool placed = false;
-      for (int64_t attempt = 0; attempt < max_attempts && !placed; ++attempt) {
+      for (int64_t attempt = 0; attempt < pack.max_attempts && !placed; ++attempt) {
         Vec3 x;
         for (int d = 0; d < 3; ++d) x[d] = lo[d] + r + Uniform(rng) * span[d];
-        const int64_t ci = cell_of(x, 0), cj = cell_of(x, 1), ck = cell_of(x, 2);
-        bool overlaps = false;
-        for (int64_t i = std::max<int64_t>(ci - 1, 0); i <= std::min(ci + 1, dims[0] - 1) && !overlaps; ++i) {
-          for (int64_t j = std::max<int64_t>(cj - 1, 0); j <= std::min(cj + 1, dims[1] - 1) && !overlaps; ++j) {
-            for (int64_t l = std::max<int64_t>(ck - 1, 0); l <= std::min(ck + 1, dims[2] - 1) && !overlaps; ++l) {
-              auto it = grid.find(key_of(i, j, l));
-              if (it == grid.end()) continue;
-              for (uint32_t other : it->second) {
-                const double reach = r + radii[other];
-                if ((centres[other] - x).squaredNorm() < reach * reach) {
-                  overlaps = true;
-                  break;
-                }
-              }
-            }
-          }
-        }
-        if (overlaps) continue;
-        grid[key_of(ci, cj, ck)].push_back(static_cast<uint32_t>(centres.size()));
-        centres.push_back(x);
-        radii.push_back(r);
+        if (grid.Overlaps(x, r)) continue;
+        grid.Add(k, x, r);
         placed_volume += 4.0 / 3.0 * kPi * r * r * r;
         placed = true;
       }
       if (!placed) {
-        return Error(n, absl::StrFormat("%s: could not place particle %d of %d (diameter %s m) "
-                                        "after max_attempts=%d tries; the box is %.1f%% full — "
-                                        "enlarge the box, or lower count/mass",
-                                        p, centres.size() + 1, total, Num(sizes[k].diameter),
-                                        max_attempts, 100.0 * placed_volume / box_volume));
+        return Error(f.node,
+                     absl::StrFormat("%s: could not place particle %d of %d (diameter %s m) "
+                                     "after max_attempts=%d tries; the box is %.1f%% full — "
+                                     "enlarge the box, or lower count/mass",
+                                     f.path, grid.size() + 1, pack.total, Num(sizes[k].diameter),
+                                     pack.max_attempts, 100.0 * placed_volume / box_volume));
       }
       ParticleInit init = base;
-      init.position = centres.back();
+      init.position = grid.last();
       init.radius = r;
       init.size_group = static_cast<uint8_t>(size_group_base + static_cast<int>(k));
       scene_.particles.push_back(init);
@@ -767,8 +822,9 @@ absl::Status SceneParser::PlaceRandomPack(const Field& f, const RandomPack& pack
 }
 
 absl::Status SceneParser::ParseGroup(const YAML::Node& n, const std::string& path) {
-  if (absl::Status s = Keys(n, path, {"material", "size_group", "velocity", "rotation_locked",
-                                      "explicit", "lattice", "random_pack"});
+  if (absl::Status s = Keys(n, path,
+                            {"material", "size_group", "velocity", "rotation_locked", "explicit",
+                             "lattice", "random_pack"});
       !s.ok()) {
     return s;
   }
@@ -799,7 +855,8 @@ absl::Status SceneParser::ParseGroup(const YAML::Node& n, const std::string& pat
       return MustBe(f.node, f.path, "a list of [x, y, z, radius]");
     }
     if (static_cast<int64_t>(scene_.particles.size() + f.node.size()) > kMaxParticles) {
-      return Error(f.node, absl::StrFormat("%s: a scene holds at most %d particles", f.path, kMaxParticles));
+      return Error(
+          f.node, absl::StrFormat("%s: a scene holds at most %d particles", f.path, kMaxParticles));
     }
     for (size_t k = 0; k < f.node.size(); ++k) {
       const YAML::Node row = f.node[k];
@@ -811,7 +868,8 @@ absl::Status SceneParser::ParseGroup(const YAML::Node& n, const std::string& pat
       for (int d = 0; d < 3; ++d) {
         if (s = NumberNode(row[d], Index(rp, d), kCoordinate, &p.position[d]); !s.ok()) return s;
       }
-      if (s = NumberNode(row[3], Index(rp, 3), {0, 10, true, true, "m"}, &p.radius); !s.ok()) return s;
+      if (s = NumberNode(row[3], Index(rp, 3), {0, 10, true, true, "m"}, &p.radius); !s.ok())
+        return s;
       scene_.particles.push_back(p);
     }
     return absl::OkStatus();
@@ -829,7 +887,8 @@ absl::Status SceneParser::ParseGroup(const YAML::Node& n, const std::string& pat
                                                Num(hi[d]), f.path, d, Num(lo[d])));
       }
     }
-    if (s = Number(Get(f.node, f.path, "spacing"), OpenLow(0, 20, "m"), &spacing, true); !s.ok()) return s;
+    if (s = Number(Get(f.node, f.path, "spacing"), OpenLow(0, 20, "m"), &spacing, true); !s.ok())
+      return s;
     if (s = Number(Get(f.node, f.path, "radius"), OpenLow(0, 0.5 * spacing, "m (half the spacing)"),
                    &radius, true);
         !s.ok()) {
@@ -881,7 +940,8 @@ absl::Status SceneParser::ParseOutput(const Field& f) {
       !s.ok()) {
     return s;
   }
-  if (absl::Status s = String(Get(f.node, f.path, "directory"), &out.directory, false); !s.ok()) return s;
+  if (absl::Status s = String(Get(f.node, f.path, "directory"), &out.directory, false); !s.ok())
+    return s;
   if (out.directory.empty()) {
     return MustBe(f.node["directory"], "output.directory", "non-empty text");
   }
@@ -900,9 +960,10 @@ absl::Status SceneParser::ParseOutput(const Field& f) {
       double t = 0.0;
       if (absl::Status s = NumberNode(st.node[k], Index(st.path, k), times, &t); !s.ok()) return s;
       if (!out.state_times.empty() && !(t > out.state_times.back())) {
-        return Error(st.node[k], absl::StrFormat("%s=%s must be later than the time before it (%s s)",
-                                                 Index(st.path, k), st.node[k].Scalar(),
-                                                 Num(out.state_times.back())));
+        return Error(
+            st.node[k],
+            absl::StrFormat("%s=%s must be later than the time before it (%s s)", Index(st.path, k),
+                            st.node[k].Scalar(), Num(out.state_times.back())));
       }
       out.state_times.push_back(t);
     }
@@ -910,7 +971,8 @@ absl::Status SceneParser::ParseOutput(const Field& f) {
   for (auto [key, target] : {std::pair{"energy_interval", &out.energy_interval},
                              std::pair{"contact_interval", &out.contact_interval}}) {
     const Field field = Get(f.node, f.path, key);
-    if (absl::Status s = Number(field, Closed(0, scene_.duration, "s (the duration)"), target, false);
+    if (absl::Status s =
+            Number(field, Closed(0, scene_.duration, "s (the duration)"), target, false);
         !s.ok()) {
       return s;
     }
@@ -927,10 +989,9 @@ absl::StatusOr<Scene> SceneParser::Parse(const std::string& text) {
   absl::StatusOr<YAML::Node> loaded = reader_.Load(text);
   if (!loaded.ok()) return loaded.status();
   const YAML::Node root = *loaded;
-  const std::vector<std::string> top = {"name",     "description", "domain", "materials",
-                                        "model",    "interactions", "time_step", "skin",
-                                        "threads",  "duration",    "walls",  "particles",
-                                        "output"};
+  const std::vector<std::string> top = {
+      "name", "description", "domain",   "materials", "model",     "interactions", "time_step",
+      "skin", "threads",     "duration", "walls",     "particles", "output"};
   if (!root.IsDefined() || root.IsNull()) {
     // An empty document has no node to take a line from: the scene is empty from line 1.
     return absl::InvalidArgumentError(absl::StrFormat(
@@ -953,11 +1014,13 @@ absl::StatusOr<Scene> SceneParser::Parse(const std::string& text) {
   if (s = ParseModel(Get(r, "", "model")); !s.ok()) return s;
   if (s = ParseInteractions(Get(r, "", "interactions")); !s.ok()) return s;
   if (s = ParseTimeStep(Get(r, "", "time_step")); !s.ok()) return s;
-  if (s = Number(Get(r, "", "skin"), Closed(0, 1, "m"), &scene_.config.skin, false); !s.ok()) return s;
+  if (s = Number(Get(r, "", "skin"), Closed(0, 1, "m"), &scene_.config.skin, false); !s.ok())
+    return s;
   int64_t threads = 0;
   if (s = Integer(Get(r, "", "threads"), 0, 1024, &threads, false); !s.ok()) return s;
   scene_.config.threads = static_cast<int>(threads);
-  if (s = Number(Get(r, "", "duration"), OpenLow(0, 1e6, "s"), &scene_.duration, true); !s.ok()) return s;
+  if (s = Number(Get(r, "", "duration"), OpenLow(0, 1e6, "s"), &scene_.duration, true); !s.ok())
+    return s;
   if (s = ParseDomain(Get(r, "", "domain")); !s.ok()) return s;
   if (s = ParseWalls(Get(r, "", "walls")); !s.ok()) return s;
   if (s = ParseParticles(Get(r, "", "particles")); !s.ok()) return s;
@@ -977,7 +1040,7 @@ std::string Csv(double v) { return fmt::format("{}", v); }
 // The steps at which a scene writes its outputs: a state at each state time, an energy and
 // a contact row at every interval, and the end of the run.
 absl::StatusOr<std::map<int64_t, Event>> ScheduleOutputs(const Scene& scene, double dt,
-                                                        int64_t total) {
+                                                         int64_t total) {
   auto step_of = [&](double t) { return std::clamp<int64_t>(std::llround(t / dt), 0, total); };
   const OutputSpec& out = scene.output;
   std::map<int64_t, Event> events;
@@ -990,8 +1053,8 @@ absl::StatusOr<std::map<int64_t, Event>> ScheduleOutputs(const Scene& scene, dou
     }
     e.state = static_cast<int>(k);
   }
-  for (auto [interval, is_energy] : {std::pair{out.energy_interval, true},
-                                     std::pair{out.contact_interval, false}}) {
+  for (auto [interval, is_energy] :
+       {std::pair{out.energy_interval, true}, std::pair{out.contact_interval, false}}) {
     if (!(interval > 0.0)) continue;
     if (scene.duration / interval > double(kMaxSeriesRows)) {
       return absl::InvalidArgumentError(absl::StrFormat(
@@ -1043,21 +1106,22 @@ absl::Status SceneWriter::Write(const std::string& name, const std::string& cont
 absl::Status SceneWriter::WriteSeries() {
   const OutputSpec& out = scene_.output;
   if (out.energy_interval > 0.0) {
-    if (absl::Status s = Write("energies.csv",
-                               "time_s,translational_J,rotational_J,potential_J,elastic_J,total_J\n" +
-                                   energy_rows_);
+    if (absl::Status s = Write(
+            "energies.csv",
+            "time_s,translational_J,rotational_J,potential_J,elastic_J,total_J\n" + energy_rows_);
         !s.ok()) {
       return s;
     }
   }
   if (out.contact_interval > 0.0) {
-    if (absl::Status s = Write("contacts.csv", "time_s,particle_particle,particle_wall\n" + contact_rows_);
+    if (absl::Status s =
+            Write("contacts.csv", "time_s,particle_particle,particle_wall\n" + contact_rows_);
         !s.ok()) {
       return s;
     }
   }
-  for (auto [name, frames] : {std::pair{"particles.pvd", &particle_frames_},
-                              std::pair{"walls.pvd", &wall_frames_}}) {
+  for (auto [name, frames] :
+       {std::pair{"particles.pvd", &particle_frames_}, std::pair{"walls.pvd", &wall_frames_}}) {
     if (frames->empty()) continue;
     if (absl::Status s = Write(name, PvdCollection(*frames)); !s.ok()) return s;
   }
@@ -1149,14 +1213,14 @@ void LogTimeStep(const Scene& scene, const Simulation& sim) {
       ts.forced ? " FORCED above the stable step" : "", ts.stable_time_step, ts.resolved_time,
       ts.contact_duration, 1e3 * ts.critical_radius, ts.critical_is_wall ? "a wall" : "a particle");
   if (ts.forced) {
-    spdlog::warn("scene {}: time_step {:.4g} s is above the stable {:.4g} s (forced); the contact "
-                 "law is under-resolved",
-                 scene.name, ts.time_step, ts.stable_time_step);
+    spdlog::warn(
+        "scene {}: time_step {:.4g} s is above the stable {:.4g} s (forced); the contact "
+        "law is under-resolved",
+        scene.name, ts.time_step, ts.stable_time_step);
   }
 }
 
 }  // namespace
-
 
 absl::StatusOr<Scene> ParseScene(const std::string& yaml_text, const std::string& source_name,
                                  const std::string& base_dir) {
@@ -1178,7 +1242,8 @@ absl::StatusOr<Scene> LoadSceneFile(const std::string& path) {
   if (!in) return absl::NotFoundError(absl::StrFormat("%s: cannot open the scene file", path));
   std::stringstream text;
   text << in.rdbuf();
-  if (in.bad()) return absl::UnavailableError(absl::StrFormat("%s: cannot read the scene file", path));
+  if (in.bad())
+    return absl::UnavailableError(absl::StrFormat("%s: cannot read the scene file", path));
   std::string base_dir = fs::path(path).parent_path().string();
   if (base_dir.empty()) base_dir = ".";
   return ParseScene(text.str(), path, base_dir);
@@ -1205,8 +1270,9 @@ absl::StatusOr<SceneSummary> RunScene(Scene& scene,
   const double dt = sim.time_step().time_step;
   const double steps_exact = scene.duration / dt;
   if (steps_exact > 9e15) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "scene %s: duration %g s needs %g steps of %g s", scene.name, scene.duration, steps_exact, dt));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("scene %s: duration %g s needs %g steps of %g s", scene.name,
+                        scene.duration, steps_exact, dt));
   }
   const int64_t total = std::max<int64_t>(1, std::llround(steps_exact));
   absl::StatusOr<std::map<int64_t, Event>> events = ScheduleOutputs(scene, dt, total);
@@ -1218,9 +1284,10 @@ absl::StatusOr<SceneSummary> RunScene(Scene& scene,
     std::error_code ec;
     fs::create_directories(directory, ec);
     if (ec) {
-      return absl::UnavailableError(absl::StrFormat("scene %s: cannot create output directory "
-                                                    "'%s': %s",
-                                                    scene.name, directory, ec.message()));
+      return absl::UnavailableError(
+          absl::StrFormat("scene %s: cannot create output directory "
+                          "'%s': %s",
+                          scene.name, directory, ec.message()));
     }
   }
   SceneSummary summary;
