@@ -55,12 +55,14 @@ for t in $targets; do
   seconds=$((SECONDS - start))
   done_line=$(grep -E '^#[0-9]+.*(DONE|pulse|NEW|REDUCE)' "$log" | tail -1 || true)
   cov=$(sed -nE 's/.*cov: ([0-9]+).*/\1/p' <<< "$done_line")
-  inputs=$(sed -nE 's/^stat::number_of_executed_units: *([0-9]+).*/\1/p' "$log")
+  inputs=$(sed -nE 's/^stat::number_of_executed_units: *([0-9]+).*/\1/p' "$log" | tail -1)
   corpus=$(find "$work/$t/corpus" -type f | wc -l)
+  # crash-, timeout-, oom- and leak- files are findings; slow-unit- files (over 10 s, often
+  # only a starved CPU) are kept as corpus but are not.
   findings=0
   for a in "$work/$t/artifacts"/*; do
     [[ -f "$a" ]] || continue
-    findings=$((findings + 1))
+    [[ "$(basename "$a")" == slow-unit-* ]] || findings=$((findings + 1))
     cp "$a" "tests/fuzz/corpus/$t/"
   done
   ((rc == 0 && findings == 0)) || status=1

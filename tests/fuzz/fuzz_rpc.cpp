@@ -31,6 +31,15 @@ struct Harness {
   sqlite3* wiper = nullptr;
   std::vector<std::string> tables;
 
+  ~Harness() {
+    sqlite3_close(wiper);
+    stub.reset();
+    channel.reset();
+    server.reset();  // Shutdown, then the database closed
+    for (const char* suffix : {"", "-wal", "-shm", ".lock"})
+      std::filesystem::remove(db_path + suffix);
+  }
+
   Harness() {
     spdlog::set_level(spdlog::level::off);
     // Fuzzed strings are often not UTF-8; protobuf says so on every parse, at length.
@@ -138,7 +147,10 @@ struct Harness {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static Harness* harness = new Harness();  // lives as long as the process
+  // Destroyed at exit, before LeakSanitizer's last check: the server shut down, its threads
+  // joined (a harness left running had its gRPC threads reported as leaks at exit).
+  static Harness instance;
+  Harness* harness = &instance;
   size_t at = 0;
   for (int calls = 0; calls < 4 && at + 2 <= size; ++calls) {
     const auto& [method, streams] = harness->methods[data[at] % harness->methods.size()];
