@@ -19,6 +19,7 @@
 #include "server/sweep_server.h"
 #include "spdlog/spdlog.h"
 #include "tests/fuzz/fuzz_target.h"
+#include "tests/support/generic_call.h"
 
 namespace {
 
@@ -88,41 +89,11 @@ struct Harness {
   }
 
   // One call, its request the given bytes; how it ended does not matter, only that the
-  // server survives it.
+  // server survives it. A watch of a sweep that never ends would wait for ever: its
+  // deadline is short.
   void Call(const std::string& method, bool streams, const std::string& request) {
-    grpc::CompletionQueue queue;
-    grpc::ClientContext context;
-    // A watch of a sweep that never ends would wait for ever: its deadline is short.
-    context.set_deadline(std::chrono::system_clock::now() +
-                         std::chrono::milliseconds(streams ? 5 : 2000));
-    auto await = [&queue] {
-      void* tag = nullptr;
-      bool ok = false;
-      queue.Next(&tag, &ok);
-      return ok;
-    };
-    std::unique_ptr<grpc::GenericClientAsyncReaderWriter> call =
-        stub->PrepareCall(&context, method, &queue);
-    call->StartCall(nullptr);
-    await();
-    grpc::Slice bytes(request);
-    call->Write(grpc::ByteBuffer(&bytes, 1), nullptr);
-    await();
-    call->WritesDone(nullptr);
-    await();
-    // Every reply read (the status waits for them), a watch's until its deadline.
-    grpc::ByteBuffer reply;
-    do {
-      call->Read(&reply, nullptr);
-    } while (await());
-    grpc::Status status;
-    call->Finish(&status, nullptr);
-    await();
-    queue.Shutdown();
-    void* tag = nullptr;
-    bool ok = false;
-    while (queue.Next(&tag, &ok)) {
-    }
+    crosscut::testing::GenericCall(*stub, method, request,
+                                   std::chrono::milliseconds(streams ? 5 : 2000));
   }
 
   // Empties the tables if the server wrote since the last wipe, in one transaction.

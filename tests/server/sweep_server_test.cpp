@@ -13,6 +13,7 @@
 
 #include "crosscut.grpc.pb.h"
 #include "health.grpc.pb.h"
+#include "tests/support/generic_call.h"
 
 namespace crosscut {
 namespace {
@@ -128,37 +129,12 @@ TEST_F(SweepServerTest, MissingOrWrongTokenIsUnauthenticatedAndChangesNothing) {
   EXPECT_EQ(SweepCount(token), 1);
 }
 
-// Calls `method` ("/package.Service/Method") with an empty request and no token, through
-// the generic stub (unary and streaming alike), and returns how the call ended.
+// Calls `method` ("/package.Service/Method") with an empty request (fields at defaults)
+// and no token, and returns how the call ended.
 grpc::Status CallWithoutToken(const std::shared_ptr<grpc::Channel>& channel,
                               const std::string& method) {
   grpc::GenericStub stub(channel);
-  grpc::CompletionQueue queue;
-  grpc::ClientContext context;
-  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
-  auto await = [&queue] {
-    void* tag = nullptr;
-    bool ok = false;
-    queue.Next(&tag, &ok);
-  };
-  std::unique_ptr<grpc::GenericClientAsyncReaderWriter> call =
-      stub.PrepareCall(&context, method, &queue);
-  call->StartCall(nullptr);
-  await();
-  grpc::Slice nothing("");
-  call->Write(grpc::ByteBuffer(&nothing, 1), nullptr);  // an empty message: fields at defaults
-  await();
-  call->WritesDone(nullptr);
-  await();
-  grpc::Status status;
-  call->Finish(&status, nullptr);
-  await();
-  queue.Shutdown();
-  void* tag = nullptr;
-  bool ok = false;
-  while (queue.Next(&tag, &ok)) {
-  }
-  return status;
+  return crosscut::testing::GenericCall(stub, method, "", std::chrono::seconds(10));
 }
 
 TEST_F(SweepServerTest, EveryMethodOfEveryServiceRefusesACallWithoutTheToken) {
