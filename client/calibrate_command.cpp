@@ -590,7 +590,7 @@ void AddCalibrateCommands(CLI::App& app, CalibrateCommands& c) {
   c.plan->add_option("--model", c.model_form,
                      "the model the fit will take, checked against the design (default: every "
                      "interaction)");
-  c.plan->add_option("--scale", c.scale, "smoke, standard or paper")->capture_default_str();
+  c.plan->add_option("--scale", c.scale, "tiny, smoke, standard or paper")->capture_default_str();
   AddSeedOption(c.plan, &c.seed,
                 "first seed (paired over the design; distinct when it repeats points)");
   c.plan->add_option("--ore", c.ore_path, kOreHelp)->type_name("FILE");
@@ -631,7 +631,7 @@ void AddCalibrateCommands(CLI::App& app, CalibrateCommands& c) {
   c.verify->add_option("--solutions", c.solutions, "solutions to simulate")
       ->check(CLI::Range(1, 20))
       ->capture_default_str();
-  c.verify->add_option("--scale", c.scale, "smoke, standard or paper")->capture_default_str();
+  c.verify->add_option("--scale", c.scale, "tiny, smoke, standard or paper")->capture_default_str();
   c.verify->add_option("--replicates", c.replicates, "replicates per solution and test")
       ->capture_default_str();
   c.verify->add_option("--ore", c.ore_path, kOreHelp)->type_name("FILE");

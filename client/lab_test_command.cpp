@@ -12,9 +12,10 @@ namespace crosscut {
 void AddLabTestOptions(CLI::App* app, LabTestCommand& c) {
   dem::scenario::LabTestParams& p = c.params;
   app->add_option("--scale", c.scale,
-                  "smoke (a minute or two on one core), standard (the paper's Solution 2 lifting "
-                  "cylinder: 21 min on one core) or paper (the paper's sizes and apparatus; hours)")
-      ->check(CLI::IsMember({"smoke", "standard", "paper"}))
+                  "tiny (a few hundred particles, seconds a run: for blind trials), smoke (a "
+                  "minute or two on one core), standard (the paper's Solution 2 lifting cylinder: "
+                  "21 min on one core) or paper (the paper's sizes and apparatus; hours)")
+      ->check(CLI::IsMember(dem::scenario::ScaleNames()))
       ->capture_default_str();
   AddSeedOption(app, &p.seed, "random seed of the fill");
   app->add_option("--replicates", c.replicates,

@@ -270,11 +270,8 @@ absl::StatusOr<SeedPolicy> ParseHeader(const YamlReader& reader, const YAML::Nod
     return s;
   }
   plan.scale_name = "smoke";
-  const std::vector<std::string> scales = {dem::scenario::ScaleName(Scale::kSmoke),
-                                           dem::scenario::ScaleName(Scale::kStandard),
-                                           dem::scenario::ScaleName(Scale::kPaper)};
-  if (absl::Status s =
-          reader.Choice(YamlReader::Get(root, "", "scale"), scales, &plan.scale_name, false);
+  if (absl::Status s = reader.Choice(YamlReader::Get(root, "", "scale"),
+                                     dem::scenario::ScaleNames(), &plan.scale_name, false);
       !s.ok()) {
     return s;
   }

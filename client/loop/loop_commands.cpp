@@ -11,6 +11,7 @@
 #include "client/loop/loop_internal.h"
 #include "client/loop/measurement_file.h"
 #include "dem/model_spec.h"
+#include "dem/scenarios/common.h"
 #include "fmt/format.h"
 #include "server/convert_loop.h"
 #include "spdlog/spdlog.h"
@@ -326,9 +327,10 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
       ->capture_default_str()
       ->check(CLI::Range(2, 100));
   // The trials' two DBs are files under --out, served here: no --db or --server.
-  c.identifiability->add_option("--scale", c.scale, "smoke, standard or paper")
+  c.identifiability
+      ->add_option("--scale", c.scale, "tiny (lab tests: seconds a run), smoke, standard or paper")
       ->capture_default_str()
-      ->check(CLI::IsMember({"smoke", "standard", "paper"}));
+      ->check(CLI::IsMember(dem::scenario::ScaleNames()));
   // The model against a set: what compare, diagnose and fit take first.
   for (CLI::App* sub : {c.compare, c.diagnose, c.fit}) {
     sub->add_option("--model", c.model, "a stored model version (crosscut model list)")->required();
@@ -336,9 +338,9 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
         ->required();
   }
   for (CLI::App* sub : {c.compare, c.synth, c.diagnose, c.fit}) {
-    sub->add_option("--scale", c.scale, "smoke, standard or paper")
+    sub->add_option("--scale", c.scale, "tiny (lab tests: seconds a run), smoke, standard or paper")
         ->capture_default_str()
-        ->check(CLI::IsMember({"smoke", "standard", "paper"}));
+        ->check(CLI::IsMember(dem::scenario::ScaleNames()));
     sub->add_flag("--quiet", c.quiet, "no progress lines");
     session(sub);
   }

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 
 namespace dem::scenario {
 
@@ -25,16 +26,24 @@ const char* ScaleName(Scale scale) {
       return "standard";
     case Scale::kPaper:
       return "paper";
+    case Scale::kTiny:
+      return "tiny";
   }
   return "?";
+}
+
+const std::vector<std::string>& ScaleNames() {
+  static const std::vector<std::string> names = {"tiny", "smoke", "standard", "paper"};
+  return names;
 }
 
 absl::StatusOr<Scale> ParseScale(const std::string& name) {
   if (name == "smoke") return Scale::kSmoke;
   if (name == "standard") return Scale::kStandard;
   if (name == "paper") return Scale::kPaper;
+  if (name == "tiny") return Scale::kTiny;
   return absl::InvalidArgumentError(
-      absl::StrFormat("scale=%s must be one of smoke, standard, paper", name));
+      absl::StrFormat("scale=%s must be one of %s", name, absl::StrJoin(ScaleNames(), ", ")));
 }
 
 namespace {

@@ -26,9 +26,14 @@ struct SizeGroup {
 // Paper Table 4: 15.0, 13.3, 10.0, 6.3, 2.5 mm at 5/15/30/25/25 % by mass.
 std::vector<SizeGroup> PaperSizeGroups();
 
-enum class Scale { kSmoke, kStandard, kPaper };
+// How much of the real problem a run simulates (docs/lab-tests.md, docs/cutter.md). `tiny`
+// is the lab tests' characterisation preset: a few hundred particles, seconds a run, for
+// blind trials and signatures; the cutter refuses it.
+enum class Scale { kSmoke, kStandard, kPaper, kTiny };
 const char* ScaleName(Scale scale);
 absl::StatusOr<Scale> ParseScale(const std::string& name);
+// Every scale's name, in the order a user reads them: tiny, smoke, standard, paper.
+const std::vector<std::string>& ScaleNames();
 
 // The steps per stage of the particle-stream scenarios (the cutter and the lab tests): 5,
 // the largest N whose cutter extraction and bias and lab-test angles stayed within

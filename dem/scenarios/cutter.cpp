@@ -18,6 +18,7 @@ constexpr int kMaxCuts = 50;
 double PresetWidth(Scale scale, double stream_width, double largest_diameter) {
   switch (scale) {
     case Scale::kSmoke:
+    case Scale::kTiny:  // refused by ValidateCutter
       return std::min(stream_width, 2.0 * largest_diameter);
     case Scale::kStandard:
       return std::min(stream_width, 4.0 * largest_diameter);
@@ -35,6 +36,7 @@ double PresetWidth(Scale scale, double stream_width, double largest_diameter) {
 double PresetParticleScale(Scale scale) {
   switch (scale) {
     case Scale::kSmoke:
+    case Scale::kTiny:  // refused by ValidateCutter
       return 4.0;
     case Scale::kStandard:
       return 2.0;
@@ -71,6 +73,11 @@ int MinimumStrokes(const CutterParams& p) { return StoppingRuleOn(p) ? std::max(
 int PlannedStrokes(const CutterParams& p) { return StoppingRuleOn(p) ? p.max_cuts : p.cuts; }
 
 absl::Status ValidateCutter(const CutterParams& p) {
+  if (p.scale == Scale::kTiny) {
+    return absl::InvalidArgumentError(
+        "cutter: scale=tiny must be smoke, standard or paper: tiny is the lab tests' "
+        "characterisation preset, and the cutter's cheapest is smoke");
+  }
   struct Check {
     const char* name;
     double value, lo, hi;

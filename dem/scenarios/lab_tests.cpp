@@ -342,11 +342,16 @@ struct Preset {
   double width = 0.0;  // between a box's side walls, m (the cylinder does not use it)
 };
 
+// Smoke and tiny trade the apparatus's accuracy for seconds (softer particles, a smaller
+// shear box, half a cylinder); tiny then coarsens the fines further (docs/lab-tests.md).
+bool ShortenedPreset(Scale scale) { return scale == Scale::kSmoke || scale == Scale::kTiny; }
+
 // The fines dominate the particle count (the paper's 2.5 mm group is 25 % of the mass and
 // 92 % of the particles) and set the time step: every group finer than the preset's
 // finest diameter is coarsened to it, keeping its mass share.
 void CoarsenFines(LabTestParams& p, std::vector<std::string>* changes) {
   const double finest = p.finest_diameter_mm > 0.0    ? p.finest_diameter_mm
+                        : p.scale == Scale::kTiny     ? 13.3
                         : p.scale == Scale::kSmoke    ? 10.0
                         : p.scale == Scale::kStandard ? 6.3
                                                       : 0.0;
@@ -375,9 +380,9 @@ void CoarsenFines(LabTestParams& p, std::vector<std::string>* changes) {
       *f, *p.ore.attractive_force, k));
 }
 
-// Smoke softens the particles and, for the shear box, halves the box.
+// Smoke and tiny soften the particles and, for the shear box, halve the box.
 void SmokeShortcuts(LabTestParams& p, std::vector<std::string>* changes) {
-  if (p.scale != Scale::kSmoke) return;
+  if (!ShortenedPreset(p.scale)) return;
   if (p.ore.particle_youngs > 1e6) {
     // Quasi-static angles do not depend on the stiffness while overlaps stay small (here
     // below 0.3 % of a diameter); the time step grows as 1 / sqrt(E).
@@ -399,11 +404,12 @@ void SmokeShortcuts(LabTestParams& p, std::vector<std::string>* changes) {
 // The fill height and the settling criteria the user left to the preset.
 void FillAndSettleDefaults(LabTestParams& p, std::vector<std::string>* changes) {
   const bool cylinder = p.test == LabTest::kLiftingCylinder;
-  if (p.fill_fraction == 0.0) p.fill_fraction = p.scale == Scale::kSmoke && cylinder ? 0.5 : 1.0;
-  if (p.static_hold_s == 0.0) p.static_hold_s = p.scale == Scale::kSmoke ? 0.1 : 0.5;
+  const bool shortened = ShortenedPreset(p.scale);
+  if (p.fill_fraction == 0.0) p.fill_fraction = shortened && cylinder ? 0.5 : 1.0;
+  if (p.static_hold_s == 0.0) p.static_hold_s = shortened ? 0.1 : 0.5;
   if (p.max_settle_s == 0.0) {
     // The cylinder's heap forms while it is lifted; a box keeps flowing after it opens.
-    p.max_settle_s = p.scale == Scale::kSmoke ? (cylinder ? 0.6 : 2.5) : (cylinder ? 2.0 : 3.0);
+    p.max_settle_s = shortened ? (cylinder ? 0.6 : 2.5) : (cylinder ? 2.0 : 3.0);
   }
   if (p.static_hold_s != 0.5) {
     changes->push_back(fmt::format("static after {:g} s below {:g} mm/s (PHYSICS.md: 0.5 s)",
@@ -415,7 +421,7 @@ void FillAndSettleDefaults(LabTestParams& p, std::vector<std::string>* changes) 
 double SimulatedWidth(const LabTestParams& p, double d_max, std::vector<std::string>* changes) {
   const double box_width = p.test == LabTest::kShearBox ? p.shear_box_width_m : p.upper_box_width_m;
   if (p.test == LabTest::kLiftingCylinder) return box_width;
-  const double preset_width = p.scale == Scale::kSmoke      ? 6.0 * d_max
+  const double preset_width = ShortenedPreset(p.scale)      ? 6.0 * d_max
                               : p.scale == Scale::kStandard ? 8.0 * d_max
                                                             : box_width;
   const double width =

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "client/summary_stats.h"
+#include "dem/scenarios/cutter.h"
 
 namespace dem::scenario {
 namespace {
@@ -110,6 +112,61 @@ TEST(LiftingCylinderSmoke, ReposeAngleRisesWithRollingFrictionThenSaturates) {
   EXPECT_GT(levels[1].mean - levels[0].mean, 5.0);
   // 0.5 -> 0.9: no fall beyond the spread (measured: +2.0 deg against 2.3).
   EXPECT_GT(levels[2].mean - levels[1].mean, -spread_high);
+}
+
+// The tiny preset, the lab tests' characterisation preset: every group finer than 13.3 mm
+// coarsened to it (the paper's ore keeps its 15 and 13.3 mm groups), the attractive force
+// divided by that coarsening (13.3 / 2.5), the smoke preset's softening and half fill. It
+// must keep what the blind trials need of a lab test: a repose angle that rolling friction
+// raises by many replicate spreads (measured: 17.0 +/- 2.1 deg at mu_r 0.1, 32.8 +/- 1.6 at
+// 0.69, seeds 1 to 3), in a few hundred particles.
+TEST(LiftingCylinderTiny, KeepsAFewHundredParticlesAndARollingFrictionSignal) {
+  std::vector<MeanSd> levels;
+  for (double mu_r : {0.1, 0.69}) {
+    std::vector<double> angles;
+    for (uint64_t seed : {1, 2, 3}) {
+      LabTestParams p;
+      p.scale = Scale::kTiny;
+      p.ore.rolling_friction = mu_r;
+      p.seed = seed;
+      absl::StatusOr<LabTestResult> r = RunLabTest(p, {});
+      ASSERT_TRUE(r.ok()) << r.status();
+      EXPECT_GT(r->fill_count, 200);
+      EXPECT_LT(r->fill_count, 800);
+      const auto listed = [&](const std::string& text) {
+        return std::any_of(r->preset_changes.begin(), r->preset_changes.end(),
+                           [&](const std::string& c) { return c.find(text) != std::string::npos; });
+      };
+      EXPECT_TRUE(listed("size group 2.5 mm (25 % of the mass) coarsened to 13.3 mm"));
+      EXPECT_TRUE(listed("attractive force f 0.58 -> 0.109023 (/ 5.32"));
+      EXPECT_TRUE(listed("particle Young's modulus 1e+07 -> 1e+06 Pa"));
+      ASSERT_EQ(r->angles.size(), 1u);
+      EXPECT_TRUE(r->angles[0].result.valid) << r->angles[0].result.note;
+      angles.push_back(r->angles[0].result.angle_deg);
+    }
+    levels.push_back(Summarise(angles));
+    std::printf("tiny, mu_r %.2f: repose angle %.2f +/- %.2f deg (3 fills)\n", mu_r,
+                levels.back().mean, levels.back().sd);
+  }
+  EXPECT_GT(levels[1].mean - levels[0].mean, 3.0 * std::max(levels[0].sd, levels[1].sd));
+}
+
+TEST(Scale, TinyIsParsedForTheLabTestsAndRefusedByTheCutterByName) {
+  absl::StatusOr<Scale> tiny = ParseScale("tiny");
+  ASSERT_TRUE(tiny.ok());
+  EXPECT_EQ(*tiny, Scale::kTiny);
+  EXPECT_STREQ(ScaleName(Scale::kTiny), "tiny");
+  absl::StatusOr<Scale> typo = ParseScale("tine");
+  EXPECT_NE(typo.status().message().find("scale=tine must be one of tiny, smoke, standard, paper"),
+            std::string::npos)
+      << typo.status();
+  CutterParams cutter;
+  cutter.scale = Scale::kTiny;
+  const absl::Status refused = ValidateCutter(cutter);
+  EXPECT_EQ(refused.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.message().find("cutter: scale=tiny must be smoke, standard or paper"),
+            std::string::npos)
+      << refused;
 }
 
 // The smoke box (the shear box at half its length and height, both boxes 6 largest
