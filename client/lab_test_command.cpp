@@ -14,7 +14,7 @@ void AddLabTestOptions(CLI::App* app, LabTestCommand& c) {
   app->add_option("--scale", c.scale,
                   "tiny (a few hundred particles, seconds a run: for blind trials), smoke (a "
                   "minute or two on one core), standard (the paper's Solution 2 lifting cylinder: "
-                  "21 min on one core) or paper (the paper's sizes and apparatus; hours)")
+                  "11 min on one core) or paper (the paper's sizes and apparatus; hours)")
       ->check(CLI::IsMember(dem::scenario::ScaleNames()))
       ->capture_default_str();
   AddSeedOption(app, &p.seed, "random seed of the fill");
