@@ -867,9 +867,11 @@ absl::StatusOr<LabTestResult> RunLabTest(const LabTestParams& params,
   if (!created.ok()) return created.status();
   Simulation& sim = **created;
   result.time_step_s = sim.time_step().time_step;
-  // Estimated simulated time for the progress bar: fill, action, settle.
+  // Simulated time for the progress bar: fill, action and the longest final settle. A bar
+  // that jumps to the end when the bed is static early beats one held at 99 % through a
+  // settle longer than guessed (a standard shear box's last settle took over 15 minutes).
   const double fill_estimate = std::sqrt(2.0 * fill->placement_height / 9.81) + 0.3;
-  LabRun run(sim, a, p, params.ore, fill_estimate + a.action_duration + 1.0, progress);
+  LabRun run(sim, a, p, params.ore, fill_estimate + a.action_duration + p.max_settle_s, progress);
 
   if (absl::Status s = SettleAndStrikeOff(run, a, preset.d_max); !s.ok()) return s;
   WeighFill(sim.particles(), a, &result);
