@@ -79,6 +79,43 @@ TEST(PlaceSpheres, KeepsEveryCentreInsideTheGivenRegion) {
   }
 }
 
+// The lifting cylinder at `scale` and rolling friction `mu_r`, filled with seeds 1 to 3;
+// a run that fails is a test failure and is left out.
+std::vector<LabTestResult> CylinderFills(Scale scale, double mu_r) {
+  std::vector<LabTestResult> fills;
+  for (uint64_t seed : {1, 2, 3}) {
+    LabTestParams p;
+    p.scale = scale;
+    p.ore.rolling_friction = mu_r;
+    p.seed = seed;
+    absl::StatusOr<LabTestResult> r = RunLabTest(p, {});
+    if (r.ok()) {
+      fills.push_back(std::move(*r));
+    } else {
+      ADD_FAILURE() << r.status();
+    }
+  }
+  return fills;
+}
+
+// The heaps' repose angles over the fills, each a valid measurement of a fill that flowed.
+MeanSd HeapAngles(const std::vector<LabTestResult>& fills, double mu_r) {
+  std::vector<double> angles;
+  for (const LabTestResult& r : fills) {
+    EXPECT_TRUE(r.flowed);
+    if (r.angles.size() != 1u) {
+      ADD_FAILURE() << r.angles.size() << " angles, not the heap's one";
+      continue;
+    }
+    EXPECT_TRUE(r.angles[0].result.valid) << r.angles[0].result.note;
+    angles.push_back(r.angles[0].result.angle_deg);
+  }
+  const MeanSd level = Summarise(angles);
+  std::printf("mu_r %.2f: repose angle %.2f +/- %.2f deg (%zu fills)\n", mu_r, level.mean, level.sd,
+              angles.size());
+  return level;
+}
+
 // Acceptance 3 of the scenarios issue asks the repose angle of the lifting cylinder to
 // rise with the rolling friction (0.1, 0.5, 0.9), each step by more than the spread over
 // replicate fills. It does from 0.1 to 0.5; from 0.5 to 0.9 it saturates (the rolling
@@ -87,23 +124,9 @@ TEST(PlaceSpheres, KeepsEveryCentreInsideTheGivenRegion) {
 TEST(LiftingCylinderSmoke, ReposeAngleRisesWithRollingFrictionThenSaturates) {
   std::vector<MeanSd> levels;
   for (double mu_r : {0.1, 0.5, 0.9}) {
-    std::vector<double> angles;
-    for (uint64_t seed : {1, 2, 3}) {
-      LabTestParams p;
-      p.scale = Scale::kSmoke;
-      p.ore.rolling_friction = mu_r;
-      p.seed = seed;
-      absl::StatusOr<LabTestResult> r = RunLabTest(p, {});
-      ASSERT_TRUE(r.ok()) << r.status();
-      ASSERT_EQ(r->angles.size(), 1u);
-      const AngleMeasurement& heap = r->angles[0].result;
-      EXPECT_TRUE(heap.valid) << heap.note;
-      EXPECT_TRUE(r->flowed);
-      angles.push_back(heap.angle_deg);
-    }
-    levels.push_back(Summarise(angles));
-    std::printf("mu_r %.1f: repose angle %.2f +/- %.2f deg (3 fills)\n", mu_r, levels.back().mean,
-                levels.back().sd);
+    const std::vector<LabTestResult> fills = CylinderFills(Scale::kSmoke, mu_r);
+    ASSERT_EQ(fills.size(), 3u);
+    levels.push_back(HeapAngles(fills, mu_r));
   }
   const double spread_low = std::max(levels[0].sd, levels[1].sd);
   const double spread_high = std::max(levels[1].sd, levels[2].sd);
@@ -123,30 +146,20 @@ TEST(LiftingCylinderSmoke, ReposeAngleRisesWithRollingFrictionThenSaturates) {
 TEST(LiftingCylinderTiny, KeepsAFewHundredParticlesAndARollingFrictionSignal) {
   std::vector<MeanSd> levels;
   for (double mu_r : {0.1, 0.69}) {
-    std::vector<double> angles;
-    for (uint64_t seed : {1, 2, 3}) {
-      LabTestParams p;
-      p.scale = Scale::kTiny;
-      p.ore.rolling_friction = mu_r;
-      p.seed = seed;
-      absl::StatusOr<LabTestResult> r = RunLabTest(p, {});
-      ASSERT_TRUE(r.ok()) << r.status();
-      EXPECT_GT(r->fill_count, 200);
-      EXPECT_LT(r->fill_count, 800);
+    const std::vector<LabTestResult> fills = CylinderFills(Scale::kTiny, mu_r);
+    ASSERT_EQ(fills.size(), 3u);
+    for (const LabTestResult& r : fills) {
+      EXPECT_GT(r.fill_count, 200);
+      EXPECT_LT(r.fill_count, 800);
       const auto listed = [&](const std::string& text) {
-        return std::any_of(r->preset_changes.begin(), r->preset_changes.end(),
+        return std::any_of(r.preset_changes.begin(), r.preset_changes.end(),
                            [&](const std::string& c) { return c.find(text) != std::string::npos; });
       };
       EXPECT_TRUE(listed("size group 2.5 mm (25 % of the mass) coarsened to 13.3 mm"));
       EXPECT_TRUE(listed("attractive force f 0.58 -> 0.109023 (/ 5.32"));
       EXPECT_TRUE(listed("particle Young's modulus 1e+07 -> 1e+06 Pa"));
-      ASSERT_EQ(r->angles.size(), 1u);
-      EXPECT_TRUE(r->angles[0].result.valid) << r->angles[0].result.note;
-      angles.push_back(r->angles[0].result.angle_deg);
     }
-    levels.push_back(Summarise(angles));
-    std::printf("tiny, mu_r %.2f: repose angle %.2f +/- %.2f deg (3 fills)\n", mu_r,
-                levels.back().mean, levels.back().sd);
+    levels.push_back(HeapAngles(fills, mu_r));
   }
   EXPECT_GT(levels[1].mean - levels[0].mean, 3.0 * std::max(levels[0].sd, levels[1].sd));
 }
