@@ -4,6 +4,11 @@
 # (data/conditions/spheres.csv), diagnosed and fitted without the truth.
 #   bash bench/identifiability.sh [--trials N] [--seed S] [--crosscut PATH] [--dir DIR]
 #     [--min-rate R] [--max-alarms A] [--levels L,...] [--effects E,...]
+#     [--conditions FILE] [--base SPEC] [--noise OBS=SD,...] [--scale S] [--replicates R]
+# The last five default to the sphere tests over the bare model (one replicate: the sphere
+# scenarios are deterministic). With lab rows, give replicates (their fills are random)
+# and a base with a rolling law (without one the heap spreads flat); docs/diagnose.md has
+# the lab-tiny run.
 # Prints crosscut identifiability's figures as JSON (the table and confusion matrix:
 # run the command without --format json); exits non-zero when the
 # identification rate is below R (default 0.75) or the decoys' false-alarm rate above A
@@ -12,6 +17,10 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 trials=6 seed=1 cli="$here/build/client/crosscut" dir="" min_rate=0.75 max_alarms=0.1
 levels="" effects=""
+conditions="$here/data/conditions/spheres.csv"
+base="normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity"
+noise="impact_speed_m_s=0.01,rebound_ratio=0.002,rolling_speed_m_s=0.005,roll_distance_m=0.01,contact_speed_m_s=0.005,separation_speed_m_s=0.005"
+scale="smoke" replicates=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --trials) trials="$2"; shift 2 ;;
@@ -22,14 +31,17 @@ while [[ $# -gt 0 ]]; do
     --max-alarms) max_alarms="$2"; shift 2 ;;
     --levels) levels="$2"; shift 2 ;;    # each effect at these strengths instead of draws
     --effects) effects="$2"; shift 2 ;;
+    --conditions) conditions="$2"; shift 2 ;;
+    --base) base="$2"; shift 2 ;;
+    --noise) noise="$2"; shift 2 ;;
+    --scale) scale="$2"; shift 2 ;;
+    --replicates) replicates="$2"; shift 2 ;;
     *) echo "identifiability.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
 [[ -n "$dir" ]] || dir="$(mktemp -d /tmp/crosscut-identifiability.XXXXXX)"
-base="normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity"
-args=(identifiability --base "$base" --conditions "$here/data/conditions/spheres.csv"
-      --noise impact_speed_m_s=0.01,rebound_ratio=0.002,rolling_speed_m_s=0.005,roll_distance_m=0.01,contact_speed_m_s=0.005,separation_speed_m_s=0.005
-      --seed "$seed" --replicates 1)
+args=(identifiability --base "$base" --conditions "$conditions" --noise "$noise"
+      --seed "$seed" --scale "$scale" --replicates "$replicates")
 if [[ -n "$levels" ]]; then args+=("--levels=$levels"); else args+=(--trials "$trials"); fi
 [[ -n "$effects" ]] && args+=(--effects "$effects")
 json="$("$cli" "${args[@]}" --out "$dir/trials" --format json 2> "$dir/log")" || {

@@ -90,8 +90,9 @@ int Import(const LoopCommands& c) {
   Client& client = session->client();
   grpc::Status s = client.loop().ImportMeasurements(client.Context().get(), set, &stored);
   if (!s.ok()) return Fail("measurements import", s, client.server());
-  std::cerr << fmt::format("measurements import: {} rows of {} stored as '{}' in {}\n",
-                           stored.row_count(), c.file, stored.name(), session->where());
+  std::cerr << fmt::format("measurements import: {} row{} of {} stored as '{}' in {}\n",
+                           stored.row_count(), stored.row_count() == 1 ? "" : "s", c.file,
+                           stored.name(), session->where());
   return 0;
 }
 
