@@ -7,8 +7,8 @@
 #     [--conditions FILE] [--base SPEC] [--noise OBS=SD,...] [--scale S] [--replicates R]
 # The last five default to the sphere tests over the bare model (one replicate: the sphere
 # scenarios are deterministic). With lab rows, give replicates (their fills are random)
-# and a base with a rolling law (without one the heap spreads flat); docs/diagnose.md has
-# the lab-tiny run.
+# and a base with a rolling law (without one the heap spreads flat): docs/diagnose.md,
+# "What is not done yet", has the command for data/conditions/characterisation-tiny.csv.
 # Prints crosscut identifiability's figures as JSON (the table and confusion matrix:
 # run the command without --format json); exits non-zero when the
 # identification rate is below R (default 0.75) or the decoys' false-alarm rate above A
