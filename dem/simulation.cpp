@@ -739,20 +739,41 @@ void Simulation::Impl::BuildWallCandidates() {
   wall_active_.assign(all.size(), 0);
 }
 
+namespace {
+// The torques a pair contact puts on its two particles: the rolling torque minus
+// lever_i (n x ft) on i, its opposite minus lever_j (n x ft) on j. Component by component,
+// in the order Eigen's vector expressions round (the results are bit-identical to them):
+// g++ 12 built the vector form's n x ft in a stack slot with two 8-byte stores and read it
+// back with a 16-byte load, a failed store-to-load forwarding that took half of this loop's
+// time in a lab test (docs/performance.md, "Store-to-load forwarding").
+inline void PairTorques(const Vec3& n, const Vec3& ft, const Vec3& rolling, double lever_i,
+                        double lever_j, Vec3& torque_i, Vec3& torque_j) {
+  const double cx = n.y() * ft.z() - n.z() * ft.y();
+  const double cy = n.z() * ft.x() - n.x() * ft.z();
+  const double cz = n.x() * ft.y() - n.y() * ft.x();
+  torque_i.x() = rolling.x() - lever_i * cx;
+  torque_i.y() = rolling.y() - lever_i * cy;
+  torque_i.z() = rolling.z() - lever_i * cz;
+  torque_j.x() = -rolling.x() - lever_j * cx;
+  torque_j.y() = -rolling.y() - lever_j * cy;
+  torque_j.z() = -rolling.z() - lever_j * cz;
+}
+}  // namespace
+
 void Simulation::Impl::FlushPairBlock(ContactBlock& b, const uint32_t* owner,
                                       const uint32_t* partner, const uint32_t* pair,
                                       double& energy, int64_t& touching) {
   model_->ComputeBlock(b, false);
   ParticleStore& p = particles_;
   for (int k = 0; k < b.count; ++k) {
-    const Vec3& n = b.normal[k];
-    const Vec3& ft = b.tangential_force[k];
-    const Vec3 force = (b.normal_force[k] + b.adhesion_force[k]) * n + ft;
-    const Vec3 n_cross_ft = n.cross(ft);
     const uint32_t i = owner[k];
+    const Vec3 force =
+        (b.normal_force[k] + b.adhesion_force[k]) * b.normal[k] + b.tangential_force[k];
     p.force[i] += force;
-    p.torque[i] += b.rolling_torque[k] - b.lever_i[k] * n_cross_ft;
-    const Vec3 torque_j = -b.rolling_torque[k] - b.lever_j[k] * n_cross_ft;
+    Vec3 torque_i, torque_j;
+    PairTorques(b.normal[k], b.tangential_force[k], b.rolling_torque[k], b.lever_i[k], b.lever_j[k],
+                torque_i, torque_j);
+    p.torque[i] += torque_i;
     const uint32_t slot = reaction_slot_[pair[k]];
     if (config_.track_contact_forces) {
       // A partner in another chunk gets its share from the reaction slot, in the second pass.
@@ -930,12 +951,14 @@ void Simulation::Impl::GatherWallContacts(size_t i, ChunkPass& pass) {
         const ClosestPoint cp = ClosestPointOnTriangle(xi, w.vertices[t[0]], w.vertices[t[1]], w.vertices[t[2]]);
         hit.point = cp.point;
         hit.feature = cp.feature;
-        const Vec3 d = xi - cp.point;
-        hit.distance = d.norm();
-        hit.normal = hit.distance > 0.0 ? Vec3(d / hit.distance) : Vec3::UnitZ();
+        hit.normal = xi - cp.point;  // the offset: divided by the distance once in range
+        hit.distance = hit.normal.norm();
       }
       hit.candidate = cand;
       if (hit.distance - ri < range_ && hit_count < 16) {
+        if (el.triangle != kNoTriangle) {
+          hit.normal = hit.distance > 0.0 ? Vec3(hit.normal / hit.distance) : Vec3::UnitZ();
+        }
         hits[hit_count++] = hit;
       } else if (wall_active_[cand]) {
         EndWallContacts(cand, cand + 1);

@@ -74,7 +74,7 @@ struct Wall {
   // Moves the vertices to their place at time t and sets the rigid-body velocity.
   void MoveTo(double t);
   Vec3 PointVelocity(const Vec3& p) const {
-    return linear_velocity + angular_velocity.cross(p - rotation_centre) + surface_velocity;
+    return linear_velocity + Cross(angular_velocity, p - rotation_centre) + surface_velocity;
   }
 };
 

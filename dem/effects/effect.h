@@ -149,7 +149,8 @@ struct ContactBlock {
   double friction_load[kBlockCapacity];     // the load that caps friction and rolling, N
   Vec3 tangential_force[kBlockCapacity];
   Vec3 rolling_torque[kBlockCapacity];
-  double elastic_energy[kBlockCapacity];    // recoverable spring energy (diagnostics), J
+  // Recoverable spring energy (diagnostics), J: written only when compute_energy is set.
+  double elastic_energy[kBlockCapacity];
 };
 
 

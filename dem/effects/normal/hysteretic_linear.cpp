@@ -72,7 +72,8 @@ class HystereticLinear final : public NormalEffect {
       h[0] = force;
       h[1] = s;
       b.normal_force[k] = force;
-      b.elastic_energy[k] = 0.5 * force * force / unloading;
+      // A division per contact, spent only when the simulation sums the energy.
+      if (b.compute_energy) b.elastic_energy[k] = 0.5 * force * force / unloading;
     }
   }
 

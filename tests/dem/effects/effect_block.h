@@ -74,6 +74,8 @@ inline constexpr int kHistoryDoubles = 8;  // more than any effect keeps
 
 // One block and the history records of its contacts.
 struct Block {
+  // Energies on, as when the simulation tracks them (the laws skip them otherwise).
+  Block() { b.compute_energy = true; }
   ContactBlock b{};
   std::array<std::array<double, kHistoryDoubles>, kBlockCapacity> history{};
 

@@ -83,6 +83,16 @@ TEST(HystereticLinear, LoadsAtTheSeriesStiffnessOfBothBodiesOnTheFirstContact) {
 // The pair (e = 0.3, Knu = Knl/0.09) loads to 20 um on Knl, unloads on Knu, reloads on Knu
 // below the loading line, parts at a plastic overlap F/Knu short of the peak, reloads from
 // that overlap on Knu, and parts; the wall (e = 0.5, Knu = 4 Knl) follows the same overlaps.
+TEST(HystereticLinear, LeavesTheEnergyUnwrittenWhenTheBlockDoesNotAskForIt) {
+  Hysteretic h;
+  Block blk;
+  blk.b.compute_energy = false;  // the simulation's default: no energy tracked
+  const int pair = blk.AddPair(kOreOre, 5e-3, 2.5e-3, kRho, 1e-5, Vec3(0, 0, 1));
+  h.law->Compute(blk.b);
+  EXPECT_TRUE(Near(blk.b.normal_force[pair], 1e5 * 5e4 / (1e5 + 5e4) * 1e-5, kRel));
+  EXPECT_EQ(blk.b.elastic_energy[pair], Block::kPoison);
+}
+
 TEST(HystereticLinear, UnloadsAndReloadsOnKnlOverESquaredBelowTheLoadingLine) {
   Hysteretic h;
   Block blk;
