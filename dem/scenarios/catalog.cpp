@@ -6,6 +6,7 @@
 #include "absl/strings/str_format.h"
 #include "dem/model_spec.h"
 #include "dem/scenarios/cutter.h"
+#include "dem/scenarios/cutter_tally.h"
 #include "dem/scenarios/lab_tests.h"
 #include "dem/scenarios/parameter_fields.h"
 #include "dem/scenarios/sphere_tests.h"
@@ -163,12 +164,7 @@ ScenarioOutcome CutterOutcome(const CutterResult& r) {
   for (const GroupTally& g : r.groups) {
     out.groups.push_back({g.ore_diameter_mm, g.simulated_diameter_mm, g.grade_g_t, g.lot_mass_kg,
                           g.sample_mass_kg, g.lot_count, g.sample_count, std::nullopt});
-    if (g.ideal_mass_kg > 0) {
-      out.groups.back().delimitation = DelimitationOutcome{
-          g.ideal_mass_kg,   g.delimited_count * g.particle_mass_kg, g.delimited_count,
-          g.ballistic_count, g.turned_away_at_edges_count, g.turned_away_in_clear_count,
-          g.gained_count,    g.inserted_count * g.particle_mass_kg};
-    }
+    if (g.ideal_mass_kg > 0) out.groups.back().delimitation = DelimitationOf(g);
   }
   out.particles = r.particles_inserted;
   out.steps = r.steps;

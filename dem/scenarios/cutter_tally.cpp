@@ -10,6 +10,13 @@
 #include "fmt/format.h"
 
 namespace dem::scenario {
+
+DelimitationOutcome DelimitationOf(const GroupTally& t) {
+  return {t.ideal_mass_kg,   t.delimited_count * t.particle_mass_kg, t.delimited_count,
+          t.ballistic_count, t.turned_away_at_edges_count,           t.turned_away_in_clear_count,
+          t.gained_count,    t.inserted_count * t.particle_mass_kg};
+}
+
 namespace {
 
 GroupTally CountedGroup(const GroupCounts& c) {
@@ -60,20 +67,11 @@ double OrNan(const std::optional<double>& value) {
   return value.value_or(std::numeric_limits<double>::quiet_NaN());
 }
 
-// A group's counts at the mouth, what the estimator without the fundamental sampling
-// error reads.
-CaptureCounts Capture(const GroupTally& t) {
-  return {t.inserted_count * t.particle_mass_kg,
-          t.ballistic_count,
-          t.turned_away_at_edges_count + t.turned_away_in_clear_count,
-          t.gained_count,
-          t.delimited_count,
-          t.sample_count};
-}
-
+// The groups' counts at the mouth, what the estimator without the fundamental sampling
+// error reads: through the reported record, so a run and its stored result give one figure.
 std::vector<CaptureCounts> Captures(const std::vector<GroupTally>& groups) {
   std::vector<CaptureCounts> out;
-  for (const GroupTally& t : groups) out.push_back(Capture(t));
+  for (const GroupTally& t : groups) out.push_back(CaptureOf(DelimitationOf(t), t.sample_count));
   return out;
 }
 

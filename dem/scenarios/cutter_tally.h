@@ -9,8 +9,14 @@
 #include <vector>
 
 #include "dem/scenarios/cutter.h"
+#include "dem/scenarios/delimitation.h"
 
 namespace dem::scenario {
+
+// A group's record of its mouth as a run reports it (ScenarioOutcome, the proto, the
+// database): the one translation from the live tally, which the estimator without the
+// fundamental sampling error reads too (CaptureOf), so a run and its stored result agree.
+DelimitationOutcome DelimitationOf(const GroupTally& tally);
 
 // What the mouth decided for a group's particles (see GroupTally's fields of these names).
 struct MouthCounts {
