@@ -4,11 +4,12 @@
 # (data/conditions/spheres.csv), diagnosed and fitted without the truth.
 #   bash bench/identifiability.sh [--trials N] [--seed S] [--crosscut PATH] [--dir DIR]
 #     [--min-rate R] [--max-alarms A] [--levels L,...] [--effects E,...]
-#     [--conditions FILE] [--base SPEC] [--noise OBS=SD,...] [--scale S] [--replicates R]
+#     [--conditions FILE[,FILE...]] [--base SPEC] [--noise OBS=SD,...] [--scale S] [--replicates R]
 # The last five default to the sphere tests over the bare model (one replicate: the sphere
 # scenarios are deterministic). With lab rows, give replicates (their fills are random)
 # and a base with a rolling law (without one the heap spreads flat): docs/diagnose.md,
-# "What is not done yet", has the command for data/conditions/characterisation-tiny.csv.
+# "What is not done yet", has the command for the sphere tests and the tiny cylinder
+# together (--conditions data/conditions/spheres.csv,data/conditions/lab-tiny.csv).
 # Prints crosscut identifiability's figures as JSON (the table and confusion matrix:
 # run the command without --format json); exits non-zero when the
 # identification rate is below R (default 0.75) or the decoys' false-alarm rate above A

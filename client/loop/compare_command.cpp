@@ -7,11 +7,12 @@
 #include <sstream>
 
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "client/loop/compare.h"
 #include "client/loop/loop_internal.h"
-#include "client/write_file.h"
 #include "client/loop/measurement_file.h"
 #include "client/summary_stats.h"
+#include "client/write_file.h"
 #include "fmt/format.h"
 
 namespace crosscut::loop_detail {
@@ -308,7 +309,7 @@ absl::StatusOr<std::vector<Measurement>> SynthesizeInSession(ServiceSession& ses
     const RowComparison& r = truth.rows[k];
     const double e = StandardNormal(rng);  // drawn for every row, so rows keep their noise
     if (r.n == 0) {
-      std::cerr << fmt::format("synth: {}:{}: {} gave no value at {} (left out)\n", c.conditions,
+      std::cerr << fmt::format("synth: {}:{}: {} gave no value at {} (left out)\n", r.measured.file,
                                r.measured.line, r.measured.observable,
                                ConditionText(r.measured.condition));
       continue;
@@ -317,6 +318,7 @@ absl::StatusOr<std::vector<Measurement>> SynthesizeInSession(ServiceSession& ses
     // instrument's noise; its standard uncertainty covers both.
     const double mean_se2 = r.n > 1 ? r.sd * r.sd / static_cast<double>(r.n) : 0.0;
     Measurement m = r.measured;
+    m.file.clear();
     m.line = 0;
     m.value = r.predicted + noise_sd[k] * e;
     m.sd = std::sqrt(noise_sd[k] * noise_sd[k] + mean_se2);
@@ -338,8 +340,9 @@ absl::StatusOr<std::vector<double>> NoiseSds(const LoopCommands& c,
       std::string reported;
       for (size_t k = 0; k < rows.size(); ++k)
         reported += (k ? ", " : "") + rows[k].scenario + "." + rows[k].observable;
-      return absl::InvalidArgumentError(fmt::format(
-          "--noise: {} is not an observable of {} (it reports: {})", key, c.conditions, reported));
+      return absl::InvalidArgumentError(
+          fmt::format("--noise: {} is not an observable of {} (they report: {})", key,
+                      absl::StrJoin(c.conditions, ","), reported));
     }
   }
   std::vector<double> noise_sd;
@@ -351,7 +354,7 @@ absl::StatusOr<std::vector<double>> NoiseSds(const LoopCommands& c,
     if (!std::isfinite(sd)) {
       return absl::InvalidArgumentError(fmt::format(
           "{}:{}: observable={} has no measurement sd: give --noise {}=SD or --noise-default SD",
-          c.conditions, m.line, m.observable, m.observable));
+          m.file, m.line, m.observable, m.observable));
     }
     noise_sd.push_back(sd);
   }
@@ -359,7 +362,7 @@ absl::StatusOr<std::vector<double>> NoiseSds(const LoopCommands& c,
 }
 
 int RunSynth(const LoopCommands& c) {
-  absl::StatusOr<std::vector<Measurement>> rows = ReadConditionsFile(c.conditions);
+  absl::StatusOr<std::vector<Measurement>> rows = ReadConditionsFiles(c.conditions);
   if (!rows.ok()) {
     std::cerr << "synth: --conditions: " << rows.status().message() << "\n";
     return 2;

@@ -191,7 +191,7 @@ std::vector<std::pair<size_t, double>> PlanTrials(const LoopCommands& c, size_t 
 }  // namespace
 
 int RunIdentifiability(const LoopCommands& c) {
-  absl::StatusOr<std::vector<Measurement>> rows = ReadConditionsFile(c.conditions);
+  absl::StatusOr<std::vector<Measurement>> rows = ReadConditionsFiles(c.conditions);
   if (!rows.ok()) return FailWith("identifiability: --conditions", rows.status());
   absl::StatusOr<std::vector<double>> noise = NoiseSds(c, *rows);
   if (!noise.ok()) return FailWith("identifiability", noise.status());

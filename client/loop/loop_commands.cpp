@@ -263,8 +263,11 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
   c.synth = app.add_subcommand(
       "synth", "measurements simulated from a truth model with noise, for blind trials");
   c.synth->add_option("--truth", c.truth, "the truth's model spec")->required();
-  c.synth->add_option("--conditions", c.conditions, "conditions CSV (data/conditions/)")
+  c.synth
+      ->add_option("--conditions", c.conditions,
+                   "conditions CSV (data/conditions/); several, comma-separated, read as one")
       ->required()
+      ->delimiter(',')
       ->check(CLI::ExistingFile);
   c.synth->add_option("--noise", c.noise, "measurement sd per observable: OBSERVABLE=SD,...");
   c.synth->add_option("--noise-default", c.noise_default, "measurement sd of the others")
@@ -298,8 +301,11 @@ void AddLoopCommands(CLI::App& app, CLI::App* model, LoopCommands& c) {
       "identifiability", "blind trials: hidden effects drawn at random, diagnosed and fitted");
   c.identifiability->add_option("--base", c.spec, "the base model's spec (the trials hide an effect it lacks)")
       ->required();
-  c.identifiability->add_option("--conditions", c.conditions, "conditions CSV (data/conditions/)")
+  c.identifiability
+      ->add_option("--conditions", c.conditions,
+                   "conditions CSV (data/conditions/); several, comma-separated, read as one")
       ->required()
+      ->delimiter(',')
       ->check(CLI::ExistingFile);
   c.identifiability->add_option("--noise", c.noise, "measurement sd per observable: OBSERVABLE=SD,...");
   c.identifiability->add_option("--noise-default", c.noise_default, "measurement sd of the others")

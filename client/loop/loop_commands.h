@@ -27,7 +27,8 @@ struct LoopCommands {
   std::string model, measurements, scale = "smoke";
   int replicates = 3;
   // synth
-  std::string truth, conditions, noise;
+  std::string truth, noise;
+  std::vector<std::string> conditions;  // synth, identifiability: one or more CSV files
   double noise_default = std::numeric_limits<double>::quiet_NaN();
   int64_t seed = 0;
   int repeats = 3;

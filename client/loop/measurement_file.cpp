@@ -16,6 +16,7 @@ using dem::scenario::Measurement;
 // The fields every row has: scenario, condition, observable (its scenario prefix
 // dropped) and, when the file has the column, unit and source.
 absl::Status ReadNames(const CsvTable& table, const CsvRow& row, Measurement* m) {
+  m->file = table.source();
   m->line = row.line;
   m->scenario = table.Cell(row, "scenario");
   m->observable = table.Cell(row, "observable");
@@ -128,6 +129,29 @@ absl::StatusOr<std::vector<Measurement>> ReadConditionsFile(const std::string& p
   }
   if (out.empty()) {
     return absl::InvalidArgumentError(absl::StrFormat("%s: no rows: name at least one condition and observable", path));
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<Measurement>> ReadConditionsFiles(
+    const std::vector<std::string>& paths) {
+  std::vector<Measurement> out;
+  std::map<std::tuple<std::string, std::string, std::string>, const Measurement*> first;
+  for (const std::string& path : paths) {
+    absl::StatusOr<std::vector<Measurement>> rows = ReadConditionsFile(path);
+    if (!rows.ok()) return rows.status();
+    out.insert(out.end(), rows->begin(), rows->end());
+  }
+  for (const Measurement& m : out) {
+    const auto key =
+        std::tuple(m.scenario, dem::scenario::ConditionText(m.condition), m.observable);
+    const auto [it, fresh] = first.emplace(key, &m);
+    if (fresh) continue;
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "%s:%d: observable=%s must be named once per condition over all the conditions "
+        "files: %s:%d has %s.%s at condition '%s' already",
+        m.file, m.line, m.observable, it->second->file, it->second->line, m.scenario, m.observable,
+        dem::scenario::ConditionText(m.condition)));
   }
   return out;
 }

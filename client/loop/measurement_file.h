@@ -28,4 +28,10 @@ std::string MeasurementCsv(const std::vector<dem::scenario::Measurement>& rows);
 // but for the numbers it does not have. Rows come back with value, sd = 0.
 absl::StatusOr<std::vector<dem::scenario::Measurement>> ReadConditionsFile(const std::string& path);
 
+// Several conditions files read as one set of conditions, in the order given (a
+// characterisation set made of the sphere tests' file and a lab test's, say); a condition
+// and observable named in two of them is refused with both files and lines.
+absl::StatusOr<std::vector<dem::scenario::Measurement>> ReadConditionsFiles(
+    const std::vector<std::string>& paths);
+
 }  // namespace crosscut

@@ -43,7 +43,8 @@ absl::StatusOr<Condition> ParseCondition(const std::string& text);
 std::string ConditionText(const Condition& condition);
 
 struct Measurement {
-  int64_t line = 0;  // in the file it came from (0: none)
+  std::string file;  // the file it came from ("" when none), named in messages with the line
+  int64_t line = 0;  // in that file (0: none)
   std::string scenario;
   Condition condition;
   std::string observable;

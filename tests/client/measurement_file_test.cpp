@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "db/results_db.h"
 #include "server/convert_loop.h"
@@ -166,6 +167,61 @@ TEST(ShippedData, EveryMeasurementSetAndConditionsFileReadsAndCitesItsSource) {
   }
   EXPECT_GE(sets, 2);
   EXPECT_GE(conditions, 3);
+}
+
+}  // namespace
+}  // namespace crosscut
+
+namespace crosscut {
+namespace {
+
+std::string WriteConditions(const std::string& name, const std::string& rows) {
+  const std::string path = testing::TempDir() + "/" + name;
+  std::ofstream(path) << "scenario,condition,observable,source\n" << rows;
+  return path;
+}
+
+TEST(ConditionsFiles, SeveralAreReadAsOneSetInTheOrderGivenEachRowKeepingItsFileAndLine) {
+  const std::string spheres = WriteConditions(
+      "spheres-part.csv", "sphere_drop,diameter_mm=10 drop_height_m=0.02,rebound_ratio,short\n");
+  const std::string lab = WriteConditions(
+      "lab-part.csv",
+      "lifting_cylinder,,repose_angle_deg,heap\nlifting_cylinder,,bulk_density_kg_m3,fill\n");
+  absl::StatusOr<std::vector<dem::scenario::Measurement>> rows =
+      ReadConditionsFiles({spheres, lab});
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  ASSERT_EQ(rows->size(), 3u);
+  EXPECT_EQ((*rows)[0].observable, "rebound_ratio");
+  EXPECT_EQ((*rows)[0].file, spheres);
+  EXPECT_EQ((*rows)[0].line, 2);
+  EXPECT_EQ((*rows)[2].observable, "bulk_density_kg_m3");
+  EXPECT_EQ((*rows)[2].file, lab);
+  EXPECT_EQ((*rows)[2].line, 3);
+}
+
+TEST(ConditionsFiles, AConditionNamedInTwoOfThemIsRefusedWithBothFilesAndLines) {
+  const std::string a = WriteConditions("a.csv", "lifting_cylinder,,repose_angle_deg,heap\n");
+  const std::string b = WriteConditions(
+      "b.csv",
+      "lifting_cylinder,,bulk_density_kg_m3,fill\nlifting_cylinder,,repose_angle_deg,again\n");
+  absl::StatusOr<std::vector<dem::scenario::Measurement>> rows = ReadConditionsFiles({a, b});
+  ASSERT_FALSE(rows.ok());
+  EXPECT_EQ(rows.status().message(),
+            b +
+                ":3: observable=repose_angle_deg must be named once per condition over all the "
+                "conditions files: " +
+                a +
+                ":2 has lifting_cylinder.repose_angle_deg at condition "
+                "'' already");
+}
+
+TEST(ConditionsFiles, ABadRowInTheSecondFileIsRefusedWithThatFileAndLine) {
+  const std::string a = WriteConditions("good.csv", "lifting_cylinder,,repose_angle_deg,heap\n");
+  const std::string b = WriteConditions("bad.csv", "lifting_cylinder,,repose_angel_deg,typo\n");
+  absl::StatusOr<std::vector<dem::scenario::Measurement>> rows = ReadConditionsFiles({a, b});
+  ASSERT_FALSE(rows.ok());
+  EXPECT_NE(rows.status().message().find("bad.csv"), std::string::npos) << rows.status();
+  EXPECT_NE(rows.status().message().find("repose_angel_deg"), std::string::npos) << rows.status();
 }
 
 }  // namespace
