@@ -748,15 +748,11 @@ namespace {
 // time in a lab test (docs/performance.md, "Store-to-load forwarding").
 inline void PairTorques(const Vec3& n, const Vec3& ft, const Vec3& rolling, double lever_i,
                         double lever_j, Vec3& torque_i, Vec3& torque_j) {
-  const double cx = n.y() * ft.z() - n.z() * ft.y();
-  const double cy = n.z() * ft.x() - n.x() * ft.z();
-  const double cz = n.x() * ft.y() - n.y() * ft.x();
-  torque_i.x() = rolling.x() - lever_i * cx;
-  torque_i.y() = rolling.y() - lever_i * cy;
-  torque_i.z() = rolling.z() - lever_i * cz;
-  torque_j.x() = -rolling.x() - lever_j * cx;
-  torque_j.y() = -rolling.y() - lever_j * cy;
-  torque_j.z() = -rolling.z() - lever_j * cz;
+  const Vec3 c = Cross(n, ft);
+  for (int d = 0; d < 3; ++d) {
+    torque_i[d] = rolling[d] - lever_i * c[d];
+    torque_j[d] = -rolling[d] - lever_j * c[d];
+  }
 }
 }  // namespace
 
