@@ -26,12 +26,6 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GRPCPP REQUIRED IMPORTED_TARGET grpc++)
 find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
 
-# The kernel version stored with every result: project version and commit.
-execute_process(COMMAND git rev-parse --short=10 HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-  OUTPUT_VARIABLE CROSSCUT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT CROSSCUT_COMMIT)
-  set(CROSSCUT_COMMIT "nogit")
-endif()
 # The instruction set everything is compiled for (docs/performance.md, "Instruction set"):
 # baseline (x86-64 with SSE2, runs on any x86-64), x86-64-v3 (AVX2 and FMA), x86-64-v4
 # (AVX-512) or native (this CPU's). It is part of the kernel version, so that results are
@@ -44,7 +38,17 @@ endif()
 if(NOT CROSSCUT_ISA STREQUAL "baseline")
   add_compile_options(-march=${CROSSCUT_ISA})
 endif()
-set(CROSSCUT_KERNEL_VERSION "${PROJECT_VERSION}+${CROSSCUT_COMMIT}.${CROSSCUT_ISA}")
+# The kernel version stored with every result: project version, commit (read at every
+# build, not at configure time: scripts/kernel_version.cmake) and instruction set.
+set(CROSSCUT_GENERATED_DIR "${CMAKE_BINARY_DIR}/generated")
+add_custom_target(crosscut_kernel_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+          -DOUT=${CROSSCUT_GENERATED_DIR}/crosscut/kernel_version.h
+          -DPROJECT_VERSION=${PROJECT_VERSION} -DISA=${CROSSCUT_ISA}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/kernel_version.cmake
+  BYPRODUCTS ${CROSSCUT_GENERATED_DIR}/crosscut/kernel_version.h
+  COMMENT "Reading the kernel version from git"
+  VERBATIM)
 
 # Data shipped with the repository (benchmark initial states), found at run time.
 set(CROSSCUT_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -27,5 +27,6 @@ add_library(crosscut_dem
   ${CROSSCUT_DEM_EXTRA_SOURCES}
 )
 target_link_libraries(crosscut_dem PUBLIC crosscut_kernel TBB::tbb spdlog::spdlog fmt::fmt yaml-cpp)
-target_compile_definitions(crosscut_dem PRIVATE CROSSCUT_DATA_DIR="${CROSSCUT_DATA_DIR}"
-  CROSSCUT_KERNEL_VERSION="${CROSSCUT_KERNEL_VERSION}")
+target_compile_definitions(crosscut_dem PRIVATE CROSSCUT_DATA_DIR="${CROSSCUT_DATA_DIR}")
+target_include_directories(crosscut_dem PRIVATE ${CROSSCUT_GENERATED_DIR})
+add_dependencies(crosscut_dem crosscut_kernel_version)

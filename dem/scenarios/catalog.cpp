@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_format.h"
+#include "crosscut/kernel_version.h"  // generated at build time (scripts/kernel_version.cmake)
 #include "dem/model_spec.h"
 #include "dem/scenarios/cutter.h"
 #include "dem/scenarios/cutter_tally.h"
@@ -11,10 +12,6 @@
 #include "dem/scenarios/parameter_fields.h"
 #include "dem/scenarios/sphere_tests.h"
 #include "dem/simulation.h"
-
-#ifndef CROSSCUT_KERNEL_VERSION
-#define CROSSCUT_KERNEL_VERSION "unknown"
-#endif
 
 namespace dem::scenario {
 namespace {

@@ -6,12 +6,21 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <regex>
 
 #include "absl/strings/str_format.h"
 #include "dem/simulation.h"
 
 namespace dem::scenario {
 namespace {
+
+TEST(ScenarioCatalog, TheKernelVersionNamesTheProjectVersionTheCommitAndTheInstructionSet) {
+  // scripts/kernel_version.cmake writes it at every build: a commit of 10 hex digits (with
+  // a hash of the uncommitted change to dem/ or data/ after it, if any), or "nogit".
+  const std::regex form(
+      R"(^[0-9]+\.[0-9]+\.[0-9]+\+([0-9a-f]{10}(-dirty\.[0-9a-f]{8})?|nogit)\.(baseline|x86-64-v3|x86-64-v4|native)$)");
+  EXPECT_TRUE(std::regex_match(std::string(KernelVersion()), form)) << KernelVersion();
+}
 
 TEST(ScenarioCatalog, EveryScenarioListsItsParametersWithUnits) {
   for (const std::string& name : ScenarioNames()) {
