@@ -20,7 +20,7 @@ trials=6 seed=1 cli="$here/build/client/crosscut" dir="" min_rate=0.75 max_alarm
 levels="" effects=""
 conditions="$here/data/conditions/spheres.csv"
 base="normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity"
-noise="impact_speed_m_s=0.01,rebound_ratio=0.002,rolling_speed_m_s=0.005,roll_distance_m=0.01,contact_speed_m_s=0.005,separation_speed_m_s=0.005"
+noise="impact_speed_m_s=0.01,rebound_ratio=0.002,rebound_spin_rad_s=0.2,rolling_speed_m_s=0.005,roll_distance_m=0.01,contact_speed_m_s=0.005,separation_speed_m_s=0.005"
 scale="smoke" replicates=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -31,6 +31,7 @@ while [[ $# -gt 0 ]]; do
     --min-rate) min_rate="$2"; shift 2 ;;
     --max-alarms) max_alarms="$2"; shift 2 ;;
     --levels) levels="$2"; shift 2 ;;    # each effect at these strengths instead of draws
+    --levels=*) levels="${1#--levels=}"; shift ;;  # the form for levels that start with -
     --effects) effects="$2"; shift 2 ;;
     --conditions) conditions="$2"; shift 2 ;;
     --base) base="$2"; shift 2 ;;

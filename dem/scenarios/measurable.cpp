@@ -56,6 +56,9 @@ std::vector<ObservableSpec> SphereDropObservableSpecs() {
   return {{"impact_speed_m_s", "m/s", "speed at first contact"},
           {"rebound_height_m", "m", "apex of the first rebound"},
           {"rebound_ratio", "1", "rebound height over drop height"},
+          {"rebound_spin_rad_s", "rad/s",
+           "spin about the release's axis (+y) as the sphere leaves the plate (spin_rad_s if it "
+           "never touched)"},
           {"restitution", "1", "sqrt(rebound ratio)"}};
 }
 

@@ -54,10 +54,16 @@ absl::StatusOr<SimulationConfig> SphereConfig(const ScenarioRun& run, const OreM
 }
 
 // A sphere dropped on a steel plate: the shortest real DEM job (milliseconds), for
-// smoke tests of the service and its throughput benchmark. Measures the rebound.
+// smoke tests of the service and its throughput benchmark. Measures the rebound, and, for
+// a sphere released spinning about a horizontal axis, the spin it leaves with: in a contact
+// of a fraction of a millisecond a constant rolling torque (type A) acts at its cap from the
+// first touch, an elastic-plastic one (type C) only as far as the rolling has wound it, so
+// the two, alike in a steady roll, take different shares of the spin (docs/diagnose.md,
+// "The rolling twins").
 struct SphereDropParams {
   double diameter_mm = 10.0;
   double drop_height_m = 0.02;  // gap between the sphere's bottom and the plate
+  double spin_rad_s = 0.0;      // about +y at the release
   double max_time_s = 1.0;
 };
 
@@ -66,6 +72,7 @@ const std::vector<fields::Field<SphereDropParams>>& SphereDropFields() {
   static const std::vector<fields::Field<P>> fields = {
       {"diameter_mm", "mm", "sphere diameter", &P::diameter_mm},
       {"drop_height_m", "m", "gap between the sphere and the plate", &P::drop_height_m},
+      {"spin_rad_s", "rad/s", "spin about a horizontal axis (+y) at the release", &P::spin_rad_s},
       {"max_time_s", "s", "longest simulated time", &P::max_time_s},
   };
   return fields;
@@ -76,6 +83,7 @@ absl::StatusOr<BoundSphereTest<SphereDropParams>> BindSphereDrop(const ScenarioR
   return BindSphereTest<P>(run, SphereDropFields(),
                            {{"diameter_mm", &P::diameter_mm, 0.1, 1000.0, "mm"},
                             {"drop_height_m", &P::drop_height_m, 0.0, 10.0, "m"},
+                            {"spin_rad_s", &P::spin_rad_s, 0.0, 1000.0, "rad/s"},
                             {"max_time_s", &P::max_time_s, 1e-3, 60.0, "s"}});
 }
 
@@ -83,7 +91,8 @@ absl::StatusOr<BoundSphereTest<SphereDropParams>> BindSphereDrop(const ScenarioR
 // drop's and the roll's set-up, with the run's model, threads and cap.
 absl::StatusOr<std::unique_ptr<Simulation>> SphereOnPlate(const ScenarioRun& run,
                                                           const OreModel& ore, double radius,
-                                                          double half, double height) {
+                                                          double half, double height,
+                                                          double spin = 0.0) {
   absl::StatusOr<SimulationConfig> made = SphereConfig(run, ore);
   if (!made.ok()) return made.status();
   SimulationConfig config = std::move(*made);
@@ -91,6 +100,7 @@ absl::StatusOr<std::unique_ptr<Simulation>> SphereOnPlate(const ScenarioRun& run
                                        Vec3(0, 2 * half, 0), kSteel));
   ParticleInit sphere;
   sphere.position = Vec3(0, 0, height);
+  sphere.angular_velocity = Vec3(0, spin, 0);
   sphere.radius = radius;
   sphere.material = kOre;
   return Simulation::Create(config, {sphere});
@@ -208,14 +218,14 @@ absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
   if (!b.ok()) return b.status();
   const auto start = std::chrono::steady_clock::now();
   const double radius = 0.5e-3 * b->params.diameter_mm;
-  absl::StatusOr<std::unique_ptr<Simulation>> created =
-      SphereOnPlate(run, b->ore, radius, 10 * radius, radius + b->params.drop_height_m);
+  absl::StatusOr<std::unique_ptr<Simulation>> created = SphereOnPlate(
+      run, b->ore, radius, 10 * radius, radius + b->params.drop_height_m, b->params.spin_rad_s);
   if (!created.ok()) return created.status();
   Simulation& sim = **created;
   // Fall, touch, leave the plate, and stop at the rebound's apex (or at rest).
   const double drop_height = b->params.drop_height_m;
   bool touched = false, left = false;
-  double apex = 0.0, impact_speed = 0.0;
+  double apex = 0.0, impact_speed = 0.0, spin_at_leave = b->params.spin_rad_s;
   // Step by step: the contact lasts only some tens of steps, and the impact speed is the
   // one just before it.
   double previous_vz = 0.0;
@@ -228,7 +238,10 @@ absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
       impact_speed = -previous_vz;
     }
     previous_vz = vz;
-    if (touched && !left && gap > 0.0 && vz > 0.0) left = true;
+    if (touched && !left && gap > 0.0 && vz > 0.0) {
+      left = true;
+      spin_at_leave = sim.particles().angular_velocity[0].y();
+    }
     if (left) {
       apex = std::max(apex, gap);
       if (vz <= 0.0) break;
@@ -246,6 +259,7 @@ absl::StatusOr<ScenarioOutcome> RunSphereDrop(const ScenarioRun& run,
   out.observables["rebound_height_m"] = apex;
   out.observables["rebound_ratio"] = drop_height > 0.0 ? apex / drop_height : 0.0;
   out.observables["restitution"] = drop_height > 0.0 ? std::sqrt(apex / drop_height) : 0.0;
+  out.observables["rebound_spin_rad_s"] = spin_at_leave;
   OneSphereOutcome(sim, start, left, &out);
   if (progress) progress(1.0);
   return out;
@@ -351,7 +365,8 @@ absl::StatusOr<ScenarioOutcome> RunSpherePair(const ScenarioRun& run,
 }
 
 std::vector<std::string> SphereDropObservables(const std::string&) {
-  return {"impact_speed_m_s", "rebound_height_m", "rebound_ratio", "restitution"};
+  return {"impact_speed_m_s", "rebound_height_m", "rebound_ratio", "rebound_spin_rad_s",
+          "restitution"};
 }
 
 std::vector<ScenarioParameter> SphereDropParameters(const std::string& scenario) {

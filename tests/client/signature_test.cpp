@@ -32,8 +32,8 @@ TEST(Signature, RowsAreTheMeasuredOnesThenTheOtherObservablesOfTheirConditions) 
   absl::StatusOr<std::vector<SignatureRow>> rows =
       SignatureRows(TwoDrops(), dem::scenario::PaperOre());
   ASSERT_TRUE(rows.ok()) << rows.status();
-  // 2 measured, then 3 more observables of the sphere drop at each of the 2 conditions.
-  ASSERT_EQ(rows->size(), 2u + 2u * 3u);
+  // 2 measured, then 4 more observables of the sphere drop at each of the 2 conditions.
+  ASSERT_EQ(rows->size(), 2u + 2u * 4u);
   EXPECT_EQ((*rows)[0].measured, 0);
   EXPECT_EQ((*rows)[1].measured, 1);
   for (size_t i = 2; i < rows->size(); ++i) {

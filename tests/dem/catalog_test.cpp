@@ -117,6 +117,49 @@ TEST(ScenarioCatalog, SphereDropReboundsToRestitutionSquared) {
   EXPECT_NEAR(outcome->observables.at("restitution"), 0.3, 0.005);
 }
 
+// A sphere dropped spinning at 500 rad/s about a horizontal axis slides through the whole
+// impact, so a rolling law is at its cap mu_r R F_n throughout and takes a spin of
+// mu_r R J_n / I = 2.5 mu_r v_in (1 + e) / R (I = 2/5 m R^2, J_n = m v_in (1 + e)) besides
+// what friction takes; type A and type C alike. At 100 rad/s they part: the constant torque
+// of mu_r 0.3 stops the spin in the contact, while the spring, wound only as far as the
+// rolling has turned it, leaves the sphere turned back by the tangential spring as without
+// a rolling law.
+TEST(ScenarioCatalog,
+     ASpinningDropLosesMuRTimesItsNormalImpulseToRollingAndOnlyTheConstantTorqueStopsASlowSpin) {
+  const std::string base =
+      "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) ";
+  const auto spin_after = [&](const std::string& rolling, double spin) {
+    ScenarioRun run;
+    run.scenario = "sphere_drop";
+    run.model_spec = base + rolling + " body=gravity";
+    run.parameters = {{"spin_rad_s", spin}};
+    absl::StatusOr<ScenarioOutcome> out = RunScenario(run, {});
+    EXPECT_TRUE(out.ok()) << out.status();
+    return out.ok() ? *out : ScenarioOutcome{};
+  };
+  const ScenarioOutcome free = spin_after("", 500.0);
+  const double radius = 0.005, v_in = free.observables.at("impact_speed_m_s");
+  const double e = free.observables.at("restitution");
+  for (double mu_r : {0.05, 0.3}) {
+    const double expected = 2.5 * mu_r * v_in * (1.0 + e) / radius;
+    for (const char* law : {"rolling_constant", "rolling_epsd"}) {
+      const ScenarioOutcome braked =
+          spin_after(absl::StrFormat("rolling=%s(mu_r=%g)", law, mu_r), 500.0);
+      const double taken =
+          free.observables.at("rebound_spin_rad_s") - braked.observables.at("rebound_spin_rad_s");
+      EXPECT_NEAR(taken, expected, 0.02 * expected) << law << " mu_r=" << mu_r;
+    }
+  }
+  const double constant =
+      spin_after("rolling=rolling_constant(mu_r=0.3)", 100.0).observables.at("rebound_spin_rad_s");
+  const double spring =
+      spin_after("rolling=rolling_epsd(mu_r=0.3)", 100.0).observables.at("rebound_spin_rad_s");
+  const double without = spin_after("", 100.0).observables.at("rebound_spin_rad_s");
+  EXPECT_LT(std::abs(constant), 2.0);
+  EXPECT_LT(spring, -20.0);
+  EXPECT_LT(without, -20.0);
+}
+
 // A sphere launched sliding with no spin: friction mu decelerates it (mu g) and spins it
 // up; a constant rolling torque mu_r R m g (rolling_constant) brakes the spin. The slide
 // ends when v = R w, at t1 = v0 / (g (mu + 5/2 (mu - mu_r))); rolling then decelerates at
