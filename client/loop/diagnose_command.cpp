@@ -1,5 +1,6 @@
 // `crosscut diagnose`: the signature sweep of every candidate at the measured conditions,
 // then the figures of client/loop/diagnosis.h, printed and explained.
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <iostream>
@@ -12,12 +13,12 @@
 #include "client/loop/diagnosis.h"
 #include "client/loop/loop_internal.h"
 #include "client/loop/signature.h"
+#include "client/report/loop_report.h"
 #include "client/summary_stats.h"
 #include "client/table.h"
-#include "dem/scenarios/common.h"
-#include "client/report/loop_report.h"
 #include "client/write_file.h"
 #include "dem/scenarios/catalog.h"
+#include "dem/scenarios/common.h"
 #include "fmt/chrono.h"
 #include "fmt/format.h"
 #include "server/sweep_spec.h"
@@ -213,30 +214,45 @@ void PrintDiagnosisJson(const LoopCommands& c, const Diagnosis& d,
       VerdictName(d.verdict), JsonEscape(d.pattern), items, JsonEscape(d.next_measurement));
 }
 
-// The leading fits run at their best point (one sweep), and the diagnosis re-assessed on
+// The named fits run at their best point (one sweep), and the diagnosis re-assessed on
 // those runs: the chi^2 after each is then simulated, not the surrogate's.
-absl::Status Verify(ServiceSession& session, const LoopCommands& c, const dem::ModelSpec& model,
-                    const std::vector<Candidate>& candidates, const std::vector<RetuneKnob>& knobs,
-                    const std::vector<SignatureRow>& rows, const std::vector<DiagnosedRow>& drows,
-                    Diagnosis& d, int* rc) {
+absl::Status Verify(ServiceSession& session, const LoopCommands& c, const SignatureStudy& study,
+                    const std::vector<std::string>& which, const std::string& what, Diagnosis& d,
+                    int* rc) {
   std::vector<std::string> names, specs;
-  for (size_t k = 0; k < d.candidates.size() && k < kVerifiedCandidates; ++k) {
-    const CandidateFit& f = d.candidates[k];
-    absl::StatusOr<std::string> spec =
-        ModelAtPoint(model, &FindCandidate(candidates, f.name), f.strength, knobs, f.retune);
+  for (const CandidateFit& f : d.candidates) {
+    if (std::find(which.begin(), which.end(), f.name) == which.end()) continue;
+    absl::StatusOr<std::string> spec = ModelAtPoint(
+        study.model, &FindCandidate(study.candidates, f.name), f.strength, study.knobs, f.retune);
     if (!spec.ok()) return spec.status();
     names.push_back(f.name);
     specs.push_back(*spec);
   }
+  if (names.empty()) return absl::OkStatus();
   const std::string yaml = ModelsAtRowsYaml(
-      rows, specs, absl::StrFormat("diagnose %s on %s: the best fits", c.model, c.measurements),
+      study.rows, specs, absl::StrFormat("diagnose %s on %s: %s", c.model, c.measurements, what),
       c.scale, c.replicates);
   int64_t sweep_id = 0;
   absl::StatusOr<v1::JobList> jobs = RunSweep(session, yaml, "diagnose", c.quiet, &sweep_id, rc);
   if (!jobs.ok()) return jobs.status();
   std::map<std::string, std::vector<double>> simulated;
-  for (size_t k = 0; k < names.size(); ++k) simulated[names[k]] = MeansAt(rows, specs[k], *jobs);
-  return Reassess(d, drows, simulated);
+  for (size_t k = 0; k < names.size(); ++k)
+    simulated[names[k]] = MeansAt(study.rows, specs[k], *jobs);
+  return Reassess(d, study.drows, simulated);
+}
+
+// The first `count` fits of the ranking, or those not yet verified.
+std::vector<std::string> LeadingFits(const Diagnosis& d, size_t count) {
+  std::vector<std::string> names;
+  for (size_t k = 0; k < d.candidates.size() && k < count; ++k)
+    names.push_back(d.candidates[k].name);
+  return names;
+}
+std::vector<std::string> UnverifiedFits(const Diagnosis& d) {
+  std::vector<std::string> names;
+  for (const CandidateFit& f : d.candidates)
+    if (!f.verified) names.push_back(f.name);
+  return names;
 }
 
 // The leading fit, verified but not within noise, may only be a surrogate's miss (a
@@ -340,8 +356,8 @@ absl::StatusOr<DiagnoseResult> DiagnoseInSession(ServiceSession& session, const 
     *rc = FailWith("diagnose", d.status());
     return d.status();
   }
-  if (absl::Status v = Verify(session, c, study->model, study->candidates, study->knobs,
-                              study->rows, study->drows, *d, rc);
+  if (absl::Status v =
+          Verify(session, c, *study, LeadingFits(*d, kVerifiedCandidates), "the best fits", *d, rc);
       !v.ok()) {
     if (*rc == 0) *rc = FailWith("diagnose: verifying the best fits", v);
     return v;
@@ -349,6 +365,23 @@ absl::StatusOr<DiagnoseResult> DiagnoseInSession(ServiceSession& session, const 
   if (absl::Status r = RefineLeader(session, c, *study, *d, rc); !r.ok()) {
     if (*rc == 0) *rc = FailWith("diagnose: refining the best fit", r);
     return r;
+  }
+  // `unexplained` says that no candidate brings the measurements within noise: it is said
+  // only once every candidate has been run, since a quadratic surrogate that misses a row's
+  // response can rank the one that explains below the three verified (docs/diagnose.md).
+  if (d->verdict == Verdict::kUnexplained && !UnverifiedFits(*d).empty()) {
+    const std::string leader = d->candidates.front().name;
+    if (absl::Status v = Verify(session, c, *study, UnverifiedFits(*d), "the other fits", *d, rc);
+        !v.ok()) {
+      if (*rc == 0) *rc = FailWith("diagnose: verifying the other fits", v);
+      return v;
+    }
+    if (d->candidates.front().name != leader) {
+      if (absl::Status r = RefineLeader(session, c, *study, *d, rc); !r.ok()) {
+        if (*rc == 0) *rc = FailWith("diagnose: refining the best fit", r);
+        return r;
+      }
+    }
   }
   const std::string sweeps = study->last_sweep_id > study->sweep_id
                                  ? fmt::format("sweeps {} to {}", study->sweep_id, study->last_sweep_id)

@@ -6,6 +6,7 @@
 #include <sqlite3.h>
 
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -192,6 +193,39 @@ TEST_F(LoopTest, DiagnoseThroughAServerAndTwoWorkersNamesAHiddenDragAndReusesIts
             0);
 }
 
+// The drops and two spinning drops, on a restitution of 0.2882 against the model's 0.3:
+// the spin responds to the restitution in an S that its quadratic surrogate misses, so the
+// surrogate ranks restitution below the three it verifies, and those leave the verdict
+// `unexplained`. It is not said before every candidate has been run at its best point:
+// then restitution is named (docs/diagnose.md, "Verified by runs").
+TEST_F(LoopTest, DiagnoseRunsEveryCandidateBeforeItSaysUnexplained) {
+  const std::string bare =
+      "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity";
+  std::string conditions = ReadAll(kData + "/conditions/drops.csv");
+  conditions +=
+      "sphere_drop,diameter_mm=10 drop_height_m=0.02 spin_rad_s=50,rebound_spin_rad_s,spinning\n"
+      "sphere_drop,diameter_mm=10 drop_height_m=0.02 spin_rad_s=100,rebound_spin_rad_s,faster\n";
+  { std::ofstream(Path("conditions.csv")) << conditions; }
+  Client({"synth", "--truth",
+          "normal=hysteretic_linear(restitution=0.2882) tangential=coulomb_spring(mu_s=0.6) "
+          "body=gravity",
+          "--conditions", Path("conditions.csv"), "--noise",
+          "impact_speed_m_s=0.01,rebound_ratio=0.002,rebound_spin_rad_s=0.2", "--seed", "1", "--db",
+          Path("truth.db"), "--out", Path("set.csv"), "--quiet"});
+  Client({"measurements", "import", Path("set.csv"), "--name", "set", "--db", Path("blind.db")});
+  Client({"model", "save", "bare", bare, "--db", Path("blind.db")});
+  const std::string named =
+      Client({"diagnose", "--model", "bare", "--measurements", "set", "--replicates", "1", "--db",
+              Path("blind.db"), "--format", "json", "--quiet"});
+  EXPECT_NE(named.find("\"verdict\": \"effect\""), std::string::npos) << named;
+  EXPECT_NE(named.find("\"candidates\": [\n    {\"effect\": \"hysteretic_linear.restitution\""),
+            std::string::npos)
+      << named;
+  // Every candidate was run: none is left with the surrogate's figures.
+  EXPECT_EQ(named.find("\"verified\": false"), std::string::npos) << named;
+  const double e = JsonValueAfter(named, "\"hysteretic_linear.restitution\": {\"value\": ");
+  EXPECT_NEAR(e, 0.2882, 0.01) << named;
+}
 
 // docs/lab-tests.md's smoke rows with the paper's Solution 2: the angle of seed 1 and the
 // mean +- SE of seeds 1 to 3.
