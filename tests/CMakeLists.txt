@@ -48,8 +48,8 @@ set_tests_properties(loop_calibration_quick PROPERTIES LABELS integration TIMEOU
 
 # Blind trials of diagnose and fit: 6 hidden effects or decoys on the sphere tests (about
 # half a minute a trial); the 40-trial figures are docs/diagnose.md's. Six trials are a gate
-# against regressions, not the figure: at the 40-trial rate (0.94) six give 3 of 6 or fewer
-# one time in 300. Seed 1 gives 6 of 6.
+# against regressions, not the figure: at the 40-trial rate (0.97) six give 3 of 6 or fewer
+# one time in 2 500. Seed 1 gives 6 of 6.
 add_test(NAME identifiability_quick COMMAND bash ${PROJECT_SOURCE_DIR}/bench/identifiability.sh
   --trials 6 --seed 1 --min-rate 0.66 --crosscut $<TARGET_FILE:crosscut>)
 set_tests_properties(identifiability_quick PROPERTIES LABELS integration TIMEOUT 900)
