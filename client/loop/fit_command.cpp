@@ -3,6 +3,7 @@
 // simulated strengths and a parabola through their chi^2 refine it until chi^2 stops
 // falling. The result is saved as a new model version and compared, so the chi^2 it
 // reports is simulated.
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -19,6 +20,7 @@ namespace {
 
 constexpr int kMaxRounds = 4;
 constexpr double kFirstHalfWidth = 0.1;  // on the knob's [-1, 1] coordinate
+constexpr int kMaxWidenings = 2;         // rounds that found a plateau and widened
 
 // "adhesion_wall" or "adhesion_wall(f=0.3)": the name, and the knob's starting value.
 struct AddedEffect {
@@ -135,7 +137,8 @@ absl::StatusOr<Refined> RefineStrength(ServiceSession& session, const LoopComman
                                        const std::vector<double>& retune, int* rc) {
   Refined best{start, std::numeric_limits<double>::infinity()};
   double centre = start, h = kFirstHalfWidth;
-  for (int round = 1; round <= kMaxRounds; ++round) {
+  int widened = 0;
+  for (int round = 1; round <= kMaxRounds + widened; ++round) {
     const double lo = std::max(-1.0, centre - h), hi = std::min(1.0, centre + h);
     absl::StatusOr<std::vector<Simulated>> points =
         SimulateAt(session, c, study, cand, d, {lo, 0.5 * (lo + hi), hi}, retune, rc);
@@ -155,7 +158,18 @@ absl::StatusOr<Refined> RefineStrength(ServiceSession& session, const LoopComman
                              FormatFigure(KnobStrength(cand, (*points)[2].x)),
                              FormatFigure((*points)[0].chi2), FormatFigure((*points)[1].chi2),
                              FormatFigure((*points)[2].chi2));
-    if (round > 1 && before.chi2 - best.chi2 < std::max(0.5, 0.01 * before.chi2)) break;
+    // A plateau (the three within 0.5 of each other) shows no way down: past a threshold a
+    // law can stop acting more (a rolling resistance that keeps the sphere from rolling at
+    // all). The bracket is widened fourfold about the same centre, up to twice, rather
+    // than narrowed on nothing.
+    const auto [least, most] =
+        std::minmax({(*points)[0].chi2, (*points)[1].chi2, (*points)[2].chi2});
+    if (most - least < 0.5 && widened < kMaxWidenings && h < 1.0) {
+      ++widened;
+      h = std::min(1.0, 4.0 * h);
+      continue;
+    }
+    if (round > 1 + widened && before.chi2 - best.chi2 < std::max(0.5, 0.01 * before.chi2)) break;
     centre = std::isfinite(vertex) ? std::clamp(vertex, centre - 2 * h, centre + 2 * h) : best.x;
     centre = std::clamp(centre, -1.0, 1.0);
     h *= 0.5;

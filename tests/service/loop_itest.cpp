@@ -227,6 +227,39 @@ TEST_F(LoopTest, DiagnoseRunsEveryCandidateBeforeItSaysUnexplained) {
   EXPECT_NEAR(e, 0.2882, 0.01) << named;
 }
 
+// A constant rolling resistance past mu_r of about 0.45 keeps the launched sphere from
+// rolling at all: every roll is the same slide, and chi^2 is flat over the rest of the
+// span. fit started there (mu_r 0.8) found 1401 at all three points and stopped where it
+// began; it now widens the bracket on a plateau and comes down towards the truth (0.4325).
+TEST_F(LoopTest, FitStartedOnAPlateauWidensItsBracketAndLeavesIt) {
+  std::string rolls = "scenario,condition,observable,source\n";
+  std::istringstream spheres(ReadAll(kData + "/conditions/spheres.csv"));
+  for (std::string line; std::getline(spheres, line);)
+    if (line.rfind("sphere_roll,", 0) == 0) rolls += line + "\n";
+  { std::ofstream(Path("rolls.csv")) << rolls; }
+  const std::string bare =
+      "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity";
+  Client({"synth", "--truth",
+          "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) "
+          "rolling=rolling_constant(mu_r=0.4325) body=gravity",
+          "--conditions", Path("rolls.csv"), "--noise",
+          "rolling_speed_m_s=0.005,roll_distance_m=0.01", "--seed", "1", "--db", Path("truth.db"),
+          "--out", Path("set.csv"), "--quiet"});
+  Client({"measurements", "import", Path("set.csv"), "--name", "rolls", "--db", Path("blind.db")});
+  Client({"model", "save", "bare", bare, "--db", Path("blind.db")});
+  const std::string fitted =
+      Client({"fit", "--model", "bare", "--add", "rolling_constant(mu_r=0.8)", "--measurements",
+              "rolls", "--save", "rolling", "--replicates", "1", "--db", Path("blind.db"),
+              "--format", "json", "--quiet"});
+  // On the plateau chi^2/dof is 1401 / 6 = 233.
+  EXPECT_LT(JsonValueAfter(fitted, "\"chi2_per_dof\": "), 100.0) << fitted;
+  const std::string version =
+      Client({"model", "show", "rolling", "--db", Path("blind.db"), "--format", "json"});
+  const double mu_r = JsonValueAfter(version, "rolling_constant(mu_r=");
+  EXPECT_LT(mu_r, 0.5) << version;
+  EXPECT_GT(mu_r, 0.3) << version;
+}
+
 // docs/lab-tests.md's smoke rows with the paper's Solution 2: the angle of seed 1 and the
 // mean +- SE of seeds 1 to 3.
 struct PageAngle {
