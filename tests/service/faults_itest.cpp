@@ -54,7 +54,7 @@ TEST_F(ServiceTest, AtItsSizeCapTheServerRefusesResultsAndTheWorkerKeepsThemUnti
   Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"});
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 60);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done' AND attempts = 1"), 60);
-  EXPECT_EQ(DoneLines(), 60);  // each ran once: no result was lost and run again
+  EXPECT_EQ(DoneLines(60), 60);  // each ran once: no result was lost and run again
   EXPECT_NE(workers_[0]->Log().find("not taken yet"), std::string::npos) << workers_[0]->Log();
 }
 
@@ -100,7 +100,7 @@ TEST_F(ServiceTest, OnARealFullDiskAResultWaitsAndIsTakenWhenSpaceReturnsWithout
   Client({"watch", std::to_string(sweep), "--server", Address(), "--quiet"});
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 3);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done' AND attempts = 1"), 3);
-  EXPECT_EQ(DoneLines(), 3);
+  EXPECT_EQ(DoneLines(3), 3);
   workers_.clear();
   server_.reset();
 }

@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <chrono>
+#include <filesystem>
 #include <memory>
 #include <regex>
+#include <thread>
 
 #include "tests/service/process.h"
 
@@ -100,15 +103,22 @@ class ServiceTest : public ::testing::Test {
     return static_cast<int>(
         std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator()));
   }
-  int DoneLines() {
-    int n = 0;
-    for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
-      if (entry.path().extension() == ".log" &&
-          entry.path().stem().string().rfind("worker", 0) == 0) {
-        n += Count(ReadAll(entry.path().string()), R"(job \d+ done in)");
+  // The "job N done in" lines of every worker's log. A worker writes the line once the
+  // server has taken its report, so a sweep can be seen done a moment before its last line
+  // is written: the count is read again, for up to 5 s, until it reaches `expected`.
+  int DoneLines(int expected) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    for (;;) {
+      int n = 0;
+      for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+        if (entry.path().extension() == ".log" &&
+            entry.path().stem().string().rfind("worker", 0) == 0) {
+          n += Count(ReadAll(entry.path().string()), R"(job \d+ done in)");
+        }
       }
+      if (n >= expected || std::chrono::steady_clock::now() > deadline) return n;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    return n;
   }
 
   std::filesystem::path dir_;

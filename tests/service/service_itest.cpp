@@ -38,7 +38,7 @@ TEST_F(ServiceTest, PaperPresetAtSmokeScaleRunsThroughServerTwoWorkersAndClient)
   // of their twin's result.
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results WHERE worker LIKE 'reused: job %'"), 4);
   EXPECT_EQ(Query("SELECT COUNT(DISTINCT worker) FROM results WHERE worker NOT LIKE 'reused%'"), 2);
-  EXPECT_EQ(DoneLines(), 21);
+  EXPECT_EQ(DoneLines(21), 21);
   const std::string extraction = Client(
       {"table", "extraction", std::to_string(sweep), "--server", Address(), "--format", "csv"});
   // A row per level and size group that reached the level's lot: at one seed per level
@@ -130,7 +130,7 @@ TEST_F(ServiceTest, TheServerKilledMidSweepRestartsFromItsDbAndTheTablesEqualAnU
   ASSERT_EQ(watcher.Wait(600), 0) << watcher.Log();
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 4);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done'"), 4);
-  EXPECT_EQ(DoneLines(), 4);  // no job ran twice to completion
+  EXPECT_EQ(DoneLines(4), 4);  // no job ran twice to completion
   const std::string restarted =
       Client({"table", "extraction", std::to_string(sweep), "--server", Address(), "--format",
               "csv"}) +
@@ -157,7 +157,7 @@ TEST_F(ServiceTest, AThousandShortJobsOverFourWorkersAreEachDoneExactlyOnce) {
   EXPECT_EQ(Query("SELECT COUNT(*) FROM results"), 1000);
   EXPECT_EQ(Query("SELECT COUNT(*) FROM jobs WHERE state = 'done' AND attempts = 1"), 1000);
   EXPECT_EQ(Query("SELECT COUNT(DISTINCT job_id) FROM observables"), 1000);
-  EXPECT_EQ(DoneLines(), 1000);
+  EXPECT_EQ(DoneLines(1000), 1000);
   EXPECT_GE(Query("SELECT COUNT(DISTINCT substr(worker, 1, 8)) FROM results"), 2);
 }
 
