@@ -241,13 +241,14 @@ absl::Status Verify(ServiceSession& session, const LoopCommands& c, const Signat
   return Reassess(d, study.drows, simulated);
 }
 
-// The first `count` fits of the ranking, or those not yet verified.
+// The first `count` fits of the ranking.
 std::vector<std::string> LeadingFits(const Diagnosis& d, size_t count) {
   std::vector<std::string> names;
   for (size_t k = 0; k < d.candidates.size() && k < count; ++k)
     names.push_back(d.candidates[k].name);
   return names;
 }
+// The fits not yet run at their best point.
 std::vector<std::string> UnverifiedFits(const Diagnosis& d) {
   std::vector<std::string> names;
   for (const CandidateFit& f : d.candidates)
