@@ -135,6 +135,7 @@ absl::StatusOr<Refined> RefineStrength(ServiceSession& session, const LoopComman
                                        const SignatureStudy& study, const Candidate& cand,
                                        const Diagnosis& d, double start,
                                        const std::vector<double>& retune, int* rc) {
+  const char* tool = c.fit != nullptr && c.fit->parsed() ? "fit" : "diagnose";
   Refined best{start, std::numeric_limits<double>::infinity()};
   double centre = start, h = kFirstHalfWidth;
   int widened = 0;
@@ -152,12 +153,12 @@ absl::StatusOr<Refined> RefineStrength(ServiceSession& session, const LoopComman
       best.strength_se = std::abs(slope) * std::sqrt(1.0 / a2);  // chi^2 up by 1 one SE away
     }
     if (!c.quiet)
-      std::cerr << fmt::format("{}: round {}: {} = {} {} {} give chi^2 {} {} {}\n", c.fit != nullptr && c.fit->parsed() ? "fit" : "diagnose", round,
-                             cand.parameter, FormatFigure(KnobStrength(cand, (*points)[0].x)),
-                             FormatFigure(KnobStrength(cand, (*points)[1].x)),
-                             FormatFigure(KnobStrength(cand, (*points)[2].x)),
-                             FormatFigure((*points)[0].chi2), FormatFigure((*points)[1].chi2),
-                             FormatFigure((*points)[2].chi2));
+      std::cerr << fmt::format("{}: round {}: {} = {} {} {} give chi^2 {} {} {}\n", tool, round,
+                               cand.parameter, FormatFigure(KnobStrength(cand, (*points)[0].x)),
+                               FormatFigure(KnobStrength(cand, (*points)[1].x)),
+                               FormatFigure(KnobStrength(cand, (*points)[2].x)),
+                               FormatFigure((*points)[0].chi2), FormatFigure((*points)[1].chi2),
+                               FormatFigure((*points)[2].chi2));
     // A plateau (the three within 0.5 of each other) shows no way down: past a threshold a
     // law can stop acting more (a rolling resistance that keeps the sphere from rolling at
     // all). The bracket is widened fourfold about the same centre, up to twice, rather
@@ -169,16 +170,26 @@ absl::StatusOr<Refined> RefineStrength(ServiceSession& session, const LoopComman
       h = std::min(1.0, 4.0 * h);
       continue;
     }
-    if (round > 1 + widened && before.chi2 - best.chi2 < std::max(0.5, 0.01 * before.chi2)) break;
-    centre = std::isfinite(vertex) ? std::clamp(vertex, centre - 2 * h, centre + 2 * h) : best.x;
-    centre = std::clamp(centre, -1.0, 1.0);
+    // The vertex is the next centre, or, when the rounds stop, the last point to run.
+    const double next = std::clamp(
+        std::isfinite(vertex) ? std::clamp(vertex, centre - 2 * h, centre + 2 * h) : best.x, -1.0,
+        1.0);
+    const bool settled =
+        round > 1 + widened && before.chi2 - best.chi2 < std::max(0.5, 0.01 * before.chi2);
+    centre = next;
+    if (settled) break;
     h *= 0.5;
   }
   // The last round's vertex may lie between its points: run it, keep it if it is better.
   absl::StatusOr<std::vector<Simulated>> last =
       SimulateAt(session, c, study, cand, d, {centre}, retune, rc);
   if (!last.ok()) return last.status();
-  if ((*last)[0].chi2 < best.chi2) best.x = centre, best.chi2 = (*last)[0].chi2;
+  const bool better = (*last)[0].chi2 < best.chi2;
+  if (better) best.x = centre, best.chi2 = (*last)[0].chi2;
+  if (!c.quiet)
+    std::cerr << fmt::format("{}: the last vertex: {} = {} gives chi^2 {}{}\n", tool,
+                             cand.parameter, FormatFigure(KnobStrength(cand, centre)),
+                             FormatFigure((*last)[0].chi2), better ? ", the best" : "");
   return best;
 }
 

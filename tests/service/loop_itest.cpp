@@ -5,6 +5,7 @@
 // blind, through a server and two workers.
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -258,6 +259,65 @@ TEST_F(LoopTest, FitStartedOnAPlateauWidensItsBracketAndLeavesIt) {
   const double mu_r = JsonValueAfter(version, "rolling_constant(mu_r=");
   EXPECT_LT(mu_r, 0.5) << version;
   EXPECT_GT(mu_r, 0.3) << version;
+}
+
+// "fit: round 2: mu_r = 0.1 0.2 0.3 give chi^2 4 3 5" -> {0.1, 0.2, 0.3, 4, 3, 5}.
+std::vector<double> RoundFigures(const std::string& line) {
+  std::vector<double> out;
+  std::istringstream words(line.substr(line.find(" = ") + 3));
+  for (std::string word; words >> word;) {
+    if (word == "give" || word == "chi^2") continue;
+    out.push_back(std::stod(word));
+  }
+  return out;
+}
+
+TEST_F(LoopTest, FitRunsTheLastRoundsVertexAndKeepsTheBestPointItRan) {
+  std::string rolls = "scenario,condition,observable,source\n";
+  std::istringstream spheres(ReadAll(kData + "/conditions/spheres.csv"));
+  for (std::string line; std::getline(spheres, line);)
+    if (line.rfind("sphere_roll,", 0) == 0) rolls += line + "\n";
+  { std::ofstream(Path("rolls.csv")) << rolls; }
+  Client({"synth", "--truth",
+          "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) "
+          "rolling=rolling_constant(mu_r=0.17) body=gravity",
+          "--conditions", Path("rolls.csv"), "--noise",
+          "rolling_speed_m_s=0.005,roll_distance_m=0.01", "--seed", "2", "--db", Path("truth.db"),
+          "--out", Path("set.csv"), "--quiet"});
+  Client({"measurements", "import", Path("set.csv"), "--name", "rolls", "--db", Path("blind.db")});
+  Client(
+      {"model", "save", "bare",
+       "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity",
+       "--db", Path("blind.db")});
+  Client({"fit", "--model", "bare", "--add", "rolling_constant", "--measurements", "rolls",
+          "--save", "rolling", "--replicates", "1", "--db", Path("blind.db")});
+  const std::string log = ReadAll(Path("client.log"));
+  std::vector<double> last_round, all_x, all_chi2;
+  std::string vertex_line;
+  std::istringstream lines(log);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("fit: round ", 0) == 0) {
+      last_round = RoundFigures(line);
+      ASSERT_EQ(last_round.size(), 6u) << line;
+      for (int k = 0; k < 3; ++k)
+        all_x.push_back(last_round[k]), all_chi2.push_back(last_round[k + 3]);
+    }
+    if (line.rfind("fit: the last vertex: ", 0) == 0) vertex_line = line;
+  }
+  ASSERT_FALSE(last_round.empty()) << log;
+  ASSERT_FALSE(vertex_line.empty()) << log;
+  const double vertex = std::stod(vertex_line.substr(vertex_line.find(" = ") + 3));
+  const double vertex_chi2 = std::stod(vertex_line.substr(vertex_line.find("chi^2 ") + 6));
+  // The last run is the parabola's vertex, not a point of the last round run again.
+  for (int k = 0; k < 3; ++k) EXPECT_NE(vertex, last_round[k]) << log;
+  all_x.push_back(vertex);
+  all_chi2.push_back(vertex_chi2);
+  const size_t best = std::min_element(all_chi2.begin(), all_chi2.end()) - all_chi2.begin();
+  const std::string version =
+      Client({"model", "show", "rolling", "--db", Path("blind.db"), "--format", "json"});
+  // Both figures as the log prints them: four significant digits.
+  EXPECT_NEAR(JsonValueAfter(version, "rolling_constant(mu_r="), all_x[best], 1e-3 * all_x[best])
+      << log << version;
 }
 
 // docs/lab-tests.md's smoke rows with the paper's Solution 2: the angle of seed 1 and the
