@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_format.h"
 #include "dem/effects/effect.h"
+#include "dem/effects/lanes.h"
 #include "dem/effects/normal/body_stiffness.h"
 #include "dem/validation/experiments.h"
 
@@ -53,27 +54,75 @@ class HystereticLinear final : public NormalEffect {
   }
 
   void Compute(ContactBlock& b) const override {
-    for (int k = 0; k < b.count; ++k) {
-      const PairConstants& c = pairs_[b.pair_type[k]];
-      double* h = b.history[k] + history_offset_;  // [0] previous force, [1] previous overlap
-      const double loading = LoadingStiffness(c, b.radius_i[k], b.radius_j[k]);
-      const double unloading = loading * c.inv_restitution_sq;
-      b.normal_stiffness[k] = loading;
-      b.normal_damping[k] = 0.0;
-      const double s = b.overlap[k];
-      if (s <= 0.0) {
-        h[0] = 0.0;
-        h[1] = 0.0;
-        b.normal_force[k] = 0.0;
-        b.elastic_energy[k] = 0.0;
-        continue;
-      }
-      const double force = std::max(std::min(h[0] + unloading * (s - h[1]), loading * s), 0.0);
-      h[0] = force;
-      h[1] = s;
-      b.normal_force[k] = force;
-      // A division per contact, spent only when the simulation sums the energy.
-      if (b.compute_energy) b.elastic_energy[k] = 0.5 * force * force / unloading;
+    int k = 0;
+    for (; k + lanes::kWidth <= b.count; k += lanes::kWidth) ComputeLanes(b, k);
+    for (; k < b.count; ++k) ComputeOne(b, k);
+  }
+
+  // The law, one contact: the reference the lanes reproduce bit for bit.
+  void ComputeOne(ContactBlock& b, int k) const {
+    const PairConstants& c = pairs_[b.pair_type[k]];
+    double* h = b.history[k] + history_offset_;  // [0] previous force, [1] previous overlap
+    const double loading = LoadingStiffness(c, b.radius_i[k], b.radius_j[k]);
+    const double unloading = loading * c.inv_restitution_sq;
+    b.normal_stiffness[k] = loading;
+    b.normal_damping[k] = 0.0;
+    const double s = b.overlap[k];
+    if (s <= 0.0) {
+      h[0] = 0.0;
+      h[1] = 0.0;
+      b.normal_force[k] = 0.0;
+      b.elastic_energy[k] = 0.0;
+      return;
+    }
+    const double force = std::max(std::min(h[0] + unloading * (s - h[1]), loading * s), 0.0);
+    h[0] = force;
+    h[1] = s;
+    b.normal_force[k] = force;
+    // A division per contact, spent only when the simulation sums the energy.
+    if (b.compute_energy) b.elastic_energy[k] = 0.5 * force * force / unloading;
+  }
+
+  // Contacts k to k + kWidth - 1: ComputeOne's operations in its order, without its branch (a
+  // contact apart takes zeros by selection), so that the divisions of several contacts run
+  // together and no branch is mispredicted on whether a pair touches.
+  void ComputeLanes(ContactBlock& b, int k) const {
+    using lanes::Doubles, lanes::kWidth;
+    auto constants = [&](int l) -> const PairConstants& { return pairs_[b.pair_type[k + l]]; };
+    auto record = [&](int l) { return b.history[k + l] + history_offset_; };
+    const Doubles youngs_i = lanes::Gather([&](int l) { return constants(l).youngs_i; });
+    const Doubles youngs_j = lanes::Gather([&](int l) { return constants(l).youngs_j; });
+    const Doubles multiplier = lanes::Gather([&](int l) { return constants(l).multiplier; });
+    const Doubles inv_restitution_sq =
+        lanes::Gather([&](int l) { return constants(l).inv_restitution_sq; });
+    const Doubles previous_force = lanes::Gather([&](int l) { return record(l)[0]; });
+    const Doubles previous_overlap = lanes::Gather([&](int l) { return record(l)[1]; });
+    // SeriesBodyStiffness, then LoadingStiffness's multiplier, as written there.
+    const Doubles k_i = youngs_i * 2.0 * lanes::Load(b.radius_i + k);
+    const Doubles k_j = youngs_j * 2.0 * lanes::Load(b.radius_j + k);
+    const Doubles loading = multiplier * (k_i * k_j / (k_i + k_j));
+    const Doubles unloading = loading * inv_restitution_sq;
+    lanes::Store(b.normal_stiffness + k, loading);
+    lanes::Store(b.normal_damping + k, lanes::Zero());
+    const Doubles s = lanes::Load(b.overlap + k);
+    const lanes::Mask apart = lanes::LessEqual(s, lanes::Zero());
+    const Doubles zero = lanes::Zero();
+    const Doubles loaded = lanes::Max(
+        lanes::Min(previous_force + unloading * (s - previous_overlap), loading * s), zero);
+    const Doubles force = lanes::Select(apart, zero, loaded);
+    const Doubles overlap_kept = lanes::Select(apart, zero, s);
+    lanes::Store(b.normal_force + k, force);
+    if (b.compute_energy) {
+      lanes::Store(b.elastic_energy + k,
+                   lanes::Select(apart, zero, 0.5 * force * force / unloading));
+    } else {
+      for (int l = 0; l < kWidth; ++l)
+        if (lanes::Lane(apart, l)) b.elastic_energy[k + l] = 0.0;
+    }
+    for (int l = 0; l < kWidth; ++l) {
+      double* h = record(l);
+      h[0] = force[l];
+      h[1] = overlap_kept[l];
     }
   }
 

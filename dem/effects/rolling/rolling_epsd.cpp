@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_format.h"
 #include "dem/effects/effect.h"
+#include "dem/effects/lanes.h"
 #include "dem/validation/experiments.h"
 
 namespace dem {
@@ -60,35 +61,96 @@ class RollingEpsd final : public ContactEffect {
   explicit RollingEpsd(std::vector<PairConstants> pairs) : pairs_(std::move(pairs)) {}
 
   void Compute(ContactBlock& b) const override {
-    for (int k = 0; k < b.count; ++k) {
-      double* h = b.history[k] + history_offset_;  // spring torque on i, N m
-      if (b.overlap[k] <= 0.0) {
-        h[0] = h[1] = h[2] = 0.0;
-        b.rolling_torque[k].setZero();
-        continue;
+    int k = 0;
+    // Two SSE2 lanes lose here (docs/performance.md, "Contact effects in lanes"): a lane
+    // group's long chain of roots and divisions fills the reorder window that, contact by
+    // contact, overlaps several chains.
+    if constexpr (lanes::kWidth >= 4) {
+      for (; k + lanes::kWidth <= b.count; k += lanes::kWidth) ComputeLanes(b, k);
+    }
+    for (; k < b.count; ++k) ComputeOne(b, k);
+  }
+
+  // The law, one contact: the reference the lanes reproduce bit for bit.
+  void ComputeOne(ContactBlock& b, int k) const {
+    double* h = b.history[k] + history_offset_;  // spring torque on i, N m
+    if (b.overlap[k] <= 0.0) {
+      h[0] = h[1] = h[2] = 0.0;
+      b.rolling_torque[k].setZero();
+      return;
+    }
+    const PairConstants& c = pairs_[b.pair_type[k]];
+    const Vec3& n = b.normal[k];
+    const double r_star = b.reduced_radius[k];
+    const double kr = c.rule == kTangential
+                          ? c.stiffness_ratio * b.normal_stiffness[k] * r_star * r_star
+                          : 2.25 * b.normal_stiffness[k] * c.mu_r * c.mu_r * r_star * r_star;
+    Vec3 spring(h[0], h[1], h[2]);
+    spring -= spring.dot(n) * n;
+    spring -= kr * b.dt * b.rolling_velocity[k];
+    const double cap = c.mu_r * r_star * b.friction_load[k];
+    const double spring_sq = spring.squaredNorm();
+    Vec3 total = spring;
+    if (spring_sq > cap * cap) {
+      spring *= cap / std::sqrt(spring_sq);
+      total = spring;
+    } else if (c.damping_ratio > 0.0) {
+      total -=
+          c.damping_ratio * 2.0 * std::sqrt(ContactPointInertia(b, k) * kr) * b.rolling_velocity[k];
+    }
+    h[0] = spring.x();
+    h[1] = spring.y();
+    h[2] = spring.z();
+    b.rolling_torque[k] = total;
+  }
+
+  // Contacts k to k + kWidth - 1: ComputeOne's operations in its order, its branches made
+  // selections. A group in which any pair type has a rolling dashpot is left to ComputeOne.
+  void ComputeLanes(ContactBlock& b, int k) const {
+    using lanes::Doubles, lanes::kWidth;
+    auto constants = [&](int l) -> const PairConstants& { return pairs_[b.pair_type[k + l]]; };
+    for (int l = 0; l < kWidth; ++l) {
+      if (constants(l).damping_ratio > 0.0) {
+        for (int m = 0; m < kWidth; ++m) ComputeOne(b, k + m);
+        return;
       }
-      const PairConstants& c = pairs_[b.pair_type[k]];
-      const Vec3& n = b.normal[k];
-      const double r_star = b.reduced_radius[k];
-      const double kr = c.rule == kTangential
-                            ? c.stiffness_ratio * b.normal_stiffness[k] * r_star * r_star
-                            : 2.25 * b.normal_stiffness[k] * c.mu_r * c.mu_r * r_star * r_star;
-      Vec3 spring(h[0], h[1], h[2]);
-      spring -= spring.dot(n) * n;
-      spring -= kr * b.dt * b.rolling_velocity[k];
-      const double cap = c.mu_r * r_star * b.friction_load[k];
-      const double spring_sq = spring.squaredNorm();
-      Vec3 total = spring;
-      if (spring_sq > cap * cap) {
-        spring *= cap / std::sqrt(spring_sq);
-        total = spring;
-      } else if (c.damping_ratio > 0.0) {
-        total -= c.damping_ratio * 2.0 * std::sqrt(ContactPointInertia(b, k) * kr) * b.rolling_velocity[k];
-      }
-      h[0] = spring.x();
-      h[1] = spring.y();
-      h[2] = spring.z();
-      b.rolling_torque[k] = total;
+    }
+    auto record = [&](int l) { return b.history[k + l] + history_offset_; };
+    const Doubles mu_r = lanes::Gather([&](int l) { return constants(l).mu_r; });
+    const Doubles ratio = lanes::Gather([&](int l) { return constants(l).stiffness_ratio; });
+    const lanes::Mask epsd = lanes::Less(lanes::Broadcast(0.5), lanes::Gather([&](int l) {
+                                           return constants(l).rule == kTangential ? 0.0 : 1.0;
+                                         }));
+    const Doubles r_star = lanes::Load(b.reduced_radius + k);
+    const Doubles knl = lanes::Load(b.normal_stiffness + k);
+    const Doubles kr = lanes::Select(epsd, 2.25 * knl * mu_r * mu_r * r_star * r_star,
+                                     ratio * knl * r_star * r_star);
+    lanes::Triple spring = lanes::GatherTriple(record);
+    const lanes::Triple n = lanes::GatherTriple([&](int l) { return b.normal[k + l].data(); });
+    const lanes::Triple w =
+        lanes::GatherTriple([&](int l) { return b.rolling_velocity[k + l].data(); });
+    const Doubles along_n = lanes::Dot(spring, n);
+    const Doubles kr_dt = kr * b.dt;
+    spring = {spring.x - along_n * n.x, spring.y - along_n * n.y, spring.z - along_n * n.z};
+    spring = {spring.x - kr_dt * w.x, spring.y - kr_dt * w.y, spring.z - kr_dt * w.z};
+    const Doubles cap = mu_r * r_star * lanes::Load(b.friction_load + k);
+    const Doubles spring_sq = lanes::Dot(spring, spring);
+    const lanes::Mask sliding = lanes::Less(cap * cap, spring_sq);
+    // A root and a division a lane, spent only on a group in which a contact slips.
+    if (lanes::Any(sliding)) {
+      const Doubles scale = cap / lanes::Sqrt(spring_sq);
+      auto capped = [&](Doubles s) { return lanes::Select(sliding, s * scale, s); };
+      spring = {capped(spring.x), capped(spring.y), capped(spring.z)};
+    }
+    const lanes::Mask apart = lanes::LessEqual(lanes::Load(b.overlap + k), lanes::Zero());
+    auto touching = [&](Doubles s) { return lanes::Select(apart, lanes::Zero(), s); };
+    const lanes::Triple kept = {touching(spring.x), touching(spring.y), touching(spring.z)};
+    for (int l = 0; l < kWidth; ++l) {
+      double* h = record(l);
+      h[0] = kept.x[l];
+      h[1] = kept.y[l];
+      h[2] = kept.z[l];
+      b.rolling_torque[k + l] = Vec3(kept.x[l], kept.y[l], kept.z[l]);
     }
   }
 

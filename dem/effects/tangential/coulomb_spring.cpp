@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_format.h"
 #include "dem/effects/effect.h"
+#include "dem/effects/lanes.h"
 #include "dem/validation/experiments.h"
 
 namespace dem {
@@ -67,34 +68,106 @@ class CoulombSpring final : public ContactEffect {
   explicit CoulombSpring(std::vector<PairConstants> pairs) : pairs_(std::move(pairs)) {}
 
   void Compute(ContactBlock& b) const override {
-    for (int k = 0; k < b.count; ++k) {
-      double* h = b.history[k] + history_offset_;  // spring force on i, N
-      if (b.overlap[k] <= 0.0) {
-        h[0] = h[1] = h[2] = 0.0;
-        b.tangential_force[k].setZero();
-        continue;
-      }
-      const PairConstants& c = pairs_[b.pair_type[k]];
-      const Vec3& n = b.normal[k];
-      const Vec3& slip = b.tangential_velocity[k];
-      const double kt = c.stiffness_ratio * b.normal_stiffness[k];
-      Vec3 spring = IntoTangentPlane(Vec3(h[0], h[1], h[2]), n, c.update) - kt * b.dt * slip;
-      const double cap_static = c.mu_s * b.friction_load[k];
-      const double spring_sq = spring.squaredNorm();
-      Vec3 total;
-      if (spring_sq > cap_static * cap_static) {
-        // Sliding: the spring stays stretched at the dynamic limit, no dashpot.
-        const double cap_dynamic = c.mu_d * b.friction_load[k];
-        spring *= cap_dynamic / std::sqrt(spring_sq);
-        total = spring;
-      } else {
-        total = spring;
-        if (c.dashpot) total -= b.normal_damping[k] * slip;
-      }
-      h[0] = spring.x();
-      h[1] = spring.y();
-      h[2] = spring.z();
-      b.tangential_force[k] = total;
+    int k = 0;
+    // Two SSE2 lanes lose here (docs/performance.md, "Contact effects in lanes"): a lane
+    // group's long chain of roots and divisions fills the reorder window that, contact by
+    // contact, overlaps several chains.
+    if constexpr (lanes::kWidth >= 4) {
+      for (; k + lanes::kWidth <= b.count; k += lanes::kWidth) ComputeLanes(b, k);
+    }
+    for (; k < b.count; ++k) ComputeOne(b, k);
+  }
+
+  // The law, one contact: the reference the lanes reproduce bit for bit.
+  void ComputeOne(ContactBlock& b, int k) const {
+    double* h = b.history[k] + history_offset_;  // spring force on i, N
+    if (b.overlap[k] <= 0.0) {
+      h[0] = h[1] = h[2] = 0.0;
+      b.tangential_force[k].setZero();
+      return;
+    }
+    const PairConstants& c = pairs_[b.pair_type[k]];
+    const Vec3& n = b.normal[k];
+    const Vec3& slip = b.tangential_velocity[k];
+    const double kt = c.stiffness_ratio * b.normal_stiffness[k];
+    Vec3 spring = IntoTangentPlane(Vec3(h[0], h[1], h[2]), n, c.update) - kt * b.dt * slip;
+    const double cap_static = c.mu_s * b.friction_load[k];
+    const double spring_sq = spring.squaredNorm();
+    Vec3 total;
+    if (spring_sq > cap_static * cap_static) {
+      // Sliding: the spring stays stretched at the dynamic limit, no dashpot.
+      const double cap_dynamic = c.mu_d * b.friction_load[k];
+      spring *= cap_dynamic / std::sqrt(spring_sq);
+      total = spring;
+    } else {
+      total = spring;
+      if (c.dashpot) total -= b.normal_damping[k] * slip;
+    }
+    h[0] = spring.x();
+    h[1] = spring.y();
+    h[2] = spring.z();
+    b.tangential_force[k] = total;
+  }
+
+  // Contacts k to k + kWidth - 1: ComputeOne's operations in its order, its branches made
+  // selections: both spring updates for every lane, the dynamic cap and the dashpot for a
+  // group in which some lane needs them.
+  void ComputeLanes(ContactBlock& b, int k) const {
+    using lanes::Doubles, lanes::Mask, lanes::Select, lanes::Triple;
+    auto constants = [&](int l) -> const PairConstants& { return pairs_[b.pair_type[k + l]]; };
+    auto record = [&](int l) { return b.history[k + l] + history_offset_; };
+    auto flag = [&](auto of) {
+      return lanes::Less(lanes::Broadcast(0.5),
+                         lanes::Gather([&](int l) { return of(constants(l)) ? 1.0 : 0.0; }));
+    };
+    const Mask project = flag([](const PairConstants& c) { return c.update == kProject; });
+    const Mask dashpot = flag([](const PairConstants& c) { return c.dashpot; });
+    const Triple stored = lanes::GatherTriple(record);
+    const Triple n = lanes::GatherTriple([&](int l) { return b.normal[k + l].data(); });
+    const Triple slip =
+        lanes::GatherTriple([&](int l) { return b.tangential_velocity[k + l].data(); });
+    // IntoTangentPlane.
+    const Doubles along_n = lanes::Dot(stored, n);
+    const Triple projected = {stored.x - along_n * n.x, stored.y - along_n * n.y,
+                              stored.z - along_n * n.z};
+    const Doubles projected_sq = lanes::Dot(projected, projected);
+    const Doubles keep = lanes::Sqrt(lanes::Dot(stored, stored) / projected_sq);
+    const Mask unturned = lanes::LessEqual(projected_sq, lanes::Zero());
+    auto turned = [&](Doubles p) { return Select(project, p, Select(unturned, p, p * keep)); };
+    const Doubles kt_dt = lanes::Gather([&](int l) { return constants(l).stiffness_ratio; }) *
+                          lanes::Load(b.normal_stiffness + k) * b.dt;
+    Triple spring = {turned(projected.x) - kt_dt * slip.x, turned(projected.y) - kt_dt * slip.y,
+                     turned(projected.z) - kt_dt * slip.z};
+    const Doubles load = lanes::Load(b.friction_load + k);
+    const Doubles cap_static = lanes::Gather([&](int l) { return constants(l).mu_s; }) * load;
+    const Doubles spring_sq = lanes::Dot(spring, spring);
+    const Mask sliding = lanes::Less(cap_static * cap_static, spring_sq);
+    // A root and a division a lane, spent only on a group in which a contact slides.
+    if (lanes::Any(sliding)) {
+      const Doubles scale =
+          lanes::Gather([&](int l) { return constants(l).mu_d; }) * load / lanes::Sqrt(spring_sq);
+      spring = {Select(sliding, spring.x * scale, spring.x),
+                Select(sliding, spring.y * scale, spring.y),
+                Select(sliding, spring.z * scale, spring.z)};
+    }
+    Triple force = spring;
+    if (lanes::Any(dashpot)) {
+      const Doubles damping = lanes::Load(b.normal_damping + k);
+      auto damped = [&](Doubles s, Doubles v) {
+        return Select(sliding, s, Select(dashpot, s - damping * v, s));
+      };
+      force = {damped(spring.x, slip.x), damped(spring.y, slip.y), damped(spring.z, slip.z)};
+    }
+    const Mask apart = lanes::LessEqual(lanes::Load(b.overlap + k), lanes::Zero());
+    auto touching = [&](Doubles s) { return Select(apart, lanes::Zero(), s); };
+    spring = {touching(spring.x), touching(spring.y), touching(spring.z)};
+    force = {touching(force.x), touching(force.y), touching(force.z)};
+    for (int l = 0; l < lanes::kWidth; ++l) {
+      double* h = record(l);
+      h[0] = spring.x[l];
+      h[1] = spring.y[l];
+      h[2] = spring.z[l];
+      b.tangential_force[k + l] = Vec3(force.x[l], force.y[l], force.z[l]);
     }
   }
 
