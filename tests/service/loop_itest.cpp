@@ -49,6 +49,26 @@ class LoopTest : public ServiceTest {
     sqlite3_close(db);
     return out;
   }
+  // The rolls of data/conditions/spheres.csv synthesised (truth.db) from the bare model with
+  // a constant rolling resistance mu_r, and imported as 'rolls' into blind.db beside the bare
+  // model 'bare': what a fit then reads holds no trace of mu_r.
+  void BlindRolls(const std::string& mu_r, const std::string& seed) {
+    std::string rolls = "scenario,condition,observable,source\n";
+    std::istringstream spheres(ReadAll(kData + "/conditions/spheres.csv"));
+    for (std::string line; std::getline(spheres, line);)
+      if (line.rfind("sphere_roll,", 0) == 0) rolls += line + "\n";
+    { std::ofstream(Path("rolls.csv")) << rolls; }
+    const std::string bare =
+        "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) "
+        "body=gravity";
+    Client({"synth", "--truth", bare + " rolling=rolling_constant(mu_r=" + mu_r + ")",
+            "--conditions", Path("rolls.csv"), "--noise",
+            "rolling_speed_m_s=0.005,roll_distance_m=0.01", "--seed", seed, "--db",
+            Path("truth.db"), "--out", Path("set.csv"), "--quiet"});
+    Client(
+        {"measurements", "import", Path("set.csv"), "--name", "rolls", "--db", Path("blind.db")});
+    Client({"model", "save", "bare", bare, "--db", Path("blind.db")});
+  }
   std::string Figures(const std::string& db_file, int64_t comparison) {
     return Rows(db_file,
                 "SELECT scenario, condition, observable, measured, sd, repeats, u, predicted, se, n, z FROM "
@@ -233,21 +253,7 @@ TEST_F(LoopTest, DiagnoseRunsEveryCandidateBeforeItSaysUnexplained) {
 // span. fit started there (mu_r 0.8) found 1401 at all three points and stopped where it
 // began; it now widens the bracket on a plateau and comes down towards the truth (0.4325).
 TEST_F(LoopTest, FitStartedOnAPlateauWidensItsBracketAndLeavesIt) {
-  std::string rolls = "scenario,condition,observable,source\n";
-  std::istringstream spheres(ReadAll(kData + "/conditions/spheres.csv"));
-  for (std::string line; std::getline(spheres, line);)
-    if (line.rfind("sphere_roll,", 0) == 0) rolls += line + "\n";
-  { std::ofstream(Path("rolls.csv")) << rolls; }
-  const std::string bare =
-      "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity";
-  Client({"synth", "--truth",
-          "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) "
-          "rolling=rolling_constant(mu_r=0.4325) body=gravity",
-          "--conditions", Path("rolls.csv"), "--noise",
-          "rolling_speed_m_s=0.005,roll_distance_m=0.01", "--seed", "1", "--db", Path("truth.db"),
-          "--out", Path("set.csv"), "--quiet"});
-  Client({"measurements", "import", Path("set.csv"), "--name", "rolls", "--db", Path("blind.db")});
-  Client({"model", "save", "bare", bare, "--db", Path("blind.db")});
+  BlindRolls("0.4325", "1");
   const std::string fitted =
       Client({"fit", "--model", "bare", "--add", "rolling_constant(mu_r=0.8)", "--measurements",
               "rolls", "--save", "rolling", "--replicates", "1", "--db", Path("blind.db"),
@@ -273,22 +279,7 @@ std::vector<double> RoundFigures(const std::string& line) {
 }
 
 TEST_F(LoopTest, FitRunsTheLastRoundsVertexAndKeepsTheBestPointItRan) {
-  std::string rolls = "scenario,condition,observable,source\n";
-  std::istringstream spheres(ReadAll(kData + "/conditions/spheres.csv"));
-  for (std::string line; std::getline(spheres, line);)
-    if (line.rfind("sphere_roll,", 0) == 0) rolls += line + "\n";
-  { std::ofstream(Path("rolls.csv")) << rolls; }
-  Client({"synth", "--truth",
-          "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) "
-          "rolling=rolling_constant(mu_r=0.17) body=gravity",
-          "--conditions", Path("rolls.csv"), "--noise",
-          "rolling_speed_m_s=0.005,roll_distance_m=0.01", "--seed", "2", "--db", Path("truth.db"),
-          "--out", Path("set.csv"), "--quiet"});
-  Client({"measurements", "import", Path("set.csv"), "--name", "rolls", "--db", Path("blind.db")});
-  Client(
-      {"model", "save", "bare",
-       "normal=hysteretic_linear(restitution=0.3) tangential=coulomb_spring(mu_s=0.6) body=gravity",
-       "--db", Path("blind.db")});
+  BlindRolls("0.17", "2");
   Client({"fit", "--model", "bare", "--add", "rolling_constant", "--measurements", "rolls",
           "--save", "rolling", "--replicates", "1", "--db", Path("blind.db")});
   const std::string log = ReadAll(Path("client.log"));
