@@ -30,7 +30,9 @@ CROSSCUT_LANES_INLINE Mask LessEqual(Doubles a, Doubles b) {
 CROSSCUT_LANES_INLINE Mask Less(Doubles a, Doubles b) {
   return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ);
 }
-CROSSCUT_LANES_INLINE Doubles Sqrt(Doubles a) { return _mm512_sqrt_pd(a); }
+// Zero-masked with every lane on: the same instruction and bits as _mm512_sqrt_pd, whose
+// undefined pass-through g++ 12 reports as an uninitialised read.
+CROSSCUT_LANES_INLINE Doubles Sqrt(Doubles a) { return _mm512_maskz_sqrt_pd(0xFF, a); }
 CROSSCUT_LANES_INLINE Doubles Select(Mask m, Doubles yes, Doubles no) {
   return _mm512_mask_blend_pd(m, no, yes);
 }
@@ -91,6 +93,11 @@ CROSSCUT_LANES_INLINE Doubles GatherLanes(const Of& of, std::index_sequence<L...
 template <typename Of>
 CROSSCUT_LANES_INLINE Doubles Gather(const Of& of) {
   return GatherLanes(of, std::make_index_sequence<kWidth>());
+}
+// Lane l set where of(l) holds: a per-contact condition (a pair type's rule, say) as a mask.
+template <typename Of>
+CROSSCUT_LANES_INLINE Mask MaskOf(const Of& of) {
+  return Less(Broadcast(0.5), Gather([&](int l) { return of(l) ? 1.0 : 0.0; }));
 }
 
 // Three components a lane, of an array of Vec3 (or of records of three doubles).

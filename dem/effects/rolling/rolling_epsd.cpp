@@ -118,9 +118,7 @@ class RollingEpsd final : public ContactEffect {
     auto record = [&](int l) { return b.history[k + l] + history_offset_; };
     const Doubles mu_r = lanes::Gather([&](int l) { return constants(l).mu_r; });
     const Doubles ratio = lanes::Gather([&](int l) { return constants(l).stiffness_ratio; });
-    const lanes::Mask epsd = lanes::Less(lanes::Broadcast(0.5), lanes::Gather([&](int l) {
-                                           return constants(l).rule == kTangential ? 0.0 : 1.0;
-                                         }));
+    const lanes::Mask epsd = lanes::MaskOf([&](int l) { return constants(l).rule != kTangential; });
     const Doubles r_star = lanes::Load(b.reduced_radius + k);
     const Doubles knl = lanes::Load(b.normal_stiffness + k);
     const Doubles kr = lanes::Select(epsd, 2.25 * knl * mu_r * mu_r * r_star * r_star,

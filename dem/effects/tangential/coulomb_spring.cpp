@@ -116,10 +116,7 @@ class CoulombSpring final : public ContactEffect {
     using lanes::Doubles, lanes::Mask, lanes::Select, lanes::Triple;
     auto constants = [&](int l) -> const PairConstants& { return pairs_[b.pair_type[k + l]]; };
     auto record = [&](int l) { return b.history[k + l] + history_offset_; };
-    auto flag = [&](auto of) {
-      return lanes::Less(lanes::Broadcast(0.5),
-                         lanes::Gather([&](int l) { return of(constants(l)) ? 1.0 : 0.0; }));
-    };
+    auto flag = [&](auto of) { return lanes::MaskOf([&](int l) { return of(constants(l)); }); };
     const Mask project = flag([](const PairConstants& c) { return c.update == kProject; });
     const Mask dashpot = flag([](const PairConstants& c) { return c.dashpot; });
     const Triple stored = lanes::GatherTriple(record);
