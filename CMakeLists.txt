@@ -27,16 +27,41 @@ pkg_check_modules(GRPCPP REQUIRED IMPORTED_TARGET grpc++)
 find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
 
 # The instruction set everything is compiled for (docs/performance.md, "Instruction set"):
+# host (the default: the widest of the next three this CPU runs, as GROMACS picks its SIMD),
 # baseline (x86-64 with SSE2, runs on any x86-64), x86-64-v3 (AVX2 and FMA), x86-64-v4
 # (AVX-512) or native (this CPU's). It is part of the kernel version, so that results are
-# treated as identical only when they came from the same arithmetic.
-set(CROSSCUT_ISA "baseline" CACHE STRING "baseline, x86-64-v3, x86-64-v4 or native")
-set_property(CACHE CROSSCUT_ISA PROPERTY STRINGS baseline x86-64-v3 x86-64-v4 native)
-if(NOT CROSSCUT_ISA MATCHES "^(baseline|x86-64-v3|x86-64-v4|native)$")
-  message(FATAL_ERROR "CROSSCUT_ISA=${CROSSCUT_ISA} must be baseline, x86-64-v3, x86-64-v4 or native")
+# treated as identical only when they came from the same arithmetic; a binary started on a
+# CPU without its instruction set says so and stops (dem/isa_guard.cpp).
+set(CROSSCUT_ISA "host" CACHE STRING "host, baseline, x86-64-v3, x86-64-v4 or native")
+set_property(CACHE CROSSCUT_ISA PROPERTY STRINGS host baseline x86-64-v3 x86-64-v4 native)
+if(NOT CROSSCUT_ISA MATCHES "^(host|baseline|x86-64-v3|x86-64-v4|native)$")
+  message(FATAL_ERROR "CROSSCUT_ISA=${CROSSCUT_ISA} must be host, baseline, x86-64-v3, x86-64-v4 or native")
 endif()
-if(NOT CROSSCUT_ISA STREQUAL "baseline")
-  add_compile_options(-march=${CROSSCUT_ISA})
+if(CROSSCUT_ISA STREQUAL "host")
+  try_run(host_isa_ran host_isa_compiled SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/scripts/host_isa.cpp
+    RUN_OUTPUT_VARIABLE host_isa)
+  if(NOT host_isa_compiled OR NOT host_isa_ran EQUAL 0
+     OR NOT host_isa MATCHES "^(baseline|x86-64-v3|x86-64-v4)$")
+    message(FATAL_ERROR "CROSSCUT_ISA=host: scripts/host_isa.cpp did not tell this CPU's "
+      "instruction set (compiled=${host_isa_compiled}, ran=${host_isa_ran}, said='${host_isa}'); "
+      "choose one with -DCROSSCUT_ISA=baseline, x86-64-v3 or x86-64-v4")
+  endif()
+  set(CROSSCUT_ISA_BUILT "${host_isa}")
+  message(STATUS "crosscut: instruction set ${host_isa} (CROSSCUT_ISA=host, this CPU's widest); "
+    "for a binary that runs on any x86-64: -DCROSSCUT_ISA=baseline")
+else()
+  set(CROSSCUT_ISA_BUILT "${CROSSCUT_ISA}")
+endif()
+# What the build was compiled for, for scripts/test.sh to read back from the cache.
+set(CROSSCUT_ISA_BUILT "${CROSSCUT_ISA_BUILT}" CACHE INTERNAL "the instruction set built")
+if(NOT CROSSCUT_ISA_BUILT STREQUAL "baseline")
+  add_compile_options(-march=${CROSSCUT_ISA_BUILT})
+  # g++ 12 with AVX2 or AVX-512 reports false positives by the hundred: the AVX-512
+  # intrinsics' "__Y = __Y" placeholder inlined into Eigen's kernels (maybe-uninitialized),
+  # and overlapping copies in std::string's inlined assignments (restrict). g++ 13 does not.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    add_compile_options(-Wno-maybe-uninitialized -Wno-restrict)
+  endif()
 endif()
 # The kernel version stored with every result: project version, commit (read at every
 # build, not at configure time: scripts/kernel_version.cmake) and instruction set.
@@ -44,7 +69,7 @@ set(CROSSCUT_GENERATED_DIR "${CMAKE_BINARY_DIR}/generated")
 add_custom_target(crosscut_kernel_version
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
           -DOUT=${CROSSCUT_GENERATED_DIR}/crosscut/kernel_version.h
-          -DPROJECT_VERSION=${PROJECT_VERSION} -DISA=${CROSSCUT_ISA}
+          -DPROJECT_VERSION=${PROJECT_VERSION} -DISA=${CROSSCUT_ISA_BUILT}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/kernel_version.cmake
   BYPRODUCTS ${CROSSCUT_GENERATED_DIR}/crosscut/kernel_version.h
   COMMENT "Reading the kernel version from git"

@@ -14,6 +14,12 @@ add_library(crosscut_kernel
   validation/experiments.cpp
 )
 target_include_directories(crosscut_kernel PUBLIC ${PROJECT_SOURCE_DIR})
+# The CPU check (isa_guard.cpp) goes into every program linking the kernel as an object of
+# its own, compiled for plain x86-64 (the later -march wins).
+add_library(crosscut_isa_guard OBJECT isa_guard.cpp)
+set_source_files_properties(isa_guard.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64")
+target_compile_definitions(crosscut_isa_guard PRIVATE CROSSCUT_BUILD_ISA="${CROSSCUT_ISA_BUILT}")
+target_link_libraries(crosscut_kernel INTERFACE $<TARGET_OBJECTS:crosscut_isa_guard>)
 target_link_libraries(crosscut_kernel PUBLIC Eigen3::Eigen absl::status absl::statusor
   absl::str_format PRIVATE TBB::tbb fmt::fmt)
 

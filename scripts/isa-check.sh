@@ -1,19 +1,21 @@
 #!/usr/bin/env bash
-# The contact laws' lane kernels on a wider instruction set (docs/performance.md, "Contact
-# effects in lanes"). The default build uses SSE2, where coulomb_spring and rolling_epsd keep
-# their scalar law, so their lanes run only in an AVX2 or AVX-512 build: this builds crosscut
-# and its unit tests for ISA into build-ISA/ and runs there the effects' block tests (every
-# contact effect the same bits in a full block as alone), the determinism cases (1, 2 and 4
-# threads) and the golden record of the smoke cutter and cylinder. A CPU without the
-# instruction set is said so and skipped.
-#   bash scripts/isa-check.sh [x86-64-v3|x86-64-v4]     (default x86-64-v3)
+# The contact laws' lane kernels on an instruction set other than the main build's
+# (docs/performance.md, "Contact effects in lanes"). Each ISA has its own lane width (2 with
+# SSE2, where coulomb_spring and rolling_epsd keep their scalar law; 4 with AVX2; 8 with
+# AVX-512), so each is a path of its own: this builds crosscut and its unit tests for ISA
+# into build-ISA/ and runs there the effects' block tests (every contact effect the same
+# bits in a full block as alone), the determinism cases (1, 2 and 4 threads) and the golden
+# record of the smoke cutter and cylinder. A CPU without the instruction set is said so and
+# skipped.
+#   bash scripts/isa-check.sh [baseline|x86-64-v3|x86-64-v4]     (default x86-64-v3)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 isa="${1:-x86-64-v3}"
 case "$isa" in
+  baseline) flag=sse2 ;;
   x86-64-v3) flag=avx2 ;;
   x86-64-v4) flag=avx512f ;;
-  *) echo "isa-check: ISA=$isa must be x86-64-v3 or x86-64-v4" >&2; exit 2 ;;
+  *) echo "isa-check: ISA=$isa must be baseline, x86-64-v3 or x86-64-v4" >&2; exit 2 ;;
 esac
 if ! grep -qw "$flag" /proc/cpuinfo; then
   echo "isa-check: this CPU has no $flag; the $isa lanes are not checked here"
@@ -21,8 +23,7 @@ if ! grep -qw "$flag" /proc/cpuinfo; then
 fi
 dir="build-$isa"
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=Release -DCROSSCUT_ISA="$isa" >/dev/null
-# GCC 12 warns falsely of overlapping copies in std::string at -march=x86-64-v3 (-Wrestrict):
-# the build's output goes to a file, shown when the build fails.
+# The build's output goes to a file, shown when the build fails.
 if ! cmake --build "$dir" -j"$(nproc)" --target crosscut crosscut_tests >"$dir/isa-check-build.log" 2>&1; then
   tail -40 "$dir/isa-check-build.log" >&2
   echo "isa-check: the $isa build failed (whole output: $dir/isa-check-build.log)" >&2

@@ -254,7 +254,9 @@ TEST(Motion, RotatingMeshMovesItsVerticesAboutTheAxis) {
   for (const Vec3& v : flap.vertices) {
     if (v.norm() < 1e-12) continue;
     // A quarter of the way to 90 degrees about y: (0.1, y, 0) -> 0.1 (cos 45, y, -sin 45).
-    if (std::abs(v.y()) < 1e-12) EXPECT_NEAR(v.x(), 0.1 * std::cos(kPi / 4), 1e-12);
+    if (std::abs(v.y()) < 1e-12) {
+      EXPECT_NEAR(v.x(), 0.1 * std::cos(kPi / 4), 1e-12);
+    }
   }
   EXPECT_NEAR(flap.angular_velocity.y(), kPi, 1e-6);
   flap.MoveTo(10.0);
