@@ -59,6 +59,13 @@ struct MeshHit {
 // moves to the next triangle; either way it is one contact and keeps its spring.
 int ReconcileMeshHits(MeshHit* hits, int count, double tolerance, int h, double* history,
                       uint8_t* active, int* accepted) {
+  if (count <= 1) {  // a plane, or one triangle in reach: nothing to reconcile
+    if (count == 1) {
+      accepted[0] = 0;
+      active[hits[0].candidate] = 1;
+    }
+    return count;
+  }
   std::sort(hits, hits + count, [](const MeshHit& a, const MeshHit& b) {
     if (a.feature != b.feature) return a.feature < b.feature;
     if (a.distance != b.distance) return a.distance < b.distance;
@@ -658,7 +665,11 @@ void Simulation::Impl::BuildPairs() {
       if (pair_j_[q] / kChunk != i / kChunk) ++incoming_start_[pair_j_[q] + 1];
     }
   }
-  for (size_t k = 0; k < n; ++k) incoming_start_[k + 1] += incoming_start_[k];
+  incoming_partners_.clear();
+  for (size_t k = 0; k < n; ++k) {
+    if (incoming_start_[k + 1] > 0) incoming_partners_.push_back(static_cast<uint32_t>(k));
+    incoming_start_[k + 1] += incoming_start_[k];
+  }
   std::vector<uint32_t> fill(incoming_start_.begin(), incoming_start_.end() - 1);
   for (size_t i = 0; i < n; ++i) {
     for (uint32_t q = pair_start_[i]; q < pair_start_[i + 1]; ++q) {
@@ -999,7 +1010,11 @@ void Simulation::Impl::GatherWallContacts(size_t i, ChunkPass& pass) {
 // step's drift is fused in, the opening kick and the drift), while the particle is in cache.
 void Simulation::Impl::FinishForcesAndKick(size_t chunk, size_t begin, size_t end) {
   ParticleStore& p = particles_;
-  for (size_t j = begin; j < end; ++j) {
+  // Only the chunk's partners that have slots: most have none, and a sweep over every
+  // particle's (empty) slot range cost a quarter of this function on bench20k.
+  const auto first = std::lower_bound(incoming_partners_.begin(), incoming_partners_.end(), begin);
+  for (auto partner = first; partner != incoming_partners_.end() && *partner < end; ++partner) {
+    const uint32_t j = *partner;
     for (uint32_t slot = incoming_start_[j]; slot < incoming_start_[j + 1]; ++slot) {
       if (!slot_active_[slot]) continue;
       p.force[j] += reaction_force_[slot];
@@ -1059,9 +1074,14 @@ void Simulation::Impl::ComputeForces() {
       p.force[i] = p.external_force[i];
       p.torque[i].setZero();
     }
+    // A particle without candidates is skipped here, not inside the gathers: most have no
+    // wall within reach, and the wall gather's set-up alone (its frame, a dozen member
+    // loads, the pair-type row) was 18 % of a bench20k step.
+    const uint32_t* pair_start = pair_start_.data();
+    const uint32_t* wall_start = wall_start_.data();
     for (size_t i = begin; i < end; ++i) {
-      GatherPairContacts(i, pass);
-      GatherWallContacts(i, pass);
+      if (pair_start[i] != pair_start[i + 1]) GatherPairContacts(i, pass);
+      if (wall_start[i] != wall_start[i + 1]) GatherWallContacts(i, pass);
     }
     if (pass.pairs.count > 0) {
       FlushPairBlock(pass.pairs, pass.pair_owner, pass.pair_partner, pass.pair_index, pass.energy,

@@ -33,8 +33,10 @@ struct Simulation::Impl {
   void Drift();
   void ComputeForces();
   struct ChunkPass;  // one chunk's contact blocks, their owners and its sums
-  void GatherPairContacts(size_t i, ChunkPass& pass);
-  void GatherWallContacts(size_t i, ChunkPass& pass);
+  // Inlined into the chunk loop, so that what they read of the simulation is loaded once a
+  // chunk, not once a particle (their set-up was a quarter of the pair gather's time).
+  [[gnu::always_inline]] inline void GatherPairContacts(size_t i, ChunkPass& pass);
+  [[gnu::always_inline]] inline void GatherWallContacts(size_t i, ChunkPass& pass);
   void EndWallContacts(uint32_t candidate, uint32_t candidate_end);
   void FinishForcesAndKick(size_t chunk, size_t begin, size_t end);
   bool NeedsRebuild() const;
@@ -108,6 +110,7 @@ struct Simulation::Impl {
   // Reactions of pairs whose partner lies in another chunk, in slots ordered by partner.
   std::vector<uint32_t> reaction_slot_;  // per pair; kNoSlot when handed over at once
   std::vector<uint32_t> incoming_start_;  // per partner: its first slot
+  std::vector<uint32_t> incoming_partners_;  // the particles with a slot, ascending
   std::vector<uint8_t> slot_active_;
   std::vector<Vec3> reaction_force_, reaction_torque_;
   std::vector<double> contact_force_sum_;  // by storage index; see contact_force_sums()
