@@ -57,7 +57,7 @@ set(CROSSCUT_ISA_BUILT "${CROSSCUT_ISA_BUILT}" CACHE INTERNAL "the instruction s
 if(NOT CROSSCUT_ISA_BUILT STREQUAL "baseline")
   add_compile_options(-march=${CROSSCUT_ISA_BUILT})
   # g++ 12 with AVX2 or AVX-512 reports false positives by the hundred: the AVX-512
-  # intrinsics' "__Y = __Y" placeholder inlined into Eigen's kernels (maybe-uninitialized),
+  # intrinsics' self-assigned undefined value ("__Y = __Y") inlined into Eigen's kernels (maybe-uninitialized),
   # and overlapping copies in std::string's inlined assignments (restrict). g++ 13 does not.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     add_compile_options(-Wno-maybe-uninitialized -Wno-restrict)

@@ -33,8 +33,8 @@ struct Simulation::Impl {
   void Drift();
   void ComputeForces();
   struct ChunkPass;  // one chunk's contact blocks, their owners and its sums
-  // Inlined into the chunk loop, so that what they read of the simulation is loaded once a
-  // chunk, not once a particle (their set-up was a quarter of the pair gather's time).
+  // Inlined into the chunk loop: called once a particle, their set-up (the frame, the
+  // member loads) was a quarter of the pair gather's time on bench20k.
   [[gnu::always_inline]] inline void GatherPairContacts(size_t i, ChunkPass& pass);
   [[gnu::always_inline]] inline void GatherWallContacts(size_t i, ChunkPass& pass);
   void EndWallContacts(uint32_t candidate, uint32_t candidate_end);
