@@ -105,25 +105,23 @@ int ReconcileMeshHits(MeshHit* hits, int count, double tolerance, int h, double*
 struct Simulation::Impl::Carry {
   std::vector<uint64_t> keys;
   std::vector<double> values;  // history_size per key
-  void Sort(int h) {
-    std::vector<uint32_t> order(keys.size());
-    std::iota(order.begin(), order.end(), 0u);
-    std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return keys[a] < keys[b]; });
-    std::vector<uint64_t> sorted_keys(keys.size());
-    std::vector<double> sorted_values(values.size());
-    for (size_t k = 0; k < order.size(); ++k) {
-      sorted_keys[k] = keys[order[k]];
-      std::copy_n(values.begin() + size_t{order[k]} * h, h, sorted_values.begin() + k * h);
-    }
-    keys.swap(sorted_keys);
-    values.swap(sorted_values);
-  }
-  // Offsets of each owner's entries (keys are sorted by owner id first).
+  // Groups the entries by owner id (a counting sort: no comparisons). Within an owner the
+  // order does not matter: a pair or a (particle, wall element) has one entry at most.
   std::vector<uint32_t> owner_start;
-  void Index(uint32_t id_count) {
+  void GroupByOwner(int h, uint32_t id_count) {
     owner_start.assign(size_t{id_count} + 1, 0);
     for (uint64_t k : keys) ++owner_start[(k >> 32) + 1];
     for (size_t i = 0; i < id_count; ++i) owner_start[i + 1] += owner_start[i];
+    std::vector<uint32_t> fill(owner_start.begin(), owner_start.end() - 1);
+    std::vector<uint64_t> grouped_keys(keys.size());
+    std::vector<double> grouped_values(values.size());
+    for (size_t k = 0; k < keys.size(); ++k) {
+      const uint32_t to = fill[keys[k] >> 32]++;
+      grouped_keys[to] = keys[k];
+      std::copy_n(values.begin() + k * h, h, grouped_values.begin() + size_t{to} * h);
+    }
+    keys.swap(grouped_keys);
+    values.swap(grouped_values);
   }
   // An owner has a handful of contacts: a short scan of its own entries finds the partner.
   const double* Find(uint32_t owner, uint32_t partner, int h) const {
@@ -490,10 +488,8 @@ void Simulation::Impl::Rebuild() {
                                wall_history_.begin() + size_t{c} * h + h);
     }
   }
-  pair_carry.Sort(h);
-  wall_carry.Sort(h);
-  pair_carry.Index(next_id_);
-  wall_carry.Index(next_id_);
+  pair_carry.GroupByOwner(h, next_id_);
+  wall_carry.GroupByOwner(h, next_id_);
   const std::vector<bool>& flips = model_->history_flips();
 
   RemoveOutsideDomain();
@@ -596,51 +592,112 @@ void Simulation::Impl::BuildGrid() {
   RefreshPositionRadius();
 }
 
+// One chunk's pair search: the search runs of the cell its last particle of the smallest
+// radius was in, which the next particles of that cell reuse.
+struct Simulation::Impl::PartnerSearch {
+  double smallest_radius = 0.0;
+  int lo[3] = {0, 0, 0}, hi[3] = {-1, -1, -1};
+  size_t own_key = SIZE_MAX;
+  std::vector<size_t> keys;
+  std::vector<std::pair<uint32_t, uint32_t>> runs;  // storage positions [first, second)
+
+  bool Holds(const int (&l)[3], const int (&h)[3], size_t key) const {
+    return key == own_key && std::equal(l, l + 3, lo) && std::equal(h, h + 3, hi);
+  }
+};
+
+// The cells of the block lo..hi stored at or after own_key, as runs of consecutive storage
+// positions in ascending order (adjacent cells' particles are adjacent in storage).
+void Simulation::Impl::PlanForwardRuns(const int (&lo)[3], const int (&hi)[3], size_t own_key,
+                                       PartnerSearch& s) const {
+  std::copy(lo, lo + 3, s.lo);
+  std::copy(hi, hi + 3, s.hi);
+  s.own_key = own_key;
+  s.keys.clear();
+  for (int z = lo[2]; z <= hi[2]; ++z) {
+    for (int y = lo[1]; y <= hi[1]; ++y) {
+      for (int x = lo[0]; x <= hi[0]; ++x) {
+        const size_t key = CellKey(x, y, z);
+        if (key >= own_key) s.keys.push_back(key);
+      }
+    }
+  }
+  std::sort(s.keys.begin(), s.keys.end());
+  s.runs.clear();
+  for (size_t key : s.keys) {
+    const uint32_t first = cell_start_[key], last = cell_start_[key + 1];
+    if (first == last) continue;
+    if (!s.runs.empty() && s.runs.back().second == first) {
+      s.runs.back().second = last;
+    } else {
+      s.runs.emplace_back(first, last);
+    }
+  }
+}
+
+// Particle i's partners, the pairs it owns, appended to js in ascending storage order. The
+// owner of a pair is the larger particle, or of two equal ones the earlier in storage (cell)
+// order, so a particle of the smallest radius has only equal partners stored after it.
+void Simulation::Impl::FindPartners(size_t i, PartnerSearch& s, std::vector<uint32_t>& js) const {
+  const Eigen::Vector4d* packed = position_radius_.data();
+  const Vec3 xi = packed[i].head<3>();
+  const double ri = packed[i][3];
+  const double reach = 2.0 * ri + range_ + skin_;
+  int lo[3], hi[3];
+  for (int d = 0; d < 3; ++d) {
+    lo[d] = CellIndex(xi[d] - reach, d);
+    hi[d] = CellIndex(xi[d] + reach, d);
+  }
+  // The cell the particle is stored in: computed exactly as BuildGrid did, or a particle
+  // on a cell boundary could skip its own cell and lose its pairs there.
+  const size_t own_key = CellKey(CellIndex(xi[0], 0), CellIndex(xi[1], 1), CellIndex(xi[2], 2));
+  if (ri == s.smallest_radius) {
+    if (!s.Holds(lo, hi, own_key)) PlanForwardRuns(lo, hi, own_key, s);
+    for (const auto& [first, last] : s.runs) {
+      for (uint32_t j = std::max(first, static_cast<uint32_t>(i) + 1); j < last; ++j) {
+        const double rj = packed[j][3];
+        if (rj > ri) continue;
+        const double cut = ri + rj + range_ + skin_;
+        if ((xi - packed[j].head<3>()).squaredNorm() < cut * cut) js.push_back(j);
+      }
+    }
+    return;
+  }
+  const uint32_t* cell_start = cell_start_.data();
+  const size_t first = js.size();
+  for (int z = lo[2]; z <= hi[2]; ++z) {
+    for (int y = lo[1]; y <= hi[1]; ++y) {
+      for (int x = lo[0]; x <= hi[0]; ++x) {
+        const size_t key = CellKey(x, y, z);
+        for (uint32_t j = cell_start[key]; j < cell_start[key + 1]; ++j) {
+          const double rj = packed[j][3];
+          if (rj > ri || (rj == ri && j <= i)) continue;
+          const double cut = ri + rj + range_ + skin_;
+          if ((xi - packed[j].head<3>()).squaredNorm() < cut * cut) js.push_back(j);
+        }
+      }
+    }
+  }
+  std::sort(js.begin() + first, js.end());
+}
+
 void Simulation::Impl::BuildPairs() {
   const ParticleStore& p = particles_;
   const size_t n = p.size();
   const size_t chunks = (n + kChunk - 1) / kChunk;
   std::vector<std::vector<uint32_t>> chunk_j(chunks), chunk_count(chunks);
-  const Eigen::Vector4d* packed = position_radius_.data();
-  const uint32_t* cell_start = cell_start_.data();
   double smallest_radius = 1e300;
-  for (size_t k = 0; k < n; ++k) smallest_radius = std::min(smallest_radius, packed[k][3]);
+  for (size_t k = 0; k < n; ++k)
+    smallest_radius = std::min(smallest_radius, position_radius_[k][3]);
   ForEachChunk(n, [&](size_t chunk, size_t begin, size_t end) {
     std::vector<uint32_t>& js = chunk_j[chunk];
     std::vector<uint32_t>& counts = chunk_count[chunk];
     counts.assign(end - begin, 0);
+    PartnerSearch search;
+    search.smallest_radius = smallest_radius;
     for (size_t i = begin; i < end; ++i) {
-      const Vec3 xi = packed[i].head<3>();
-      const double ri = packed[i][3];
-      const double reach = 2.0 * ri + range_ + skin_;
-      int lo[3], hi[3];
-      for (int d = 0; d < 3; ++d) {
-        lo[d] = CellIndex(xi[d] - reach, d);
-        hi[d] = CellIndex(xi[d] + reach, d);
-      }
-      // The owner of a pair is the larger particle, or of two equal ones the later in
-      // storage (cell) order; the smallest particles have only equal partners, so cells
-      // stored before their own cannot hold one of their pairs.
-      const bool smallest = ri == smallest_radius;
-      // The cell the particle is stored in: computed exactly as BuildGrid did, or a particle
-      // on a cell boundary could skip its own cell and lose its pairs there.
-      const size_t own_key = CellKey(CellIndex(xi[0], 0), CellIndex(xi[1], 1), CellIndex(xi[2], 2));
       const size_t first = js.size();
-      for (int z = lo[2]; z <= hi[2]; ++z) {
-        for (int y = lo[1]; y <= hi[1]; ++y) {
-          for (int x = lo[0]; x <= hi[0]; ++x) {
-            const size_t key = CellKey(x, y, z);
-            if (smallest && key < own_key) continue;
-            for (uint32_t j = cell_start[key]; j < cell_start[key + 1]; ++j) {
-              const double rj = packed[j][3];
-              if (rj > ri || (rj == ri && j <= i)) continue;
-              const double cut = ri + rj + range_ + skin_;
-              if ((xi - packed[j].head<3>()).squaredNorm() < cut * cut) js.push_back(j);
-            }
-          }
-        }
-      }
-      std::sort(js.begin() + first, js.end());
+      FindPartners(i, search, js);
       counts[i - begin] = static_cast<uint32_t>(js.size() - first);
     }
   });
@@ -1025,32 +1082,45 @@ void Simulation::Impl::FinishForcesAndKick(size_t chunk, size_t begin, size_t en
   for (const auto& effect : model_->body_effects()) effect->AddForces(p, begin, end, p.force.data());
   const Integrate integrate = integrate_;
   if (integrate == Integrate::kNone) return;
+  // The kicks and the drift run over the chunk's coordinates as one row of doubles (x, y,
+  // z of each particle in turn), loops the compiler vectorises; a particle's factor is
+  // spread over its three coordinates first. The same products and sums as per particle.
+  const size_t coordinates = 3 * (end - begin);
+  alignas(64) double mass_step[3 * kChunk], inertia_step[3 * kChunk];
   const double half_dt = 0.5 * dt_;
-  Vec3* velocity = p.velocity.data();
-  Vec3* spin = p.angular_velocity.data();
-  const Vec3* force = p.force.data();
-  const Vec3* torque = p.torque.data();
-  const double* inv_mass = p.inv_mass.data();
-  const double* inv_inertia = p.inv_inertia.data();
+  for (size_t k = begin; k < end; ++k) {
+    const double a = half_dt * p.inv_mass[k], b = half_dt * p.inv_inertia[k];
+    double* ma = mass_step + 3 * (k - begin);
+    double* ib = inertia_step + 3 * (k - begin);
+    ma[0] = ma[1] = ma[2] = a;
+    ib[0] = ib[1] = ib[2] = b;
+  }
+  double* __restrict velocity = (p.velocity.data() + begin)->data();
+  double* __restrict spin = (p.angular_velocity.data() + begin)->data();
+  const double* __restrict force = (p.force.data() + begin)->data();
+  const double* __restrict torque = (p.torque.data() + begin)->data();
   if (integrate == Integrate::kKick) {
-    for (size_t k = begin; k < end; ++k) {
-      velocity[k] += (half_dt * inv_mass[k]) * force[k];
-      spin[k] += (half_dt * inv_inertia[k]) * torque[k];
+    for (size_t m = 0; m < coordinates; ++m) {
+      velocity[m] += mass_step[m] * force[m];
+      spin[m] += inertia_step[m] * torque[m];
     }
     return;
   }
-  Vec3* position = p.position.data();
+  double* __restrict position = (p.position.data() + begin)->data();
+  const double dt = dt_;
+  for (size_t m = 0; m < coordinates; ++m) {  // the closing half kick, the opening one, the drift
+    velocity[m] += mass_step[m] * force[m];
+    spin[m] += inertia_step[m] * torque[m];
+    velocity[m] += mass_step[m] * force[m];
+    spin[m] += inertia_step[m] * torque[m];
+    position[m] += dt * velocity[m];
+  }
   const Vec3* at_build = position_at_build_.data();
   Eigen::Vector4d* packed = position_radius_.data();
   double max_sq = 0.0;
   for (size_t k = begin; k < end; ++k) {
-    velocity[k] += (half_dt * inv_mass[k]) * force[k];
-    spin[k] += (half_dt * inv_inertia[k]) * torque[k];
-    velocity[k] += (half_dt * inv_mass[k]) * force[k];
-    spin[k] += (half_dt * inv_inertia[k]) * torque[k];
-    position[k] += dt_ * velocity[k];
-    packed[k].head<3>() = position[k];
-    max_sq = std::max(max_sq, (position[k] - at_build[k]).squaredNorm());
+    packed[k].head<3>() = p.position[k];
+    max_sq = std::max(max_sq, (p.position[k] - at_build[k]).squaredNorm());
   }
   chunk_max_displacement_sq_[chunk] = max_sq;
 }

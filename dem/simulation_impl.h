@@ -43,6 +43,10 @@ struct Simulation::Impl {
   void Rebuild();
   void BuildGrid();
   void BuildPairs();
+  struct PartnerSearch;
+  void FindPartners(size_t i, PartnerSearch& search, std::vector<uint32_t>& js) const;
+  void PlanForwardRuns(const int (&lo)[3], const int (&hi)[3], size_t own_key,
+                       PartnerSearch& search) const;
   void BuildWallCandidates();
   void RemoveOutsideDomain();
   struct Carry;

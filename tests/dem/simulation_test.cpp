@@ -2,11 +2,12 @@
 
 #include <gtest/gtest.h>
 
-#include "absl/strings/str_format.h"
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
+
+#include "absl/strings/str_format.h"
 
 namespace dem {
 namespace {
@@ -423,6 +424,40 @@ TEST(NeighbourList, SpheresOnCellBoundariesKeepEveryContact) {
   EXPECT_EQ((*sim)->contacts().particle_particle, 2 * columns * columns);
   ASSERT_TRUE((*sim)->Run(100).ok());
   EXPECT_EQ((*sim)->contacts().particle_particle, 2 * columns * columns);
+}
+
+// A cloud of three sizes, mostly the smallest, dense enough that a quarter of its spheres
+// overlap a neighbour: the list finds every overlapping pair a test of all pairs finds,
+// at the start and after the cloud has moved and the list has been rebuilt.
+TEST(NeighbourList, FindsEveryOverlappingPairOfAPolydisperseCloudThatATestOfAllPairsFinds) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> coordinate(0.0, 0.04), pick(0.0, 1.0);
+  std::vector<ParticleInit> spheres;
+  for (int k = 0; k < 1500; ++k) {
+    const double u = pick(rng);
+    const double r = u < 0.85 ? 1.0e-3 : (u < 0.95 ? 1.6e-3 : 3.0e-3);
+    spheres.push_back(Sphere(Vec3(coordinate(rng), coordinate(rng), coordinate(rng)), r));
+  }
+  const auto all_pairs = [](const ParticleStore& p) {
+    int64_t overlapping = 0;
+    for (size_t a = 0; a < p.size(); ++a) {
+      for (size_t b = a + 1; b < p.size(); ++b) {
+        const double reach = p.radius[a] + p.radius[b];
+        if ((p.position[a] - p.position[b]).squaredNorm() < reach * reach) ++overlapping;
+      }
+    }
+    return overlapping;
+  };
+  auto sim =
+      Simulation::Create(Config("normal=hysteretic_linear(restitution=0.3) body=gravity"), spheres);
+  ASSERT_TRUE(sim.ok()) << sim.status();
+  Simulation& s = **sim;
+  const int64_t at_start = all_pairs(s.particles());
+  ASSERT_GT(at_start, 300);
+  EXPECT_EQ(s.contacts().particle_particle, at_start);
+  ASSERT_TRUE(s.Run(3000).ok());
+  ASSERT_GT(s.neighbour_builds(), 2);
+  EXPECT_EQ(s.contacts().particle_particle, all_pairs(s.particles()));
 }
 
 TEST(WallMotion, CanBeSetBeforeTheWallMovesAndNotAfter) {
