@@ -1085,6 +1085,7 @@ void Simulation::Impl::FinishForcesAndKick(size_t chunk, size_t begin, size_t en
   // The kicks and the drift run over the chunk's coordinates as one row of doubles (x, y,
   // z of each particle in turn), loops the compiler vectorises; a particle's factor is
   // spread over its three coordinates first. The same products and sums as per particle.
+  static_assert(sizeof(Vec3) == 3 * sizeof(double), "a row of Vec3 is a row of doubles");
   const size_t coordinates = 3 * (end - begin);
   alignas(64) double mass_step[3 * kChunk], inertia_step[3 * kChunk];
   const double half_dt = 0.5 * dt_;
