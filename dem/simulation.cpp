@@ -651,15 +651,16 @@ void Simulation::Impl::FindPartners(size_t i, PartnerSearch& s, std::vector<uint
   // The cell the particle is stored in: computed exactly as BuildGrid did, or a particle
   // on a cell boundary could skip its own cell and lose its pairs there.
   const size_t own_key = CellKey(CellIndex(xi[0], 0), CellIndex(xi[1], 1), CellIndex(xi[2], 2));
+  const auto consider = [&](uint32_t j) {
+    const double rj = packed[j][3];
+    if (rj > ri || (rj == ri && j <= i)) return;
+    const double cut = ri + rj + range_ + skin_;
+    if ((xi - packed[j].head<3>()).squaredNorm() < cut * cut) js.push_back(j);
+  };
   if (ri == s.smallest_radius) {
     if (!s.Holds(lo, hi, own_key)) PlanForwardRuns(lo, hi, own_key, s);
     for (const auto& [first, last] : s.runs) {
-      for (uint32_t j = std::max(first, static_cast<uint32_t>(i) + 1); j < last; ++j) {
-        const double rj = packed[j][3];
-        if (rj > ri) continue;
-        const double cut = ri + rj + range_ + skin_;
-        if ((xi - packed[j].head<3>()).squaredNorm() < cut * cut) js.push_back(j);
-      }
+      for (uint32_t j = std::max(first, static_cast<uint32_t>(i) + 1); j < last; ++j) consider(j);
     }
     return;
   }
@@ -669,12 +670,7 @@ void Simulation::Impl::FindPartners(size_t i, PartnerSearch& s, std::vector<uint
     for (int y = lo[1]; y <= hi[1]; ++y) {
       for (int x = lo[0]; x <= hi[0]; ++x) {
         const size_t key = CellKey(x, y, z);
-        for (uint32_t j = cell_start[key]; j < cell_start[key + 1]; ++j) {
-          const double rj = packed[j][3];
-          if (rj > ri || (rj == ri && j <= i)) continue;
-          const double cut = ri + rj + range_ + skin_;
-          if ((xi - packed[j].head<3>()).squaredNorm() < cut * cut) js.push_back(j);
-        }
+        for (uint32_t j = cell_start[key]; j < cell_start[key + 1]; ++j) consider(j);
       }
     }
   }
